@@ -1,0 +1,5 @@
+import sys
+
+from wirecal.cli._app import main
+
+sys.exit(main())

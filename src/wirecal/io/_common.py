@@ -1,0 +1,185 @@
+"""Shared helpers of the file edge: YAML reading with precise errors, unit factors, and
+atomic writes (write to a temporary file in the target folder, then rename).
+
+Units: files declare ``length_unit`` (``mm`` or ``m``) and ``angle_unit`` (``deg`` or
+``rad``); :func:`length_factor` and :func:`angle_factor` give the factor to SI.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
+from pathlib import Path
+from typing import IO, Any
+
+import yaml
+
+from wirecal._errors import FileFormatError
+
+LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
+ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
+
+
+def length_factor(unit: str, where: str = "length_unit") -> float:
+    """Metres per ``unit`` (``mm`` or ``m``)."""
+    try:
+        return LENGTH_UNITS[unit]
+    except (KeyError, TypeError):
+        raise FileFormatError(f"{where}: expected 'mm' or 'm', got {unit!r}") from None
+
+
+def angle_factor(unit: str, where: str = "angle_unit") -> float:
+    """Radians per ``unit`` (``deg`` or ``rad``)."""
+    try:
+        return ANGLE_UNITS[unit]
+    except (KeyError, TypeError):
+        raise FileFormatError(f"{where}: expected 'deg' or 'rad', got {unit!r}") from None
+
+
+def read_yaml(path: str | os.PathLike[str]) -> Any:
+    """Parse a YAML file; a missing file or a syntax error is a one-line FileFormatError."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileFormatError(f"{p}: file not found") from None
+    except OSError as exc:
+        raise FileFormatError(f"{p}: cannot read ({exc.strerror})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or "invalid YAML"
+        raise FileFormatError(f"{p}: invalid YAML{where}: {problem}") from None
+
+
+class Fields:
+    """Typed access to one mapping of a file, with errors that name file and field path.
+
+    >>> f = Fields({"a": 1}, "robot.yaml")  # doctest: +SKIP
+    >>> f.number("a")                      # doctest: +SKIP
+    """
+
+    def __init__(self, data: Any, file: str, path: str = "") -> None:
+        self.file = str(file)
+        self.path = path
+        if not isinstance(data, Mapping):
+            raise FileFormatError(
+                f"{self.file}: {self._name('') or 'top level'}: expected a mapping, "
+                f"got {type(data).__name__}"
+            )
+        self.data = data
+
+    def _name(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path and key else (self.path or key)
+
+    def error(self, key: str, message: str) -> FileFormatError:
+        return FileFormatError(f"{self.file}: field '{self._name(key)}': {message}")
+
+    def has(self, key: str) -> bool:
+        return key in self.data and self.data[key] is not None
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self.data.get(key, default)
+
+    def require(self, key: str, expected: str) -> Any:
+        if not self.has(key):
+            raise self.error(key, f"missing; expected {expected}")
+        return self.data[key]
+
+    def string(self, key: str, default: str | None = None) -> str:
+        if not self.has(key):
+            if default is not None:
+                return default
+            raise self.error(key, "missing; expected a string")
+        value = self.data[key]
+        if not isinstance(value, str | int | float) or isinstance(value, bool):
+            raise self.error(key, f"expected a string, got {value!r}")
+        return str(value)
+
+    def choice(self, key: str, options: tuple[str, ...], default: str | None = None) -> str:
+        value = self.string(key, default)
+        if value not in options:
+            raise self.error(key, f"expected one of {', '.join(options)}, got {value!r}")
+        return value
+
+    def number(self, key: str, default: float | None = None) -> float:
+        if not self.has(key):
+            if default is not None:
+                return float(default)
+            raise self.error(key, "missing; expected a number")
+        return self._to_number(self.data[key], key)
+
+    def _to_number(self, value: Any, key: str) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.error(key, f"expected a number, got {value!r}")
+        if not math.isfinite(value):
+            raise self.error(key, f"expected a finite number, got {value!r}")
+        return float(value)
+
+    def vector(self, key: str, length: int, default: list[float] | None = None) -> list[float]:
+        if not self.has(key):
+            if default is not None:
+                return list(default)
+            raise self.error(key, f"missing; expected a list of {length} numbers")
+        value = self.data[key]
+        if not isinstance(value, list | tuple):
+            raise self.error(key, f"expected a list of {length} numbers, got {value!r}")
+        if len(value) != length:
+            raise self.error(key, f"expected {length} numbers, got {len(value)}: {value!r}")
+        return [self._to_number(v, f"{key}[{k}]") for k, v in enumerate(value)]
+
+    def items(self, key: str, required: bool = True) -> list[Fields]:
+        if not self.has(key):
+            if required:
+                raise self.error(key, "missing; expected a list of mappings")
+            return []
+        value = self.data[key]
+        if not isinstance(value, list):
+            raise self.error(key, f"expected a list, got {type(value).__name__}")
+        return [Fields(v, self.file, f"{self._name(key)}[{k}]") for k, v in enumerate(value)]
+
+    def sub(self, key: str) -> Fields:
+        return Fields(self.require(key, "a mapping"), self.file, self._name(key))
+
+    def unknown(self, allowed: tuple[str, ...]) -> list[str]:
+        return [k for k in self.data if k not in allowed]
+
+
+@contextmanager
+def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -> Iterator[IO]:
+    """Open a temporary file next to ``path``; rename it over ``path`` only on success.
+
+    Nothing is left half-written: an exception inside the block removes the temporary file.
+    """
+    target = Path(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileFormatError(f"{target}: folder {folder} does not exist")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, mode, **kwargs) as fh:
+            yield fh
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
+    """Write ``text`` to ``path`` atomically (UTF-8)."""
+    with atomic_open(path, "w", encoding="utf-8", newline="") as fh:
+        fh.write(text)
+
+
+def atomic_write(path: str | os.PathLike[str], writer: Callable[[IO], None], **kw: Any) -> None:
+    """Call ``writer(fh)`` on a temporary file and rename it over ``path`` on success."""
+    with atomic_open(path, **kw) as fh:
+        writer(fh)

@@ -1,0 +1,250 @@
+"""Forward kinematics and analytic Jacobians, vectorised over poses.
+
+Every function takes the robot, axis values ``q`` of shape ``(n_poses, n_axes)`` [rad or m]
+and, optionally, a parameter vector ``params`` in :func:`robot_parameter_names` order (the
+robot's own values when omitted), so identification can evaluate a perturbed model without
+building a new :class:`RobotModel`. The only Python loop is over the joints of the chain.
+
+Jacobian columns (DESIGN.md section 4), with p the TCP in the world frame:
+
+* standard DH joint i (``Rz(θ) Tz(d) Tx(a) Rx(α) Ry(β)``): ∂p/∂θ = z_{i-1} × (p − o_{i-1}),
+  ∂p/∂d = z_{i-1}, ∂p/∂a = x' (the x axis after Rz(θ)), ∂p/∂α = x' × (p − o_i),
+  ∂p/∂β = y_i × (p − o_i);
+* modified DH joint i (``Rx(α) Tx(a) Ry(β) Rz(θ) Tz(d)``): ∂p/∂α = x_{i-1} × (p − o_{i-1}),
+  ∂p/∂a = x_{i-1}, ∂p/∂β = y' × (p − o'), with y' = R_{i-1} Rx(α) e_y and
+  o' = o_{i-1} + a x_{i-1}, ∂p/∂θ = z_i × (p − o_i), ∂p/∂d = z_i;
+* base ``Trans(t) Rz Ry Rx``: ∂p/∂t = I, ∂p/∂rz = e_z × (p − t),
+  ∂p/∂ry = (Rz e_y) × (p − t), ∂p/∂rx = (Rz Ry e_x) × (p − t);
+* tool point t in the flange frame: ∂p/∂t = R_flange.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import ModelError
+from wirecal.geometry import matrix_from_euler_zyx, rot_x, rot_y, rot_z
+from wirecal.kinematics._model import JOINT_FIELDS, RobotModel
+
+Array = NDArray[np.float64]
+_NF = len(JOINT_FIELDS)
+
+
+@dataclass(frozen=True)
+class _Params:
+    a: Array
+    d: Array
+    alpha: Array
+    theta: Array
+    beta: Array
+    base: Array
+    tool: Array
+
+
+def _unpack(robot: RobotModel, params: ArrayLike | None) -> _Params:
+    v = robot.parameter_vector() if params is None else np.asarray(params, dtype=float).ravel()
+    n = robot.n_joints
+    if v.shape != (_NF * n + 9,):
+        raise ModelError(
+            f"robot {robot.name!r}: parameter vector must have {_NF * n + 9} values, got {v.shape}"
+        )
+    j = v[: _NF * n].reshape(n, _NF)
+    return _Params(j[:, 0], j[:, 1], j[:, 2], j[:, 3], j[:, 4], v[_NF * n : _NF * n + 6], v[-3:])
+
+
+@dataclass(frozen=True)
+class _Chain:
+    """World-frame quantities of one FK evaluation (all shapes lead with n_poses)."""
+
+    rotations: Array  # (n, n_joints + 1, 3, 3): frame 0 (= base) … frame n (= flange)
+    origins: Array  # (n, n_joints + 1, 3)
+    aux_axis: Array  # (n, n_joints, 3): DH x' after Rz(θ); MDH y' after Rx(α)
+    aux_origin: Array  # (n, n_joints, 3): MDH o' = o_{i-1} + a x_{i-1}; DH unused (= o_i)
+    tcp: Array  # (n, 3)
+    params: _Params
+
+
+def _chain(robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> _Chain:
+    qa = robot.check_axes(q)
+    p = _unpack(robot, params)
+    n_poses, nj = qa.shape[0], robot.n_joints
+    joint_var = qa @ robot.coupling_matrix.T  # (n, nj)
+    prismatic = np.array([jt.kind == "prismatic" for jt in robot.joints])
+    theta = p.theta[None, :] + np.where(prismatic, 0.0, joint_var)
+    dist = p.d[None, :] + np.where(prismatic, joint_var, 0.0)
+
+    rots = np.empty((n_poses, nj + 1, 3, 3))
+    origins = np.empty((n_poses, nj + 1, 3))
+    aux_axis = np.empty((n_poses, nj, 3))
+    aux_origin = np.empty((n_poses, nj, 3))
+    rots[:, 0] = matrix_from_euler_zyx(p.base[3], p.base[4], p.base[5])
+    origins[:, 0] = p.base[:3]
+    mdh = robot.convention == "mdh"
+    for i in range(nj):
+        r_prev, o_prev = rots[:, i], origins[:, i]
+        c, s = np.cos(theta[:, i]), np.sin(theta[:, i])
+        if not mdh:
+            # Rz(θ) Rx(α) Ry(β): constant K = Rx(α) Ry(β) rotated by Rz(θ) row-wise.
+            k = rot_x(p.alpha[i]) @ rot_y(p.beta[i])
+            local = np.empty((n_poses, 3, 3))
+            local[:, 0] = c[:, None] * k[0] - s[:, None] * k[1]
+            local[:, 1] = s[:, None] * k[0] + c[:, None] * k[1]
+            local[:, 2] = k[2]
+            x_int = c[:, None] * r_prev[:, :, 0] + s[:, None] * r_prev[:, :, 1]
+            o_new = o_prev + p.a[i] * x_int + dist[:, i, None] * r_prev[:, :, 2]
+            rots[:, i + 1] = r_prev @ local
+            origins[:, i + 1] = o_new
+            aux_axis[:, i] = x_int
+            aux_origin[:, i] = o_new
+        else:
+            # Rx(α) Ry(β) Rz(θ): constant K = Rx(α) Ry(β) times Rz(θ) column-wise.
+            k = rot_x(p.alpha[i]) @ rot_y(p.beta[i])
+            local = np.empty((n_poses, 3, 3))
+            local[:, :, 0] = c[:, None] * k[:, 0] + s[:, None] * k[:, 1]
+            local[:, :, 1] = -s[:, None] * k[:, 0] + c[:, None] * k[:, 1]
+            local[:, :, 2] = k[:, 2]
+            r_new = r_prev @ local
+            x_prev = r_prev[:, :, 0]
+            o_mid = o_prev + p.a[i] * x_prev
+            rots[:, i + 1] = r_new
+            origins[:, i + 1] = o_mid + dist[:, i, None] * r_new[:, :, 2]
+            ca, sa = np.cos(p.alpha[i]), np.sin(p.alpha[i])
+            aux_axis[:, i] = ca * r_prev[:, :, 1] + sa * r_prev[:, :, 2]
+            aux_origin[:, i] = o_mid
+    tcp = origins[:, -1] + rots[:, -1] @ p.tool
+    return _Chain(rots, origins, aux_axis, aux_origin, tcp, p)
+
+
+def joint_frames(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
+    """Every joint frame in the world frame, shape (n_poses, n_joints + 1, 4, 4) [m].
+
+    Index 0 is the base frame (``base2world``), index ``n_joints`` the flange.
+    """
+    ch = _chain(robot, q, params)
+    out = np.zeros((*ch.rotations.shape[:2], 4, 4))
+    out[..., :3, :3] = ch.rotations
+    out[..., :3, 3] = ch.origins
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def flange_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
+    """``flange2world`` per pose, shape (n_poses, 4, 4) [m]."""
+    ch = _chain(robot, q, params)
+    out = np.zeros((ch.tcp.shape[0], 4, 4))
+    out[:, :3, :3] = ch.rotations[:, -1]
+    out[:, :3, 3] = ch.origins[:, -1]
+    out[:, 3, 3] = 1.0
+    return out
+
+
+def tcp_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
+    """``tool2world`` per pose (flange orientation at the TCP), shape (n_poses, 4, 4) [m]."""
+    ch = _chain(robot, q, params)
+    out = np.zeros((ch.tcp.shape[0], 4, 4))
+    out[:, :3, :3] = ch.rotations[:, -1]
+    out[:, :3, 3] = ch.tcp
+    out[:, 3, 3] = 1.0
+    return out
+
+
+def tcp_positions(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
+    """TCP positions in the world frame, shape (n_poses, 3) [m]."""
+    return _chain(robot, q, params).tcp
+
+
+def _joint_columns(robot: RobotModel, ch: _Chain) -> tuple[Array, Array]:
+    """Linear and angular columns per joint field, each (n, 3, n_joints, 5)."""
+    p_tcp = ch.tcp
+    n, nj = p_tcp.shape[0], robot.n_joints
+    lin = np.zeros((n, 3, nj, _NF))
+    ang = np.zeros((n, 3, nj, _NF))
+    ia, id_, ial, ith, ibe = range(_NF)
+    for i in range(nj):
+        r_prev, o_prev = ch.rotations[:, i], ch.origins[:, i]
+        o_i, r_i = ch.origins[:, i + 1], ch.rotations[:, i + 1]
+        if robot.convention == "dh":
+            z_prev, x_int, y_i = r_prev[:, :, 2], ch.aux_axis[:, i], r_i[:, :, 1]
+            lin[:, :, i, ith] = np.cross(z_prev, p_tcp - o_prev)
+            lin[:, :, i, id_] = z_prev
+            lin[:, :, i, ia] = x_int
+            lin[:, :, i, ial] = np.cross(x_int, p_tcp - o_i)
+            lin[:, :, i, ibe] = np.cross(y_i, p_tcp - o_i)
+            ang[:, :, i, ith] = z_prev
+            ang[:, :, i, ial] = x_int
+            ang[:, :, i, ibe] = y_i
+        else:
+            x_prev, y_mid, z_i = r_prev[:, :, 0], ch.aux_axis[:, i], r_i[:, :, 2]
+            lin[:, :, i, ial] = np.cross(x_prev, p_tcp - o_prev)
+            lin[:, :, i, ia] = x_prev
+            lin[:, :, i, ibe] = np.cross(y_mid, p_tcp - ch.aux_origin[:, i])
+            lin[:, :, i, ith] = np.cross(z_i, p_tcp - o_i)
+            lin[:, :, i, id_] = z_i
+            ang[:, :, i, ial] = x_prev
+            ang[:, :, i, ibe] = y_mid
+            ang[:, :, i, ith] = z_i
+    return lin, ang
+
+
+def parameter_jacobian(
+    robot: RobotModel,
+    q: ArrayLike,
+    params: ArrayLike | None = None,
+    *,
+    orientation: bool = False,
+) -> Array:
+    """∂(TCP position)/∂(parameters), shape (n_poses, 3, n_params) [m/m, m/rad].
+
+    With ``orientation=True`` the result is (n_poses, 6, n_params): rows 3–5 are the
+    flange's small-rotation vector (angular velocity) per unit parameter change.
+    Columns follow :func:`robot_parameter_names`.
+    """
+    ch = _chain(robot, q, params)
+    n, nj = ch.tcp.shape[0], robot.n_joints
+    lin, ang = _joint_columns(robot, ch)
+    rows = 6 if orientation else 3
+    jac = np.zeros((n, rows, _NF * nj + 9))
+    jac[:, :3, : _NF * nj] = lin.reshape(n, 3, _NF * nj)
+    if orientation:
+        jac[:, 3:, : _NF * nj] = ang.reshape(n, 3, _NF * nj)
+    b = ch.params.base
+    t = b[:3]
+    m = _NF * nj
+    jac[:, :3, m : m + 3] = np.eye(3)
+    ez = np.array([0.0, 0.0, 1.0])
+    rz = rot_z(b[5])
+    ey_rot = rz @ np.array([0.0, 1.0, 0.0])
+    ex_rot = rz @ rot_y(b[4]) @ np.array([1.0, 0.0, 0.0])
+    rel = ch.tcp - t
+    for k, axis in enumerate((ex_rot, ey_rot, ez)):  # rx, ry, rz
+        jac[:, :3, m + 3 + k] = np.cross(axis, rel)
+        if orientation:
+            jac[:, 3:, m + 3 + k] = axis
+    jac[:, :3, m + 6 : m + 9] = ch.rotations[:, -1]
+    return jac
+
+
+def axis_jacobian(
+    robot: RobotModel,
+    q: ArrayLike,
+    params: ArrayLike | None = None,
+    *,
+    orientation: bool = False,
+) -> Array:
+    """∂(TCP position)/∂(axes), shape (n_poses, 3, n_axes); with ``orientation=True``
+    (n_poses, 6, n_axes), rows 3–5 the flange angular velocity per unit axis rate."""
+    ch = _chain(robot, q, params)
+    lin, ang = _joint_columns(robot, ch)
+    prismatic = np.array([jt.kind == "prismatic" for jt in robot.joints])
+    field = np.where(prismatic, 1, 3)  # d for prismatic, theta for revolute
+    idx = np.arange(robot.n_joints)
+    per_joint_lin = lin[:, :, idx, field]  # (n, 3, nj)
+    c = robot.coupling_matrix  # (nj, na)
+    out = per_joint_lin @ c
+    if orientation:
+        per_joint_ang = ang[:, :, idx, field]
+        out = np.concatenate([out, per_joint_ang @ c], axis=1)
+    return out

@@ -1,0 +1,240 @@
+"""Immutable model of a serial chain: joints, controller axes, coupling, base and tool.
+
+Joint transforms (DESIGN.md section 4), SI units (metres, radians):
+
+* standard DH: ``T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) Ry(beta_i)``
+* modified DH (Craig): ``T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Ry(beta_i) Rz(theta_i) Tz(d_i)``;
+  in a modified-DH file joint *i* carries ``a_{i-1}`` and ``alpha_{i-1}`` in its ``a`` and
+  ``alpha`` fields.
+
+``beta`` is Hayati's rotation about y for nearly parallel consecutive axes (0 gives back the
+plain models). Joint variables come from the controller axes through a coupling matrix C:
+``theta_i = theta_i,offset + sum_j C_ij q_j`` for a revolute joint and ``d_i = d_i,offset +
+sum_j C_ij q_j`` for a prismatic one. A joint with an all-zero coupling row is fixed.
+
+``base`` is ``base2world`` as ``[x, y, z, rx, ry, rz]`` meaning ``Trans Rz Ry Rx``; ``tool`` is
+the tool centre point (TCP) in the flange frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import ModelError
+
+Convention = Literal["dh", "mdh"]
+JointKind = Literal["revolute", "prismatic"]
+
+#: Order of the kinematic fields of one joint in parameter vectors and layouts.
+JOINT_FIELDS: tuple[str, ...] = ("a", "d", "alpha", "theta", "beta")
+BASE_FIELDS: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
+TOOL_FIELDS: tuple[str, ...] = ("x", "y", "z")
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One link/joint of the chain (SI units: metres, radians)."""
+
+    name: str
+    a: float
+    d: float
+    alpha: float
+    theta: float
+    beta: float = 0.0
+    kind: JointKind = "revolute"
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("revolute", "prismatic"):
+            raise ModelError(
+                f"joint {self.name!r}: kind must be 'revolute' or 'prismatic', got {self.kind!r}"
+            )
+        for f in JOINT_FIELDS:
+            value = getattr(self, f)
+            if not math.isfinite(float(value)):
+                raise ModelError(f"joint {self.name!r}: {f} must be a finite number, got {value!r}")
+            object.__setattr__(self, f, float(value))
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A controller axis with its limits [rad for revolute, m for prismatic]."""
+
+    name: str
+    limits: tuple[float, float] = (-math.inf, math.inf)
+
+    def __post_init__(self) -> None:
+        lo, hi = (float(v) for v in self.limits)
+        if math.isnan(lo) or math.isnan(hi):
+            raise ModelError(f"axis {self.name!r}: limits must be numbers, got {self.limits!r}")
+        if lo > hi:
+            raise ModelError(f"axis {self.name!r}: limits [lo, hi] need lo <= hi, got [{lo}, {hi}]")
+        object.__setattr__(self, "limits", (lo, hi))
+
+
+def _identity_coupling(n_joints: int, n_axes: int) -> tuple[tuple[float, ...], ...]:
+    return tuple(tuple(1.0 if i == j else 0.0 for j in range(n_axes)) for i in range(n_joints))
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A serial robot: joints base to flange, axes, coupling, base transform and tool point.
+
+    Immutable; :meth:`replace` and :meth:`with_parameter_vector` return new models.
+
+    Attributes
+    ----------
+    coupling : tuple of tuples, shape (n_joints, n_axes)
+        ``C`` in ``theta_i = theta_i,offset + sum_j C_ij q_j``.
+    base : tuple of 6 floats
+        ``base2world`` as ``[x, y, z, rx, ry, rz]`` [m, rad].
+    tool : tuple of 3 floats
+        TCP in the flange frame [m].
+    """
+
+    name: str
+    convention: Convention
+    joints: tuple[Joint, ...]
+    axes: tuple[Axis, ...] = ()
+    coupling: tuple[tuple[float, ...], ...] = ()
+    base: tuple[float, ...] = (0.0,) * 6
+    tool: tuple[float, ...] = (0.0,) * 3
+    source: str = ""
+    metadata: dict = field(default_factory=dict, compare=False, hash=False)
+
+    def __post_init__(self) -> None:
+        if self.convention not in ("dh", "mdh"):
+            raise ModelError(f"convention must be 'dh' or 'mdh', got {self.convention!r}")
+        joints = tuple(self.joints)
+        if not joints:
+            raise ModelError("a robot needs at least one joint")
+        object.__setattr__(self, "joints", joints)
+        axes = tuple(self.axes) or tuple(Axis(j.name) for j in joints)
+        object.__setattr__(self, "axes", axes)
+        names = [a.name for a in axes]
+        if len(set(names)) != len(names):
+            raise ModelError(f"axis names must be unique, got {names}")
+        coupling = self.coupling or _identity_coupling(len(joints), len(axes))
+        c = np.asarray(coupling, dtype=float)
+        if c.shape != (len(joints), len(axes)):
+            raise ModelError(
+                f"coupling must have shape (n_joints, n_axes) = ({len(joints)}, {len(axes)}), "
+                f"got {c.shape}"
+            )
+        if not np.all(np.isfinite(c)):
+            raise ModelError("coupling coefficients must be finite numbers")
+        object.__setattr__(self, "coupling", tuple(tuple(float(v) for v in row) for row in c))
+        for attr, n in (("base", 6), ("tool", 3)):
+            v = np.asarray(getattr(self, attr), dtype=float).ravel()
+            if v.shape != (n,) or not np.all(np.isfinite(v)):
+                raise ModelError(f"{attr} must be {n} finite numbers, got {getattr(self, attr)!r}")
+            object.__setattr__(self, attr, tuple(float(x) for x in v))
+
+    # -- sizes and views ------------------------------------------------------------------
+    @property
+    def n_joints(self) -> int:
+        return len(self.joints)
+
+    @property
+    def n_axes(self) -> int:
+        return len(self.axes)
+
+    @property
+    def axis_names(self) -> tuple[str, ...]:
+        return tuple(a.name for a in self.axes)
+
+    @property
+    def coupling_matrix(self) -> NDArray[np.float64]:
+        """``C``, shape (n_joints, n_axes)."""
+        return np.asarray(self.coupling, dtype=float)
+
+    @property
+    def limits(self) -> NDArray[np.float64]:
+        """Axis limits, shape (n_axes, 2) [rad or m]."""
+        return np.array([a.limits for a in self.axes], dtype=float)
+
+    @property
+    def revolute_axes(self) -> NDArray[np.bool_]:
+        """True where an axis drives only revolute joints, shape (n_axes,)."""
+        c = self.coupling_matrix
+        prismatic = np.array([j.kind == "prismatic" for j in self.joints])
+        return ~np.any((c != 0) & prismatic[:, None], axis=0)
+
+    def replace(self, **changes: object) -> RobotModel:
+        """A copy with some fields changed (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)
+
+    # -- parameter vector -----------------------------------------------------------------
+    def parameter_vector(self) -> NDArray[np.float64]:
+        """All kinematic quantities in :func:`robot_parameter_names` order [m, rad]."""
+        values = [getattr(j, f) for j in self.joints for f in JOINT_FIELDS]
+        return np.array([*values, *self.base, *self.tool], dtype=float)
+
+    def with_parameter_vector(self, vector: ArrayLike) -> RobotModel:
+        """A new model whose kinematic quantities are ``vector`` (as from
+        :meth:`parameter_vector`)."""
+        v = np.asarray(vector, dtype=float).ravel()
+        n = len(JOINT_FIELDS)
+        expected = n * self.n_joints + 9
+        if v.shape != (expected,):
+            raise ModelError(f"parameter vector must have {expected} values, got {v.shape}")
+        joints = tuple(
+            dataclasses.replace(j, **{f: float(v[n * i + k]) for k, f in enumerate(JOINT_FIELDS)})
+            for i, j in enumerate(self.joints)
+        )
+        m = n * self.n_joints
+        return dataclasses.replace(
+            self, joints=joints, base=tuple(v[m : m + 6]), tool=tuple(v[m + 6 : m + 9])
+        )
+
+    def check_axes(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Validate axis values and return them as float array, shape (n_poses, n_axes)."""
+        arr = np.asarray(q, dtype=float)
+        if arr.ndim == 1:
+            arr = arr[None, :]
+        if arr.ndim != 2 or arr.shape[1] != self.n_axes:
+            raise ModelError(
+                f"robot {self.name!r}: expected axis values with shape (n_poses, {self.n_axes}), "
+                f"got shape {np.shape(q)}"
+            )
+        return arr
+
+    def within_limits(self, q: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_]:
+        """True per pose where every axis lies within its limits, shape (n_poses,)."""
+        arr = self.check_axes(q)
+        lim = self.limits
+        return np.all((arr >= lim[:, 0] - tol) & (arr <= lim[:, 1] + tol), axis=1)
+
+
+def robot_parameter_names(robot: RobotModel) -> tuple[str, ...]:
+    """Stable names of every kinematic quantity: ``j1.a … jN.beta, base.x … base.rz,
+    tool.x … tool.z`` (joints numbered from 1 in chain order)."""
+    names = [f"j{i + 1}.{f}" for i in range(robot.n_joints) for f in JOINT_FIELDS]
+    names += [f"base.{f}" for f in BASE_FIELDS]
+    names += [f"tool.{f}" for f in TOOL_FIELDS]
+    return tuple(names)
+
+
+def coupling_from_mapping(
+    joint_names: Sequence[str], axis_names: Sequence[str], mapping: Sequence[dict[str, float]]
+) -> tuple[tuple[float, ...], ...]:
+    """Build the coupling matrix from per-joint ``{axis: coefficient}`` dicts."""
+    index = {n: k for k, n in enumerate(axis_names)}
+    rows = []
+    for jname, row in zip(joint_names, mapping, strict=True):
+        r = [0.0] * len(axis_names)
+        for axis, coef in row.items():
+            if axis not in index:
+                raise ModelError(
+                    f"coupling of joint {jname!r} refers to unknown axis {axis!r}; "
+                    f"axes are {list(axis_names)}"
+                )
+            r[index[axis]] = float(coef)
+        rows.append(tuple(r))
+    return tuple(rows)
