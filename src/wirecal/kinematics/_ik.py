@@ -110,7 +110,6 @@ def ik_se4300(
     n = p.shape[0]
     # The yaw fixes the horizontal tool offset; for the default (q4 = 0) it follows q1, which
     # is found from the radial equation  |f_xy| with f = p − Rz(ψ) t.
-    txy = np.hypot(tool[0], tool[1])
     if flange_yaw is None:
         # ψ = θ1 + θ5o; the tool's horizontal offset rotates with θ1, so solve in the
         # arm's own frame: p_xy = Rz(θ1) [ρ + tx', ty'] with tx', ty' the tool in x4 axes.
@@ -118,8 +117,6 @@ def ik_se4300(
         tx = c5 * tool[0] - s5 * tool[1]
         ty = s5 * tool[0] + c5 * tool[1]
         r_xy = np.hypot(p[:, 0], p[:, 1])
-        if np.any(r_xy < abs(ty)):
-            pass  # handled below as unreachable through NaN
         with np.errstate(invalid="ignore"):
             rho = np.sqrt(r_xy**2 - ty**2) - tx
             theta1 = np.arctan2(p[:, 1], p[:, 0]) - np.arctan2(ty, rho + tx)
@@ -135,7 +132,6 @@ def ik_se4300(
         )
         theta1 = np.arctan2(f_xy[:, 1], f_xy[:, 0])
         rho = np.hypot(f_xy[:, 0], f_xy[:, 1])
-    del txy
     # Flange z is vertical (up): the wrist point o4 sits d5 above/below the flange origin.
     f_z = p[:, 2] - tool[2]
     o4_z = f_z - d5
@@ -179,39 +175,69 @@ def _rotation_error(r_target: Array, r_now: Array) -> Array:
     return w * scale[:, None]
 
 
+def _yaw(rot: Array) -> Array:
+    return np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
+
+
 def ik_numeric(
     robot: RobotModel,
     positions: ArrayLike,
     *,
     rotations: ArrayLike | None = None,
+    yaw: ArrayLike | None = None,
     q0: ArrayLike | None = None,
     params: ArrayLike | None = None,
     tol: float = 1e-10,
     max_iter: int = 100,
     damping: float = 1e-6,
 ) -> IKResult:
-    """Batched damped least-squares IK on any model (nominal or calibrated).
+    """Batched damped least-squares (Levenberg–Marquardt) IK on any model.
+
+    Works on nominal and calibrated models alike (``params`` or the robot's own values).
+    Each pose has its own damping; a step is kept only where it lowers that pose's error.
 
     Parameters
     ----------
     positions : array_like, shape (n_poses, 3)
         Target TCP positions in the world frame [m].
     rotations : array_like, shape (n_poses, 3, 3), optional
-        Target flange orientations; used only for robots with ≥ 6 axes.
-    q0 : array_like, shape (n_poses, n_axes), optional
-        Start values, e.g. the nominal closed-form solution (default: zero / limit centres).
-        For robots with fewer than 6 axes the solution nearest q0 is found.
+        Target flange orientations (world frame); for robots with ≥ 6 axes.
+    yaw : array_like, shape (n_poses,), optional
+        Target flange yaw about the world z axis [rad]; for 4-axis palletizers and SCARAs
+        whose flange stays vertical (the SE4300). Ignored when ``rotations`` is used.
+    q0 : array_like, shape (n_poses, n_axes) or (n_axes,), optional
+        Start values, e.g. the nominal closed-form solution (default: limit centres).
+        With fewer equations than axes the solution nearest ``q0`` is found.
     params : array_like, optional
         Parameter vector to solve with instead of the robot's own.
     tol : float
         Convergence tolerance on the position error [m] (and orientation [rad]).
+
+    Returns
+    -------
+    IKResult
+        ``status`` is ``ok``, ``joint_limits`` (converged outside the limits),
+        ``unreachable`` (the error stopped decreasing above ``tol``: target out of reach)
+        or ``not_converged`` (iteration cap hit while still improving).
     """
     target = np.atleast_2d(np.asarray(positions, dtype=float))
-    if target.ndim != 2 or target.shape[1] != 3:
-        raise DataError(f"expected target positions with shape (n, 3), got {np.shape(positions)}")
+    if target.ndim != 2 or target.shape[1] != 3 or not np.all(np.isfinite(target)):
+        raise DataError(
+            f"expected finite target positions with shape (n, 3), got {np.shape(positions)}"
+        )
     n = target.shape[0]
-    use_rot = rotations is not None and robot.n_axes >= 6
-    r_target = np.asarray(rotations, dtype=float).reshape(n, 3, 3) if use_rot else None
+    mode = "position"
+    if rotations is not None:
+        if robot.n_axes < 6:
+            raise DataError(
+                f"robot {robot.name!r} has {robot.n_axes} axes: a full orientation target "
+                "needs at least 6; give a flange yaw instead"
+            )
+        r_target = np.asarray(rotations, dtype=float).reshape(n, 3, 3)
+        mode = "rotation"
+    elif yaw is not None:
+        yaw_target = np.broadcast_to(np.asarray(yaw, dtype=float), (n,))
+        mode = "yaw"
     if q0 is None:
         lim = robot.limits
         centre = np.where(np.isfinite(lim).all(axis=1), lim.mean(axis=1), 0.0)
@@ -220,54 +246,66 @@ def ik_numeric(
         q = robot.check_axes(q0).copy()
         if q.shape[0] == 1 and n > 1:
             q = np.tile(q, (n, 1))
-    lam = np.full(n, damping)
+        if q.shape[0] != n:
+            raise DataError(f"q0 must have {n} rows (one per target), got {q.shape[0]}")
     params_v = robot.parameter_vector() if params is None else np.asarray(params, dtype=float)
 
-    def residual(qq: Array) -> Array:
-        if use_rot:
-            t = tcp_poses(robot, qq, params_v)
-            return np.concatenate(
-                [target - t[:, :3, 3], _rotation_error(r_target, t[:, :3, :3])], axis=1
-            )
-        return target - tcp_poses(robot, qq, params_v)[:, :3, 3]
+    def residual(qq: Array, rows: NDArray[np.intp]) -> Array:
+        t = tcp_poses(robot, qq, params_v)
+        pos = target[rows] - t[:, :3, 3]
+        if mode == "rotation":
+            return np.concatenate([pos, _rotation_error(r_target[rows], t[:, :3, :3])], axis=1)
+        if mode == "yaw":
+            d = (yaw_target[rows] - _yaw(t[:, :3, :3]) + np.pi) % (2 * np.pi) - np.pi
+            return np.concatenate([pos, d[:, None]], axis=1)
+        return pos
 
-    res = residual(q)
+    def jacobian(qq: Array) -> Array:
+        if mode == "rotation":
+            return axis_jacobian(robot, qq, params_v, orientation=True)
+        if mode == "yaw":
+            # d(yaw)/dq = z-component of the angular velocity for a near-vertical flange z
+            return axis_jacobian(robot, qq, params_v, orientation=True)[:, [0, 1, 2, 5]]
+        return axis_jacobian(robot, qq, params_v)
+
+    everyone = np.arange(n)
+    res = residual(q, everyone)
     cost = np.einsum("ij,ij->i", res, res)
-    it = 0
-    for it in range(1, max_iter + 1):
-        active = np.sqrt(cost) > tol
-        if not active.any():
+    lam = np.full(n, damping)
+    stuck = np.zeros(n, dtype=bool)
+    eye = np.eye(robot.n_axes)
+    iterations = 0
+    for iterations in range(1, max_iter + 1):  # noqa: B007 - reported in the result
+        idx = np.flatnonzero((np.sqrt(cost) > tol) & ~stuck)
+        if idx.size == 0:
             break
-        jac = axis_jacobian(robot, q[active], params_v, orientation=use_rot)
+        jac = jacobian(q[idx])
         jt = np.swapaxes(jac, 1, 2)
         jtj = jt @ jac
-        g = np.einsum("nij,nj->ni", jt, res[active])
-        diag = np.einsum("nii->ni", jtj)
-        a_mat = jtj + (lam[active][:, None] * (diag + 1e-9))[:, :, None] * np.eye(robot.n_axes)
-        step = np.linalg.solve(a_mat, g[..., None])[..., 0]
-        q_try = q.copy()
-        q_try[active] += step
-        res_try = residual(q_try[active])
+        g = np.einsum("nij,nj->ni", jt, res[idx])
+        diag = np.einsum("nii->ni", jtj) + 1e-12
+        step = np.linalg.solve(jtj + lam[idx, None, None] * diag[:, :, None] * eye, g[..., None])
+        q_try = q[idx] + step[..., 0]
+        res_try = residual(q_try, idx)
         cost_try = np.einsum("ij,ij->i", res_try, res_try)
-        better = cost_try < cost[active]
-        idx = np.flatnonzero(active)
-        good = idx[better]
-        q[good] = q_try[good]
+        better = cost_try < cost[idx]
+        good, bad = idx[better], idx[~better]
+        q[good] = q_try[better]
         res[good] = res_try[better]
         cost[good] = cost_try[better]
         lam[good] = np.maximum(lam[good] / 3.0, 1e-12)
-        lam[idx[~better]] *= 4.0
-        stalled = idx[~better][lam[idx[~better]] > 1e8]
-        cost[stalled] = cost[stalled]  # leave as is; reported through the error below
-        if np.all(lam[active] > 1e8):
-            break
-    res = residual(q)
+        lam[bad] *= 4.0
+        stuck[bad[lam[bad] > 1e10]] = True
+    err = np.sqrt(cost)
     pos_err = np.linalg.norm(res[:, :3], axis=1)
-    rot_err = np.linalg.norm(res[:, 3:], axis=1) if use_rot else np.zeros(n)
-    converged = (pos_err <= max(tol * 10, 1e-9)) & (rot_err <= max(tol * 10, 1e-9))
-    status = np.where(converged, "ok", "unreachable").astype("<U14")
+    rot_err = np.linalg.norm(res[:, 3:], axis=1) if mode != "position" else np.zeros(n)
+    accept = max(tol * 10, 1e-9)
+    converged = err <= accept
+    status = np.full(n, "not_converged", dtype="<U14")
+    status[~converged & stuck] = "unreachable"
+    status[converged] = "ok"
     status[converged & ~robot.within_limits(q)] = "joint_limits"
-    return IKResult(q, status, pos_err, rot_err, it)
+    return IKResult(q, status, pos_err, rot_err, iterations)
 
 
 __all__ = ["IKResult", "flange_poses", "ik_numeric", "ik_se4300"]
