@@ -1,0 +1,175 @@
+"""Which parameters the data can determine (DESIGN.md section 4 "Identifiability").
+
+Columns of the identification Jacobian are scaled so that 1 mm and 1 mrad weigh the same
+(and 1e-3 of a scale factor), the numerical rank comes from a QR factorisation with column
+pivoting and a relative tolerance, and the singular values are reported with the gap at the
+rank. The identifiable (base) set is then chosen in parameter order — the first parameters
+of the chain win a tie, so the report reads "j4.a enters only as j1.a + j4.a" rather than the
+reverse — and every other free parameter is expressed through the base set::
+
+    J_k = J_B c_k   =>   a change δ of parameter k looks exactly like the change c_k δ of
+                         the base set, which therefore estimates  x_B + c_k x_k
+
+(``c = R1⁻¹ R2`` of the QR factorisation, computed here by least squares on the base
+columns, which is the same quantity).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal.kinematics import ParameterLayout
+
+Array = NDArray[np.float64]
+
+#: Scaling unit per parameter kind: 1 mm, 1 mrad, 1e-3 of a dimensionless scale factor.
+LENGTH_UNIT_M = 1e-3
+ANGLE_UNIT_RAD = 1e-3
+
+
+def parameter_units(layout: ParameterLayout) -> Array:
+    """Column scaling units [m, rad or 1] so that 1 mm ↔ 1 mrad ↔ 1e-3 (shape (n,))."""
+    return np.where(layout.is_angle(), ANGLE_UNIT_RAD, LENGTH_UNIT_M)
+
+
+@dataclass(frozen=True)
+class FixedParameter:
+    """A free parameter the data cannot separate, with the combination it enters."""
+
+    name: str
+    combination: dict[str, float]  # base-set parameter -> coefficient c (unscaled units)
+
+    def describe(self) -> str:
+        if not self.combination:
+            return f"{self.name} does not affect the measurements: fixed at nominal"
+        terms = [self.name]
+        for other, c in self.combination.items():
+            coef = "" if abs(abs(c) - 1.0) < 1e-6 else f"{abs(c):.4g}·"
+            terms.append(f"{'+' if c > 0 else '−'} {coef}{other}")
+        # the base set estimates x_B + c x_k: write it as the sum the data sees
+        first = next(iter(self.combination))
+        return (
+            f"{self.name} is not identifiable on its own: it enters only as "
+            f"{_combo_text(first, self.name, self.combination[first])}"
+            + (f" (and {len(self.combination) - 1} more)" if len(self.combination) > 1 else "")
+        )
+
+
+def _combo_text(base: str, fixed: str, c: float) -> str:
+    if abs(c - 1.0) < 1e-6:
+        return f"{base} + {fixed}"
+    if abs(c + 1.0) < 1e-6:
+        return f"{base} − {fixed}"
+    return f"{base} {'+' if c > 0 else '−'} {abs(c):.4g}·{fixed}"
+
+
+@dataclass(frozen=True)
+class Identifiability:
+    """Outcome of :func:`analyse_identifiability` on the free parameters.
+
+    Attributes
+    ----------
+    free : ndarray of bool, shape (n_params,)
+        The user's free mask.
+    identifiable : ndarray of bool, shape (n_params,)
+        The base set (a subset of ``free``).
+    fixed : tuple of FixedParameter
+        Free parameters outside the base set, with their combinations.
+    rank : int
+    singular_values : ndarray
+        Of the scaled Jacobian of the free columns, descending.
+    gap : float
+        ``σ_rank / σ_{rank+1}`` (inf at full rank).
+    condition : float
+        ``σ_1 / σ_rank`` of the base set.
+    """
+
+    free: NDArray[np.bool_]
+    identifiable: NDArray[np.bool_]
+    fixed: tuple[FixedParameter, ...]
+    rank: int
+    singular_values: Array
+    gap: float
+    condition: float
+    rtol: float
+
+    def messages(self) -> list[str]:
+        return [f.describe() for f in self.fixed]
+
+
+def analyse_identifiability(
+    jacobian: ArrayLike,
+    layout: ParameterLayout,
+    free: ArrayLike,
+    *,
+    rtol: float = 1e-8,
+) -> Identifiability:
+    """Base parameter set of the free columns of ``jacobian`` (m, n_params).
+
+    Parameters
+    ----------
+    rtol : float
+        Relative tolerance on the QR diagonal (|R_kk| ≤ rtol·|R_11| ⇒ dependent).
+    """
+    jac = np.asarray(jacobian, dtype=float)
+    free_m = np.asarray(free, dtype=bool)
+    units = parameter_units(layout)
+    cols = np.flatnonzero(free_m)
+    js = jac[:, cols] * units[cols]
+    identifiable = np.zeros_like(free_m)
+    if cols.size == 0:
+        return Identifiability(free_m, identifiable, (), 0, np.zeros(0), np.inf, np.nan, rtol)
+    norms = np.linalg.norm(js, axis=0)
+    _, r, piv = scipy.linalg.qr(js, mode="economic", pivoting=True)
+    diag = np.abs(np.diag(r))
+    rank = int(np.sum(diag > rtol * diag[0])) if diag.size and diag[0] > 0 else 0
+    sv = np.linalg.svd(js, compute_uv=False)
+    gap = float(sv[rank - 1] / sv[rank]) if 0 < rank < sv.size and sv[rank] > 0 else np.inf
+    # Base set in parameter order: keep a column when it adds a new direction.
+    basis: list[int] = []
+    q_basis = np.zeros((js.shape[0], 0))
+    scale = norms.max() if norms.size else 1.0
+    for k in range(cols.size):
+        if len(basis) == rank:
+            break
+        v = js[:, k]
+        if norms[k] <= rtol * scale:
+            continue
+        resid = v - q_basis @ (q_basis.T @ v)
+        resid -= q_basis @ (q_basis.T @ resid)
+        if np.linalg.norm(resid) > np.sqrt(rtol) * norms[k]:
+            basis.append(k)
+            q_basis = np.column_stack([q_basis, resid / np.linalg.norm(resid)])
+    for k in piv:  # a near-dependent early column may block the greedy pass: top up
+        if len(basis) >= rank:
+            break
+        if k not in basis:
+            trial = np.column_stack([js[:, basis], js[:, k]])
+            if np.linalg.matrix_rank(trial, tol=rtol * scale) == len(basis) + 1:
+                basis.append(int(k))
+    basis.sort()
+    identifiable[cols[basis]] = True
+    fixed = []
+    jb = js[:, basis]
+    for k in range(cols.size):
+        if k in basis:
+            continue
+        if norms[k] <= rtol * scale:
+            fixed.append(FixedParameter(layout.names[cols[k]], {}))
+            continue
+        c, *_ = np.linalg.lstsq(jb, js[:, k], rcond=None)
+        # back to physical units: x_B[i] absorbs c_i · (unit_B/unit_k)⁻¹ … per unit of x_k
+        c_phys = c * units[cols[basis]] / units[cols[k]]
+        order = np.argsort(-np.abs(c_phys))
+        combo = {
+            layout.names[cols[basis[i]]]: float(c_phys[i])
+            for i in order
+            if abs(c_phys[i]) > 1e-6 * max(1.0, np.abs(c_phys).max())
+        }
+        fixed.append(FixedParameter(layout.names[cols[k]], combo))
+    cond = float(sv[0] / sv[rank - 1]) if rank > 0 else np.inf
+    return Identifiability(free_m, identifiable, tuple(fixed), rank, sv, gap, cond, rtol)

@@ -1,0 +1,274 @@
+"""Residual models of identification (DESIGN.md section 4), each pure in the parameter vector
+with an analytic Jacobian.
+
+A model owns a :class:`ParameterLayout` made of the robot's kinematic quantities
+(``j1.a`` …, ``base.*``, ``tool.*``) followed by the model's own quantities (the
+measurement-frame placement ``rig.x … rig.rz``, wire anchors and offsets …), the nominal
+vector ``x0`` and the measured data. ``residuals(x)`` is *measured − predicted* [m], and
+``jacobian(x)`` is its derivative, shape (m, n_params).
+
+* :class:`PositionModel` — measured points (laser tracker, or located wire points) in the
+  measurement frame, mapped into the base frame by ``rig2base`` (6 identified parameters)
+  and compared with the TCP positions.
+* :class:`DistanceModel` — the paper's eq. (4)–(5): distances between consecutive
+  calibration points (or all pairs); invariant to the measurement frame, so no transform.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError
+from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z, transform_from_pose
+from wirecal.kinematics import (
+    ParameterLayout,
+    RobotModel,
+    parameter_jacobian,
+    robot_layout,
+    tcp_positions,
+)
+
+Array = NDArray[np.float64]
+
+#: Default free parameters: the plain DH quantities of every joint.
+DH_PATTERNS = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
+FRAME_NAMES = ("rig.x", "rig.y", "rig.z", "rig.rx", "rig.ry", "rig.rz")
+
+
+def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
+    arr = robot.check_axes(q)
+    if not np.all(np.isfinite(arr)):
+        raise DataError("axis values must be finite numbers")
+    return arr
+
+
+@dataclass(frozen=True)
+class ResidualModel:
+    """Common part of every residual model (subclasses fill ``residuals``/``jacobian``).
+
+    Attributes
+    ----------
+    robot : RobotModel
+        The nominal robot (its parameter vector is the start of ``x0``).
+    layout : ParameterLayout
+        Robot quantities followed by the model's own.
+    x0 : ndarray, shape (n_params,)
+        Nominal values [m, rad].
+    q : ndarray, shape (n_poses, n_axes)
+        Axis values of the calibration poses [rad or m].
+    row_pose : ndarray of int, shape (m,)
+        The pose each residual row belongs to (for per-pose statistics and outliers).
+    default_free : tuple of str
+        Glob patterns freed when the user gives no ``free`` list.
+    """
+
+    robot: RobotModel
+    layout: ParameterLayout
+    x0: Array
+    q: Array
+    row_pose: NDArray[np.intp]
+    default_free: tuple[str, ...]
+    name: str = "model"
+    sigma: float | None = None  # stated noise per residual [m], for the chi-square test
+    extra: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def n_robot(self) -> int:
+        return len(robot_layout(self.robot))
+
+    @property
+    def n_residuals(self) -> int:
+        return int(self.row_pose.shape[0])
+
+    @property
+    def n_poses(self) -> int:
+        return int(self.q.shape[0])
+
+    def robot_part(self, x: ArrayLike) -> Array:
+        return np.asarray(x, dtype=float)[: self.n_robot]
+
+    def robot_at(self, x: ArrayLike) -> RobotModel:
+        """The robot with the kinematic quantities of ``x``."""
+        return self.robot.with_parameter_vector(self.robot_part(x))
+
+    def residuals(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def jacobian(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def structural_jacobian(self, x: ArrayLike) -> Array:
+        """The Jacobian with the measurements replaced by the model's own predictions.
+
+        Identifiability is a property of the model and the poses, not of the measured
+        values: where the data enter the Jacobian (the frame columns of the position
+        model), the nominal error of the robot would otherwise make exactly dependent
+        columns look independent.
+        """
+        return self.jacobian(x)
+
+
+def _frame_apply(pose6: Array, points: Array) -> tuple[Array, Array]:
+    """``rig2base`` applied to points in the rig frame, and its (n, 3, 6) Jacobian."""
+    r = matrix_from_euler_zyx(pose6[3], pose6[4], pose6[5])
+    rotated = points @ r.T
+    out = rotated + pose6[:3]
+    jac = np.zeros((points.shape[0], 3, 6))
+    jac[:, :, :3] = np.eye(3)
+    rz = rot_z(pose6[5])
+    axes = (
+        rz @ rot_y(pose6[4]) @ np.array([1.0, 0, 0]),
+        rz @ np.array([0, 1.0, 0]),
+        np.array([0, 0, 1.0]),
+    )
+    for k, axis in enumerate(axes):
+        jac[:, :, 3 + k] = np.cross(axis, rotated)
+    return out, jac
+
+
+@dataclass(frozen=True)
+class PositionModel(ResidualModel):
+    """Measured points vs TCP positions; ``rig2base`` (``rig.*``) identified.
+
+    ``points`` are in the measurement frame (tracker frame, or the rig frame of located wire
+    points) [m], shape (n_poses, 3). Residual rows are (pose, x/y/z) in the base frame:
+    ``r = rig2base(p_meas) − FK(q)``.
+    """
+
+    points: Array = field(default_factory=lambda: np.zeros((0, 3)))
+
+    @classmethod
+    def build(
+        cls,
+        robot: RobotModel,
+        q: ArrayLike,
+        points: ArrayLike,
+        rig2base: ArrayLike | None = None,
+        sigma: float | None = None,
+    ) -> PositionModel:
+        qa = _check_q(robot, q)
+        pts = np.asarray(points, dtype=float)
+        if pts.shape != (qa.shape[0], 3) or not np.all(np.isfinite(pts)):
+            raise DataError(
+                f"position model: expected {qa.shape[0]} finite measured points (n, 3), "
+                f"got shape {pts.shape}"
+            )
+        frame0 = np.zeros(6) if rig2base is None else np.asarray(rig2base, dtype=float)
+        layout = robot_layout(robot) + ParameterLayout(FRAME_NAMES)
+        x0 = np.concatenate([robot.parameter_vector(), frame0])
+        rows = np.repeat(np.arange(qa.shape[0]), 3)
+        return cls(
+            robot=robot,
+            layout=layout,
+            x0=x0,
+            q=qa,
+            row_pose=rows,
+            default_free=(*DH_PATTERNS, "rig.*"),
+            name="position",
+            sigma=sigma,
+            points=pts,
+        )
+
+    def residuals(self, x: ArrayLike) -> Array:
+        xv = np.asarray(x, dtype=float)
+        meas, _ = _frame_apply(xv[self.n_robot :], self.points)
+        return (meas - tcp_positions(self.robot, self.q, self.robot_part(xv))).ravel()
+
+    def jacobian(self, x: ArrayLike) -> Array:
+        return self._jacobian(np.asarray(x, dtype=float), self.points)
+
+    def _jacobian(self, xv: Array, points: Array) -> Array:
+        _, jf = _frame_apply(xv[self.n_robot :], points)
+        jr = parameter_jacobian(self.robot, self.q, self.robot_part(xv))
+        n = self.q.shape[0]
+        return np.concatenate([-jr, jf], axis=2).reshape(3 * n, -1)
+
+    def structural_jacobian(self, x: ArrayLike) -> Array:
+        xv = np.asarray(x, dtype=float)
+        frame = transform_from_pose(xv[self.n_robot :])
+        predicted = tcp_positions(self.robot, self.q, self.robot_part(xv))
+        in_rig = (predicted - frame[:3, 3]) @ frame[:3, :3]
+        return self._jacobian(xv, in_rig)
+
+
+def distance_pairs(n_poses: int, kind: str) -> NDArray[np.intp]:
+    """Index pairs (i, j): ``consecutive`` (i, i+1) as eq. (5), or ``all`` i < j."""
+    if kind == "consecutive":
+        i = np.arange(n_poses - 1)
+        return np.stack([i, i + 1], axis=1)
+    if kind == "all":
+        i, j = np.triu_indices(n_poses, k=1)
+        return np.stack([i, j], axis=1)
+    raise DataError(f"distance pairs must be 'consecutive' or 'all', got {kind!r}")
+
+
+@dataclass(frozen=True)
+class DistanceModel(ResidualModel):
+    """Paper eq. (4)–(5): ``L_m − L`` over pairs of calibration points.
+
+    ``L_m = |P_m^j − P_m^i|`` from the measured points (any frame), ``L = |P^j − P^i|`` from
+    the model; no frame transform is involved, so none is identified.
+    """
+
+    points: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    pairs: NDArray[np.intp] = field(default_factory=lambda: np.zeros((0, 2), dtype=np.intp))
+    measured: Array = field(default_factory=lambda: np.zeros(0))
+
+    @classmethod
+    def build(
+        cls,
+        robot: RobotModel,
+        q: ArrayLike,
+        points: ArrayLike,
+        pairs: str = "consecutive",
+        sigma: float | None = None,
+    ) -> DistanceModel:
+        qa = _check_q(robot, q)
+        pts = np.asarray(points, dtype=float)
+        if pts.shape != (qa.shape[0], 3) or not np.all(np.isfinite(pts)):
+            raise DataError(
+                f"distance model: expected {qa.shape[0]} finite measured points (n, 3), "
+                f"got shape {pts.shape}"
+            )
+        if qa.shape[0] < 2:
+            raise DataError("distance model: needs at least 2 poses")
+        pr = distance_pairs(qa.shape[0], pairs)
+        measured = np.linalg.norm(pts[pr[:, 1]] - pts[pr[:, 0]], axis=1)
+        if np.any(measured < 1e-9):
+            k = int(np.flatnonzero(measured < 1e-9)[0])
+            raise DataError(
+                f"distance model: poses {pr[k, 0] + 1} and {pr[k, 1] + 1} are at the same point"
+            )
+        return cls(
+            robot=robot,
+            layout=robot_layout(robot),
+            x0=robot.parameter_vector(),
+            q=qa,
+            row_pose=pr[:, 1].copy(),
+            default_free=DH_PATTERNS,
+            name="distance" if pairs == "consecutive" else "distance-all",
+            sigma=sigma,
+            points=pts,
+            pairs=pr,
+            measured=measured,
+        )
+
+    def _predicted(self, x: ArrayLike) -> tuple[Array, Array]:
+        p = tcp_positions(self.robot, self.q, self.robot_part(x))
+        diff = p[self.pairs[:, 1]] - p[self.pairs[:, 0]]
+        return diff, np.linalg.norm(diff, axis=1)
+
+    def residuals(self, x: ArrayLike) -> Array:
+        return self.measured - self._predicted(x)[1]
+
+    def jacobian(self, x: ArrayLike) -> Array:
+        diff, length = self._predicted(x)
+        u = diff / length[:, None]
+        jp = parameter_jacobian(self.robot, self.q, self.robot_part(x))
+        # d|Pj − Pi| = uᵀ (Jj − Ji); residual is measured − model, hence the sign.
+        ji = np.einsum("mk,mkp->mp", u, jp[self.pairs[:, 0]])
+        jj = np.einsum("mk,mkp->mp", u, jp[self.pairs[:, 1]])
+        return ji - jj

@@ -1,0 +1,280 @@
+"""The identification solve: mask, identifiability, ``scipy.optimize.least_squares``,
+robust refit with outlier flags, covariance and the :class:`CalibrationResult`.
+
+Front door in the manner of ``least_squares``: options are strings checked up front;
+non-convergence is a field of the result, not an exception.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+import scipy.stats
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError
+from wirecal.identification._identifiability import (
+    Identifiability,
+    analyse_identifiability,
+    parameter_units,
+)
+from wirecal.identification._models import ResidualModel
+from wirecal.kinematics import RobotModel, parameter_jacobian
+
+Array = NDArray[np.float64]
+
+METHODS = ("trf", "lm")
+LOSSES = ("linear", "soft_l1", "huber", "cauchy")
+
+
+@dataclass(frozen=True)
+class ResidualStats:
+    """Residual statistics [m]: RMS and max |r| over rows, RMS per pose."""
+
+    rms: float
+    max_abs: float
+    per_pose_rms: Array
+
+    @classmethod
+    def of(cls, r: Array, row_pose: NDArray[np.intp], n_poses: int) -> ResidualStats:
+        sq = np.bincount(row_pose, weights=r**2, minlength=n_poses)
+        cnt = np.bincount(row_pose, minlength=n_poses)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            per_pose = np.sqrt(sq / cnt)
+        return cls(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """Everything identification found, in SI units.
+
+    Attributes
+    ----------
+    x : ndarray, shape (n_params,)
+        Identified values (nominal for parameters not identified) [m, rad].
+    std : ndarray, shape (n_params,)
+        Standard deviations ``sqrt(diag(σ̂² (J_bᵀJ_b)⁻¹))``; NaN outside the base set.
+    covariance : ndarray, shape (rank, rank)
+        Of the base-set parameters, in layout order of ``identifiability.identifiable``.
+    sigma_hat : float
+        ``sqrt(SSR / (m − r))`` [m].
+    chi2 : dict or None
+        ``{"statistic", "dof", "p_value", "ratio"}`` of SSR/σ² against the stated noise.
+    outlier_poses : ndarray of int
+        Poses (0-based) flagged after a robust fit and left out of the final fit.
+    """
+
+    model: ResidualModel
+    x: Array
+    std: Array
+    covariance: Array
+    identifiability: Identifiability
+    before: ResidualStats
+    after: ResidualStats
+    residuals: Array
+    sigma_hat: float
+    dof: int
+    chi2: dict | None
+    correlations: tuple[tuple[str, str, float], ...]
+    observability_o1: float
+    outlier_poses: NDArray[np.intp]
+    success: bool
+    status: int
+    message: str
+    nfev: int
+    method: str
+    loss: str
+
+    @property
+    def layout(self):
+        return self.model.layout
+
+    @property
+    def robot(self) -> RobotModel:
+        """The calibrated robot."""
+        return self.model.robot_at(self.x)
+
+    @property
+    def identified_names(self) -> list[str]:
+        return self.layout.names_where(self.identifiability.identifiable)
+
+    def values(self) -> dict[str, float]:
+        return self.layout.unpack(self.x)
+
+    def predicted_tcp_error(self, q: ArrayLike) -> Array:
+        """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].
+
+        Only the robot's base-set parameters enter; the measurement-frame parameters
+        describe the instrument, not the robot.
+        """
+        robot = self.model.robot
+        qa = robot.check_axes(q)
+        ident = np.flatnonzero(self.identifiability.identifiable)
+        robot_cols = ident[ident < self.model.n_robot]
+        sel = np.isin(ident, robot_cols)
+        cov = self.covariance[np.ix_(sel, sel)]
+        jp = parameter_jacobian(robot, qa, self.model.robot_part(self.x))[:, :, robot_cols]
+        var = np.einsum("nip,pq,niq->n", jp, cov, jp)
+        return np.sqrt(np.maximum(var, 0.0))
+
+
+def _free_mask(model: ResidualModel, free, fix) -> NDArray[np.bool_]:
+    patterns = model.default_free if free is None else free
+    return model.layout.mask(free=patterns, fix=fix)
+
+
+def calibrate(
+    model: ResidualModel,
+    *,
+    free: str | Iterable[str] | None = None,
+    fix: str | Iterable[str] | None = None,
+    method: str = "trf",
+    loss: str = "linear",
+    f_scale: float | None = None,
+    outlier_k: float = 4.0,
+    max_nfev: int | None = None,
+    rtol: float = 1e-8,
+    bounds: tuple[ArrayLike, ArrayLike] | None = None,
+) -> CalibrationResult:
+    """Identify the free, identifiable parameters of ``model``.
+
+    Parameters
+    ----------
+    free, fix : glob patterns
+        The free set (the model's default when ``None``) minus ``fix``; applied before the
+        identifiability analysis.
+    method : {'trf', 'lm'}
+        Trust-region reflective (bounds allowed) or Levenberg–Marquardt.
+    loss : {'linear', 'soft_l1', 'huber', 'cauchy'}
+        A robust loss runs a robust fit first (trf), flags poses whose residual RMS exceeds
+        ``outlier_k`` robust σ, then refits them out with the linear loss.
+    f_scale : float, optional
+        Soft margin of the robust loss [m]; default 3 × the stated noise, else 1 mm.
+    bounds : (lower, upper), optional
+        Bounds on the *full* parameter vector (trf only).
+    """
+    if method not in METHODS:
+        raise DataError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
+    if loss not in LOSSES:
+        raise DataError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
+    if bounds is not None and method == "lm":
+        raise DataError("bounds need method 'trf' (Levenberg–Marquardt takes none)")
+    mask = _free_mask(model, free, fix)
+    x0 = model.x0.copy()
+    j0 = model.structural_jacobian(x0)
+    ident = analyse_identifiability(j0, model.layout, mask, rtol=rtol)
+    cols = np.flatnonzero(ident.identifiable)
+    m = model.n_residuals
+    if m <= cols.size:
+        raise DataError(
+            f"{model.name} model: {m} residuals for {cols.size} identifiable parameters; "
+            "measure more poses"
+        )
+    units = parameter_units(model.layout)
+    r0 = model.residuals(x0)
+    before = ResidualStats.of(r0, model.row_pose, model.n_poses)
+
+    lb = np.full(cols.size, -np.inf)
+    ub = np.full(cols.size, np.inf)
+    if bounds is not None:
+        lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), x0.shape) for b in bounds)
+        lb, ub = lo[cols], hi[cols]
+
+    def run(keep: NDArray[np.bool_], loss_: str, meth: str, start: Array):
+        def fun(z: Array) -> Array:
+            x = x0.copy()
+            x[cols] = z
+            return model.residuals(x)[keep]
+
+        def jac(z: Array) -> Array:
+            x = x0.copy()
+            x[cols] = z
+            return model.jacobian(x)[np.ix_(keep, cols)]
+
+        kw = {}
+        if loss_ != "linear":
+            kw = {"loss": loss_, "f_scale": scale}
+        if meth == "trf":
+            kw["bounds"] = (lb, ub)
+        return scipy.optimize.least_squares(
+            fun, start, jac=jac, method=meth, x_scale=units[cols], max_nfev=max_nfev, **kw
+        )
+
+    keep = np.ones(m, dtype=bool)
+    outliers = np.zeros(0, dtype=np.intp)
+    start = x0[cols]
+    if loss != "linear":
+        scale = f_scale if f_scale is not None else 3 * (model.sigma or 1e-3 / 3)
+        robust = run(keep, loss, "trf", start)
+        r = robust.fun
+        sig = 1.4826 * np.median(np.abs(r - np.median(r)))
+        per_pose = ResidualStats.of(r, model.row_pose, model.n_poses).per_pose_rms
+        outliers = np.flatnonzero(per_pose > outlier_k * max(sig, 1e-15))
+        keep = ~np.isin(model.row_pose, outliers)
+        start = robust.x
+    sol = run(keep, "linear", method, start)
+    x = x0.copy()
+    x[cols] = sol.x
+    r_all = model.residuals(x)
+    r = r_all[keep]
+    jb = model.jacobian(x)[np.ix_(keep, cols)]
+    m_used = int(keep.sum())
+    dof = m_used - cols.size
+    ssr = float(r @ r)
+    sigma_hat = float(np.sqrt(ssr / dof)) if dof > 0 else np.nan
+    # (JᵀJ)⁻¹ through the SVD of the scaled Jacobian for conditioning
+    js = jb * units[cols]
+    _, s, vt = np.linalg.svd(js, full_matrices=False)
+    inv_scaled = (vt.T / s**2) @ vt
+    cov = sigma_hat**2 * inv_scaled * np.outer(units[cols], units[cols])
+    std = np.full(x.shape, np.nan)
+    std[cols] = np.sqrt(np.diag(cov))
+    d = np.sqrt(np.diag(cov))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(d, d)
+    names = model.layout.names
+    pairs = tuple(
+        (names[cols[i]], names[cols[j]], float(corr[i, j]))
+        for i in range(cols.size)
+        for j in range(i + 1, cols.size)
+        if abs(corr[i, j]) > 0.9
+    )
+    o1 = float(np.exp(np.mean(np.log(s))) / np.sqrt(m_used)) if s.size else np.nan
+    chi2 = None
+    if model.sigma and dof > 0:
+        stat = ssr / model.sigma**2
+        chi2 = {
+            "statistic": float(stat),
+            "dof": int(dof),
+            "p_value": float(scipy.stats.chi2.sf(stat, dof)),
+            "ratio": float(stat / dof),
+        }
+    after = ResidualStats.of(np.where(keep, r_all, 0.0), model.row_pose, model.n_poses)
+    after = ResidualStats(
+        float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), after.per_pose_rms
+    )
+    return CalibrationResult(
+        model=model,
+        x=x,
+        std=std,
+        covariance=cov,
+        identifiability=ident,
+        before=before,
+        after=after,
+        residuals=r_all,
+        sigma_hat=sigma_hat,
+        dof=dof,
+        chi2=chi2,
+        correlations=pairs,
+        observability_o1=o1,
+        outlier_poses=outliers,
+        success=bool(sol.success),
+        status=int(sol.status),
+        message=str(sol.message),
+        nfev=int(sol.nfev),
+        method=method,
+        loss=loss,
+    )
