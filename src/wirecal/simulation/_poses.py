@@ -1,0 +1,39 @@
+"""Pose sampling within axis limits (SI: rad, m)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import DataError
+from wirecal.kinematics import RobotModel
+
+#: Range used for an unlimited revolute axis when drawing random poses [rad].
+UNLIMITED_RANGE = np.pi
+
+
+def axis_ranges(robot: RobotModel, fraction: float = 1.0) -> NDArray[np.float64]:
+    """Sampling ranges per axis, shape (n_axes, 2): the limits shrunk about their centre by
+    ``fraction``; unlimited axes get ±π."""
+    if not 0.0 < fraction <= 1.0:
+        raise DataError(f"fraction must be in (0, 1], got {fraction}")
+    lim = robot.limits.copy()
+    lim[~np.isfinite(lim[:, 0]), 0] = -UNLIMITED_RANGE
+    lim[~np.isfinite(lim[:, 1]), 1] = UNLIMITED_RANGE
+    centre = lim.mean(axis=1)
+    half = 0.5 * (lim[:, 1] - lim[:, 0]) * fraction
+    return np.stack([centre - half, centre + half], axis=1)
+
+
+def random_poses(
+    robot: RobotModel,
+    n: int,
+    rng: np.random.Generator | None = None,
+    *,
+    fraction: float = 1.0,
+    ranges: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """``n`` axis vectors drawn uniformly within the limits, shape (n, n_axes)."""
+    rng = np.random.default_rng() if rng is None else rng
+    r = axis_ranges(robot, fraction) if ranges is None else np.asarray(ranges, dtype=float)
+    return rng.uniform(r[:, 0], r[:, 1], size=(int(n), robot.n_axes))
