@@ -1,5 +1,66 @@
-"""Evaluation: ISO 9283 / GB/T 12642 metrics, accuracy statistics, compensation of targets."""
+"""Evaluation: ISO 9283 / GB/T 12642 metrics, accuracy statistics, test poses, base-frame
+registration by the axis-measurement method, and compensation of targets."""
 
 from __future__ import annotations
 
-__all__: list[str] = []
+from wirecal.evaluation._iso9283 import (
+    DistanceCharacteristics,
+    PoseAccuracy,
+    PoseRepeatability,
+    check_cycles,
+    distance_characteristics,
+    pose_accuracy,
+    pose_repeatability,
+)
+from wirecal.evaluation._registration import (
+    AxisRegistration,
+    check_single_axis_sweep,
+    register_by_axes,
+)
+from wirecal.evaluation._stats import (
+    ErrorStats,
+    distance_error_stats,
+    distance_errors,
+    error_stats,
+    pair_indices,
+    position_error_stats,
+    position_errors,
+)
+from wirecal.evaluation._test_poses import (
+    POSE_NAMES,
+    CycleProgram,
+    IsoCube,
+    cycle_program,
+    iso_cube,
+    iso_pose_offsets,
+)
+from wirecal.evaluation._validate import Validation, predicted_rms_error, validate
+
+__all__ = [
+    "POSE_NAMES",
+    "AxisRegistration",
+    "CycleProgram",
+    "DistanceCharacteristics",
+    "ErrorStats",
+    "IsoCube",
+    "PoseAccuracy",
+    "PoseRepeatability",
+    "Validation",
+    "check_cycles",
+    "check_single_axis_sweep",
+    "cycle_program",
+    "distance_characteristics",
+    "distance_error_stats",
+    "distance_errors",
+    "error_stats",
+    "iso_cube",
+    "iso_pose_offsets",
+    "pair_indices",
+    "pose_accuracy",
+    "pose_repeatability",
+    "position_error_stats",
+    "position_errors",
+    "predicted_rms_error",
+    "register_by_axes",
+    "validate",
+]

@@ -6,6 +6,16 @@ transforms ``(n, 4, 4)``, rotations ``(n, 3, 3)``, points ``(n, 3)``; SI units.
 
 from __future__ import annotations
 
+from wirecal.geometry._fit import (
+    CircleFit,
+    LineFit,
+    PlaneFit,
+    check_points,
+    fit_circle,
+    fit_line,
+    fit_plane,
+)
+from wirecal.geometry._registration import RigidFit, fit_rigid_transform
 from wirecal.geometry._se3 import (
     matrix_from_euler_zyx,
     pose_from_transform,
@@ -17,6 +27,15 @@ from wirecal.geometry._se3 import (
 )
 
 __all__ = [
+    "CircleFit",
+    "LineFit",
+    "PlaneFit",
+    "RigidFit",
+    "check_points",
+    "fit_circle",
+    "fit_line",
+    "fit_plane",
+    "fit_rigid_transform",
     "matrix_from_euler_zyx",
     "pose_from_transform",
     "rot_x",

@@ -6,9 +6,11 @@ All values SI (metres, radians); see DESIGN.md section 4.
 
 from __future__ import annotations
 
+from wirecal.identification._build import MODEL_KINDS, build_model
 from wirecal.identification._identifiability import (
     FixedParameter,
     Identifiability,
+    WeakDirection,
     analyse_identifiability,
     parameter_units,
 )
@@ -26,11 +28,13 @@ from wirecal.identification._solve import (
     ResidualStats,
     calibrate,
 )
+from wirecal.identification._wire_models import WireModel, point_distance_model
 
 __all__ = [
     "DH_PATTERNS",
     "LOSSES",
     "METHODS",
+    "MODEL_KINDS",
     "CalibrationResult",
     "DistanceModel",
     "FixedParameter",
@@ -38,8 +42,12 @@ __all__ = [
     "PositionModel",
     "ResidualModel",
     "ResidualStats",
+    "WeakDirection",
+    "WireModel",
     "analyse_identifiability",
+    "build_model",
     "calibrate",
     "distance_pairs",
     "parameter_units",
+    "point_distance_model",
 ]

@@ -68,6 +68,25 @@ def _combo_text(base: str, fixed: str, c: float) -> str:
 
 
 @dataclass(frozen=True)
+class WeakDirection:
+    """A combination of base-set parameters the data determine only poorly.
+
+    ``ratio`` = σ_i / σ_1 of the scaled base-set Jacobian; ``components`` are the largest
+    entries of the right singular vector (scaled units: 1 mm ↔ 1 mrad).
+    """
+
+    ratio: float
+    components: dict[str, float]
+
+    def describe(self) -> str:
+        names = ", ".join(self.components)
+        return (
+            f"weakly determined together: {names} (singular value {self.ratio:.1e} of the "
+            "largest; their standard deviations are large and strongly correlated)"
+        )
+
+
+@dataclass(frozen=True)
 class Identifiability:
     """Outcome of :func:`analyse_identifiability` on the free parameters.
 
@@ -96,9 +115,10 @@ class Identifiability:
     gap: float
     condition: float
     rtol: float
+    weak: tuple[WeakDirection, ...] = ()
 
     def messages(self) -> list[str]:
-        return [f.describe() for f in self.fixed]
+        return [f.describe() for f in self.fixed] + [w.describe() for w in self.weak]
 
 
 def analyse_identifiability(
@@ -107,6 +127,7 @@ def analyse_identifiability(
     free: ArrayLike,
     *,
     rtol: float = 1e-8,
+    weak_rtol: float = 1e-3,
 ) -> Identifiability:
     """Base parameter set of the free columns of ``jacobian`` (m, n_params).
 
@@ -114,6 +135,9 @@ def analyse_identifiability(
     ----------
     rtol : float
         Relative tolerance on the QR diagonal (|R_kk| ≤ rtol·|R_11| ⇒ dependent).
+    weak_rtol : float
+        Singular values of the base set below ``weak_rtol · σ_1`` are reported as weakly
+        determined directions (identifiable in exact arithmetic, poorly in practice).
     """
     jac = np.asarray(jacobian, dtype=float)
     free_m = np.asarray(free, dtype=bool)
@@ -172,4 +196,19 @@ def analyse_identifiability(
         }
         fixed.append(FixedParameter(layout.names[cols[k]], combo))
     cond = float(sv[0] / sv[rank - 1]) if rank > 0 else np.inf
-    return Identifiability(free_m, identifiable, tuple(fixed), rank, sv, gap, cond, rtol)
+    weak = []
+    if basis:
+        _, sb, vt = np.linalg.svd(jb, full_matrices=False)
+        for i in np.flatnonzero(sb < weak_rtol * sb[0]):
+            v = vt[i]
+            big = np.flatnonzero(np.abs(v) > 0.2)
+            order = big[np.argsort(-np.abs(v[big]))]
+            weak.append(
+                WeakDirection(
+                    float(sb[i] / sb[0]),
+                    {layout.names[cols[basis[j]]]: float(v[j]) for j in order},
+                )
+            )
+    return Identifiability(
+        free_m, identifiable, tuple(fixed), rank, sv, gap, cond, rtol, tuple(weak)
+    )

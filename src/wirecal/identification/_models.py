@@ -73,6 +73,7 @@ class ResidualModel:
     default_free: tuple[str, ...]
     name: str = "model"
     sigma: float | None = None  # stated noise per residual [m], for the chi-square test
+    default_fix: tuple[str, ...] = ()  # patterns fixed when the user gives no free list
     extra: dict = field(default_factory=dict, compare=False)
 
     @property

@@ -104,12 +104,9 @@ class CalibrationResult:
     def values(self) -> dict[str, float]:
         return self.layout.unpack(self.x)
 
-    def predicted_tcp_error(self, q: ArrayLike) -> Array:
-        """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].
-
-        Only the robot's base-set parameters enter; the measurement-frame parameters
-        describe the instrument, not the robot.
-        """
+    def robot_covariance(self, q: ArrayLike) -> tuple[Array, Array]:
+        """∂TCP/∂(identified robot parameters) at ``q``, shape (n, 3, r_robot), and their
+        covariance (r_robot, r_robot): the inputs of every TCP error prediction."""
         robot = self.model.robot
         qa = robot.check_axes(q)
         ident = np.flatnonzero(self.identifiability.identifiable)
@@ -117,13 +114,29 @@ class CalibrationResult:
         sel = np.isin(ident, robot_cols)
         cov = self.covariance[np.ix_(sel, sel)]
         jp = parameter_jacobian(robot, qa, self.model.robot_part(self.x))[:, :, robot_cols]
+        return jp, cov
+
+    def predicted_tcp_error(self, q: ArrayLike) -> Array:
+        """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].
+
+        Only the robot's base-set parameters enter; the measurement-frame parameters
+        describe the instrument, not the robot.
+        """
+        jp, cov = self.robot_covariance(q)
         var = np.einsum("nip,pq,niq->n", jp, cov, jp)
         return np.sqrt(np.maximum(var, 0.0))
 
 
 def _free_mask(model: ResidualModel, free, fix) -> NDArray[np.bool_]:
-    patterns = model.default_free if free is None else free
-    return model.layout.mask(free=patterns, fix=fix)
+    if free is None:
+        mask = model.layout.mask(free=model.default_free)
+        if model.default_fix:
+            mask &= ~model.layout.select(model.default_fix)
+    else:
+        mask = model.layout.mask(free=free)
+    if fix is not None:
+        mask &= ~model.layout.select(fix)
+    return mask
 
 
 def calibrate(

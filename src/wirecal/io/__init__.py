@@ -15,6 +15,30 @@ from wirecal.io._common import (
     length_factor,
     read_yaml,
 )
+from wirecal.io._dataset import Dataset
+from wirecal.io._measurements import (
+    load_column_mapping,
+    parse_column_mapping,
+    read_measurements,
+    write_measurements,
+    write_points,
+)
+from wirecal.io._result import (
+    calibrated_robot,
+    identification_block,
+    load_result_json,
+    result_to_dict,
+    save_result_json,
+)
+from wirecal.io._rig import (
+    builtin_rig_names,
+    dump_rig,
+    load_rig,
+    resolve_rig,
+    rig_from_dict,
+    rig_to_dict,
+    save_rig,
+)
 from wirecal.io._robot import (
     builtin_robot_names,
     dump_robot,
@@ -26,18 +50,36 @@ from wirecal.io._robot import (
 )
 
 __all__ = [
+    "Dataset",
     "Fields",
     "angle_factor",
     "atomic_open",
     "atomic_write",
     "atomic_write_text",
+    "builtin_rig_names",
     "builtin_robot_names",
+    "calibrated_robot",
+    "dump_rig",
     "dump_robot",
+    "identification_block",
     "length_factor",
+    "load_column_mapping",
+    "load_result_json",
+    "load_rig",
     "load_robot",
+    "parse_column_mapping",
+    "read_measurements",
     "read_yaml",
+    "resolve_rig",
     "resolve_robot",
+    "result_to_dict",
+    "rig_from_dict",
+    "rig_to_dict",
     "robot_from_dict",
     "robot_to_dict",
+    "save_result_json",
+    "save_rig",
     "save_robot",
+    "write_measurements",
+    "write_points",
 ]

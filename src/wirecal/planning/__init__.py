@@ -2,4 +2,6 @@
 
 from __future__ import annotations
 
-__all__: list[str] = []
+from wirecal.planning._sensitivity import sensitivity_coefficient, wrap_error
+
+__all__ = ["sensitivity_coefficient", "wrap_error"]

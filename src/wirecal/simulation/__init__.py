@@ -1,6 +1,65 @@
 """Simulation: virtual robot + rig + noise -> datasets; Monte-Carlo studies; the paper's
-scenario (SE4300, Tables 1 and 2)."""
+scenario (SE4300, Tables 1 and 2).
+
+Every stochastic function takes an explicit ``numpy.random.Generator``; same seed, same
+numbers.
+"""
 
 from __future__ import annotations
 
-__all__: list[str] = []
+from wirecal.simulation._campaign import (
+    SimulatedData,
+    average_rows,
+    simulate_tracker_data,
+    simulate_wire_data,
+)
+from wirecal.simulation._paper import (
+    PAPER_SYSTEMS,
+    PaperScenario,
+    low_sensitivity_poses,
+    paper_rigs,
+    paper_scenario,
+)
+from wirecal.simulation._poses import axis_ranges, random_poses
+from wirecal.simulation._run import (
+    SystemOutcome,
+    evaluate_system,
+    identify_system,
+    run_system,
+    simulate_system,
+    table1_rows,
+    table2_rows,
+)
+from wirecal.simulation._truth import (
+    PAPER_TABLE2_TRUE_MM_DEG,
+    draw_errors,
+    paper_true_se4300,
+    robot_with_errors,
+    robot_with_values,
+)
+
+__all__ = [
+    "PAPER_SYSTEMS",
+    "PAPER_TABLE2_TRUE_MM_DEG",
+    "PaperScenario",
+    "SimulatedData",
+    "SystemOutcome",
+    "average_rows",
+    "axis_ranges",
+    "draw_errors",
+    "evaluate_system",
+    "identify_system",
+    "low_sensitivity_poses",
+    "paper_rigs",
+    "paper_scenario",
+    "paper_true_se4300",
+    "random_poses",
+    "robot_with_errors",
+    "robot_with_values",
+    "run_system",
+    "simulate_system",
+    "simulate_tracker_data",
+    "simulate_wire_data",
+    "table1_rows",
+    "table2_rows",
+]

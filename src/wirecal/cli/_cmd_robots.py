@@ -1,0 +1,253 @@
+"""``wirecal robots``, ``wirecal show ROBOT`` and ``wirecal fk ROBOT AXES.csv -o POSES.csv``.
+
+mm and degrees exist here (the CLI edge) only; the library is called in SI units.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from pathlib import Path
+from typing import IO, Annotated
+
+import numpy as np
+import typer
+from numpy.typing import NDArray
+from rich.console import Console
+from rich.table import Table
+
+from wirecal._errors import DataError, FileFormatError
+from wirecal.cli._app import app
+from wirecal.geometry import pose_from_transform
+from wirecal.io import atomic_write, builtin_robot_names, load_robot
+from wirecal.kinematics import RobotModel, describe_structure, tcp_poses, tcp_positions
+
+_MM = 1e-3  # m per mm
+_DEG = math.pi / 180.0  # rad per degree
+_ANGLE_UNITS = {"deg": _DEG, "rad": 1.0}
+_POSE_COLUMNS = ("x", "y", "z", "rx", "ry", "rz")
+_RobotArg = Annotated[str, typer.Argument(help="Built-in robot name or path to a robot YAML file.")]
+
+
+def _console() -> Console:
+    # created per call so that the current sys.stdout is used (tests capture it)
+    # markup off: unit brackets such as "[mm]" are text, not rich style tags
+    return Console(width=120, highlight=False, markup=False)
+
+
+def _fixed(value: float, digits: int) -> str:
+    """``value`` with ``digits`` decimals, without a minus sign on a rounded zero."""
+    text = f"{value:.{digits}f}"
+    return text.lstrip("-") if float(text) == 0.0 else text
+
+
+def _fmt(value: float, digits: int = 3) -> str:
+    """Compact number for tables: trailing zeros dropped, ``inf`` for no limit."""
+    if math.isinf(value):
+        return "-inf" if value < 0 else "inf"
+    text = _fixed(value, digits)
+    return text.rstrip("0").rstrip(".") if "." in text else text
+
+
+@app.command("robots")
+def robots_command() -> None:
+    """List the built-in robots (name, DH convention, axes, source of the table)."""
+    table = Table(title="built-in robots", title_justify="left")
+    for column in ("name", "convention", "axes", "source"):
+        table.add_column(column, overflow="fold")
+    for name in builtin_robot_names():
+        robot = load_robot(name)
+        axes = f"{robot.n_axes} ({', '.join(robot.axis_names)})"
+        table.add_row(name, robot.convention, axes, robot.source)
+    _console().print(table)
+
+
+def _dh_table(robot: RobotModel) -> Table:
+    mdh = robot.convention == "mdh"
+    title = (
+        "modified DH (Craig): T = Rx(alpha) Tx(a) Ry(beta) Rz(theta) Tz(d); a, alpha of row i "
+        "are a_(i-1), alpha_(i-1)"
+        if mdh
+        else "standard DH: T = Rz(theta) Tz(d) Tx(a) Rx(alpha) Ry(beta)"
+    )
+    table = Table(title=title, title_justify="left")
+    for column in ("", "joint", "kind", "a [mm]", "d [mm]", "alpha [deg]", "theta [deg]"):
+        table.add_column(column, justify="left" if column in ("", "joint", "kind") else "right")
+    table.add_column("beta [deg]", justify="right")
+    for i, j in enumerate(robot.joints):
+        table.add_row(
+            f"j{i + 1}",
+            j.name,
+            j.kind,
+            _fmt(j.a / _MM),
+            _fmt(j.d / _MM),
+            _fmt(j.alpha / _DEG, 4),
+            _fmt(j.theta / _DEG, 4),
+            _fmt(j.beta / _DEG, 4),
+        )
+    return table
+
+
+def _axis_table(robot: RobotModel) -> Table:
+    table = Table(title="axes", title_justify="left")
+    for column in ("axis", "kind", "lower", "upper", "unit"):
+        table.add_column(column, justify="right" if column in ("lower", "upper") else "left")
+    for axis, revolute in zip(robot.axes, robot.revolute_axes, strict=True):
+        factor, unit = (_DEG, "deg") if revolute else (_MM, "mm")
+        lo, hi = axis.limits
+        table.add_row(
+            axis.name,
+            "revolute" if revolute else "prismatic",
+            _fmt(lo / factor),
+            _fmt(hi / factor),
+            unit,
+        )
+    return table
+
+
+def _coupling_lines(robot: RobotModel) -> list[str]:
+    lines = []
+    c = robot.coupling_matrix
+    for i, (joint, row) in enumerate(zip(robot.joints, c, strict=True)):
+        var, factor, unit = ("theta", _DEG, "deg") if joint.kind == "revolute" else ("d", _MM, "mm")
+        offset = joint.theta if joint.kind == "revolute" else joint.d
+        terms = "".join(
+            f" {'+' if row[k] >= 0 else '-'} {'' if abs(row[k]) == 1 else f'{abs(row[k]):g}·'}"
+            f"{robot.axes[k].name}"
+            for k in np.flatnonzero(row)
+        )
+        lines.append(f"j{i + 1} ({joint.name}): {var} = {_fmt(offset / factor, 4)} {unit}{terms}")
+    return lines
+
+
+@app.command("show")
+def show_command(
+    robot: _RobotArg,
+) -> None:
+    """Show a robot: DH table, axes and limits, coupling, tool, base, structure, TCP at zero."""
+    model = load_robot(robot)
+    console = _console()
+    console.print(f"{model.name}  ({model.n_joints} joints, {model.n_axes} axes)", style="bold")
+    if model.source:
+        console.print(f"source: {model.source}")
+    for key in ("assumed", "notes"):
+        if key in model.metadata:
+            console.print(f"{key}: {' '.join(str(model.metadata[key]).split())}")
+    console.print(_dh_table(model))
+    console.print(_axis_table(model))
+    console.print("coupling (joint variable from the axes):")
+    for line in _coupling_lines(model):
+        console.print(f"  {line}")
+    tool = ", ".join(_fmt(v / _MM) for v in model.tool)
+    console.print(f"tool (TCP in the flange frame) [mm]: [{tool}]")
+    base = [*(_fmt(v / _MM) for v in model.base[:3]), *(_fmt(v / _DEG, 4) for v in model.base[3:])]
+    console.print(
+        f"base (base2world, x y z [mm], rx ry rz [deg], Trans·Rz·Ry·Rx): [{', '.join(base)}]"
+    )
+    notes = describe_structure(model)
+    console.print("structure:" if notes else "structure: no parallel, coupled or fixed joints")
+    for note in notes:
+        console.print(f"  - {note}")
+    tcp = tcp_positions(model, np.zeros((1, model.n_axes)))[0] / _MM
+    console.print(f"TCP at all axes zero [mm]: ({', '.join(_fixed(v, 3) for v in tcp)})")
+
+
+def _read_axes_csv(
+    path: Path, robot: RobotModel, angle_unit: str
+) -> tuple[NDArray[np.float64], list[int]]:
+    """Axis values from a CSV with one column per axis name, shape (n_poses, n_axes) [SI],
+    and the file line of every row. ``,`` or ``;`` separated; revolute axes in
+    ``angle_unit``, prismatic axes in mm."""
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise FileFormatError(f"{path}: file not found") from None
+    except UnicodeDecodeError:
+        raise FileFormatError(f"{path}: not a UTF-8 text file") from None
+    lines = [
+        (k + 1, line)
+        for k, line in enumerate(text.splitlines())
+        if line.strip() and not line.lstrip().startswith("#")
+    ]
+    if not lines:
+        raise FileFormatError(f"{path}: empty file; expected a header row with the axis names")
+    delimiter = ";" if ";" in lines[0][1] else ","
+    rows = list(csv.reader(io.StringIO("\n".join(line for _, line in lines)), delimiter=delimiter))
+    header = [cell.strip() for cell in rows[0]]
+    duplicates = sorted({h for h in header if header.count(h) > 1})
+    if duplicates:
+        raise FileFormatError(f"{path}: header (line {lines[0][0]}): repeated columns {duplicates}")
+    missing = [a for a in robot.axis_names if a not in header]
+    if missing:
+        raise FileFormatError(
+            f"{path}: header (line {lines[0][0]}): missing column '{missing[0]}' for axis "
+            f"{missing[0]} of robot {robot.name}; expected columns {list(robot.axis_names)}, "
+            f"got {header}"
+        )
+    if len(rows) < 2:
+        raise FileFormatError(f"{path}: no data rows after the header")
+    columns = [header.index(a) for a in robot.axis_names]
+    factors = np.where(robot.revolute_axes, _ANGLE_UNITS[angle_unit], _MM)
+    units = [angle_unit if rev else "mm" for rev in robot.revolute_axes]
+    q = np.empty((len(rows) - 1, robot.n_axes))
+    for r, (row, (line_no, _)) in enumerate(zip(rows[1:], lines[1:], strict=True)):
+        if len(row) != len(header):
+            raise FileFormatError(
+                f"{path}: row {r + 1} (line {line_no}): expected {len(header)} cells as in the "
+                f"header, got {len(row)}"
+            )
+        for k, col in enumerate(columns):
+            cell = row[col].strip()
+            try:
+                value = float(cell)
+            except ValueError:
+                value = math.nan
+            if not math.isfinite(value):
+                raise FileFormatError(
+                    f"{path}: row {r + 1} (line {line_no}), column '{header[col]}': expected a "
+                    f"number [{units[k]}], got {cell!r}"
+                )
+            q[r, k] = value * factors[k]
+    return q, [n for n, _ in lines[1:]]
+
+
+@app.command("fk")
+def fk_command(
+    robot: _RobotArg,
+    axes_csv: Annotated[
+        Path,
+        typer.Argument(
+            help="CSV with one column per axis (named as in the robot), ',' or ';' separated."
+        ),
+    ],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Poses CSV to write.")],
+    angle_unit: Annotated[
+        str, typer.Option("--angle-unit", help="Unit of the revolute axis columns: deg or rad.")
+    ] = "deg",
+) -> None:
+    """Forward kinematics: TCP position x, y, z in mm and flange orientation rx, ry, rz in
+    degrees (Trans·Rz·Ry·Rx) for every row of AXES.csv. Prismatic axis columns are in mm."""
+    if angle_unit not in _ANGLE_UNITS:
+        raise DataError(f"--angle-unit: expected 'deg' or 'rad', got {angle_unit!r}")
+    model = load_robot(robot)
+    q, _ = _read_axes_csv(axes_csv, model, angle_unit)
+    pose = pose_from_transform(tcp_poses(model, q))
+    pose[:, :3] /= _MM
+    pose[:, 3:] /= _DEG
+
+    def write(fh: IO[str]) -> None:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(_POSE_COLUMNS)
+        writer.writerows([[_fixed(v, 6) for v in row] for row in pose])
+
+    atomic_write(output, write, mode="w", encoding="utf-8", newline="")
+    table = Table(
+        title=f"{len(pose)} poses of {model.name} written to {output} (first {min(5, len(pose))})",
+        title_justify="left",
+    )
+    for column, unit in zip(_POSE_COLUMNS, ("mm",) * 3 + ("deg",) * 3, strict=True):
+        table.add_column(f"{column} [{unit}]", justify="right")
+    for row in pose[:5]:
+        table.add_row(*(_fixed(v, 3) for v in row))
+    _console().print(table)

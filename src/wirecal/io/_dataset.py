@@ -1,0 +1,252 @@
+"""The in-memory measurement :class:`Dataset`: axis values with measured points and/or wire
+readings, all in SI units, with the file rows they came from.
+
+It depends on numpy only, so a lower layer can take it over unchanged if one needs it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError
+
+SPLITS = ("calibration", "validation", "")
+
+
+def _frozen(value: ArrayLike, dtype: Any = float) -> NDArray:
+    arr = np.array(value, dtype=dtype, copy=True)
+    arr.flags.writeable = False
+    return arr
+
+
+@dataclass(frozen=True, eq=False)
+class Dataset:
+    """Joint values with measured points and/or wire readings, in SI units.
+
+    Attributes
+    ----------
+    q : ndarray, shape (n_rows, n_axes)
+        Controller axis values [rad; m for prismatic axes].
+    points : ndarray, shape (n_rows, 3), or None
+        Measured TCP points in the measurement (tracker or rig) frame [m].
+    readings : ndarray, shape (n_rows, n_wires), or None
+        Wire readings [m]; NaN where a wire was not measured.
+    wire_names : tuple of str
+        Names of the reading columns, in the order of ``readings``.
+    point_ids : ndarray, shape (n_rows,)
+        Pose id of each row (int or str); repeated readings of one pose share it. Default:
+        each row its own id ``0 … n_rows − 1``.
+    split : ndarray of str, shape (n_rows,)
+        ``'calibration'``, ``'validation'`` or ``''`` (unmarked).
+    rows : ndarray of int, shape (n_rows,)
+        Line number of each row in ``file`` (for messages); default ``1 … n_rows``.
+    file : str
+        Where the data came from (``''`` in memory).
+    axis_names : tuple of str
+        Names of the columns of ``q``; default ``q1 … qn``.
+    counts : ndarray of int, shape (n_rows,)
+        Number of file rows behind each row (> 1 after :meth:`averaged`).
+    """
+
+    q: NDArray[np.float64]
+    points: NDArray[np.float64] | None = None
+    readings: NDArray[np.float64] | None = None
+    wire_names: tuple[str, ...] = ()
+    point_ids: NDArray[Any] | None = None
+    split: NDArray[np.str_] | None = None
+    rows: NDArray[np.int64] | None = None
+    file: str = ""
+    axis_names: tuple[str, ...] = ()
+    counts: NDArray[np.int64] | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        q = np.asarray(self.q, dtype=float)
+        if q.ndim != 2:
+            raise DataError(f"Dataset: q must have shape (n_rows, n_axes), got {q.shape}")
+        n = q.shape[0]
+        if not np.all(np.isfinite(q)):
+            raise DataError("Dataset: q must be finite numbers")
+        set_ = object.__setattr__
+        set_(self, "q", _frozen(q))
+        if self.points is not None:
+            pts = np.asarray(self.points, dtype=float)
+            if pts.shape != (n, 3):
+                raise DataError(f"Dataset: points must have shape ({n}, 3), got {pts.shape}")
+            set_(self, "points", _frozen(pts))
+        wires = tuple(str(w) for w in self.wire_names)
+        if self.readings is not None:
+            rd = np.asarray(self.readings, dtype=float)
+            if rd.ndim != 2 or rd.shape[0] != n:
+                raise DataError(f"Dataset: readings must have shape ({n}, n_wires), got {rd.shape}")
+            wires = wires or tuple(f"w{k + 1}" for k in range(rd.shape[1]))
+            if len(wires) != rd.shape[1]:
+                raise DataError(
+                    f"Dataset: {rd.shape[1]} reading columns but {len(wires)} wire names {wires}"
+                )
+            set_(self, "readings", _frozen(rd))
+        elif wires:
+            raise DataError(f"Dataset: wire names {wires} given without readings")
+        set_(self, "wire_names", wires)
+        axes = tuple(str(a) for a in self.axis_names) or tuple(
+            f"q{k + 1}" for k in range(q.shape[1])
+        )
+        if len(axes) != q.shape[1]:
+            raise DataError(f"Dataset: {q.shape[1]} axis columns but axis names {axes}")
+        set_(self, "axis_names", axes)
+        ids = np.arange(n) if self.point_ids is None else np.asarray(self.point_ids)
+        if ids.shape != (n,):
+            raise DataError(f"Dataset: point_ids must have shape ({n},), got {ids.shape}")
+        set_(self, "point_ids", _frozen(ids, ids.dtype))
+        split = np.full(n, "", dtype="<U11") if self.split is None else np.asarray(self.split)
+        if split.shape != (n,):
+            raise DataError(f"Dataset: split must have shape ({n},), got {split.shape}")
+        bad = ~np.isin(split, SPLITS)
+        if np.any(bad):
+            raise DataError(
+                f"Dataset: split must be 'calibration', 'validation' or '', "
+                f"got {str(split[np.argmax(bad)])!r}"
+            )
+        set_(self, "split", _frozen(split, "<U11"))
+        for name, default in (("rows", np.arange(1, n + 1)), ("counts", np.ones(n))):
+            value = getattr(self, name)
+            arr = default if value is None else np.asarray(value)
+            if arr.shape != (n,):
+                raise DataError(f"Dataset: {name} must have shape ({n},), got {arr.shape}")
+            set_(self, name, _frozen(arr, np.int64))
+        set_(self, "file", str(self.file))
+
+    # -- sizes ----------------------------------------------------------------------------
+    @property
+    def n_rows(self) -> int:
+        return int(self.q.shape[0])
+
+    @property
+    def n_axes(self) -> int:
+        return int(self.q.shape[1])
+
+    @property
+    def n_wires(self) -> int:
+        return len(self.wire_names)
+
+    def __len__(self) -> int:
+        return self.n_rows
+
+    def _replace(self, **changes: Any) -> Dataset:
+        values = {
+            f: getattr(self, f)
+            for f in (
+                "q",
+                "points",
+                "readings",
+                "wire_names",
+                "point_ids",
+                "split",
+                "rows",
+                "file",
+                "axis_names",
+                "counts",
+            )
+        }
+        values.update(changes)
+        return Dataset(**values)
+
+    # -- subsets --------------------------------------------------------------------------
+    def select(self, mask: ArrayLike) -> Dataset:
+        """The rows picked by a boolean mask, shape (n_rows,), or an integer index array."""
+        m = np.asarray(mask)
+        if m.dtype == bool and m.shape != (self.n_rows,):
+            raise DataError(f"select: boolean mask must have shape ({self.n_rows},), got {m.shape}")
+        if m.dtype != bool and not np.issubdtype(m.dtype, np.integer):
+            raise DataError(f"select: expected a boolean mask or integer indices, got {m.dtype}")
+
+        def pick(a: NDArray | None) -> NDArray | None:
+            return None if a is None else a[m]
+
+        return self._replace(
+            q=self.q[m],
+            points=pick(self.points),
+            readings=pick(self.readings),
+            point_ids=self.point_ids[m],
+            split=self.split[m],
+            rows=self.rows[m],
+            counts=self.counts[m],
+        )
+
+    def calibration(self, include_unmarked: bool = True) -> Dataset:
+        """Rows marked ``calibration`` (and, by default, unmarked rows)."""
+        mask = self.split == "calibration"
+        if include_unmarked:
+            mask |= self.split == ""
+        return self.select(mask)
+
+    def validation(self) -> Dataset:
+        """Rows marked ``validation``."""
+        return self.select(self.split == "validation")
+
+    def with_split(self, split: ArrayLike) -> Dataset:
+        """A copy with a new ``split`` column, shape (n_rows,)."""
+        return self._replace(split=np.asarray(split))
+
+    def with_random_split(
+        self, validation_fraction: float, rng: np.random.Generator | None = None
+    ) -> Dataset:
+        """Mark a random ``validation_fraction`` of the point ids ``validation``, the rest
+        ``calibration``; all rows of one id get the same mark.
+
+        The number of validation ids is ``round(validation_fraction * n_ids)``.
+        """
+        if not 0.0 <= validation_fraction <= 1.0:
+            raise DataError(f"validation_fraction must be in [0, 1], got {validation_fraction}")
+        rng = np.random.default_rng() if rng is None else rng
+        ids, inverse = np.unique(self.point_ids, return_inverse=True)
+        n_val = round(validation_fraction * len(ids))
+        is_val = np.zeros(len(ids), dtype=bool)
+        is_val[rng.choice(len(ids), size=n_val, replace=False)] = True
+        return self.with_split(np.where(is_val[inverse], "validation", "calibration"))
+
+    def averaged(self) -> Dataset:
+        """One row per point id (in order of first appearance): mean ``q`` and ``points``,
+        NaN-ignoring mean of ``readings`` (NaN where a wire has no reading in the group),
+        ``counts`` = rows merged, ``rows`` = the first row of each group.
+
+        Raises DataError if the rows of one id carry different ``split`` marks.
+        """
+        _, first, inverse = np.unique(self.point_ids, return_index=True, return_inverse=True)
+        order = np.argsort(first)
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        group = rank[inverse.ravel()]
+        first = first[order]
+        n_groups = len(first)
+        counts = np.bincount(group, weights=self.counts, minlength=n_groups)
+        disagree = self.split != self.split[first][group]
+        if np.any(disagree):
+            k = int(np.argmax(disagree))
+            j = int(first[group[k]])
+            raise DataError(
+                f"{self.file or 'dataset'}: row {self.rows[k]}: point {self.point_ids[k].item()!r} "
+                f"is marked {str(self.split[k])!r} but its row {self.rows[j]} is "
+                f"marked {str(self.split[j])!r}"
+            )
+
+        def mean(a: NDArray) -> NDArray:
+            # weighted by counts so that averaging averaged data gives the overall mean
+            w = np.where(np.isfinite(a), self.counts[:, None].astype(float), 0.0)
+            x = np.where(w > 0, a, 0.0) * w
+            sums = np.stack([np.bincount(group, x[:, k], n_groups) for k in range(a.shape[1])], 1)
+            n = np.stack([np.bincount(group, w[:, k], n_groups) for k in range(a.shape[1])], 1)
+            return np.divide(sums, n, out=np.full_like(sums, np.nan), where=n > 0)
+
+        return self._replace(
+            q=mean(self.q),
+            points=None if self.points is None else mean(self.points),
+            readings=None if self.readings is None else mean(self.readings),
+            point_ids=self.point_ids[first],
+            split=self.split[first],
+            rows=self.rows[first],
+            counts=counts.astype(np.int64),
+        )

@@ -1,0 +1,234 @@
+"""Rig files (DESIGN.md section 5): load and write ``rig.yaml``.
+
+Units are converted here and only here; the :class:`~wirecal.measurement.WireRig` inside is
+SI. Errors are one line naming the file and the field (:class:`FileFormatError`).
+
+A file::
+
+    name: paper-3wire
+    length_unit: mm
+    angle_unit: deg
+    placement: [1600, 0, -1300, 0, 0, 0]   # rig2base [x, y, z, rx, ry, rz] = Trans·Rz·Ry·Rx
+    side: +z                               # located points lie above the rig's xy-plane
+    range: [0, 5000]                       # sensor stroke [min, max]
+    wires:                                 # in the rig frame
+      - {name: w1, sensor: s1, anchor: [-1000, 0, 0], axis: [-1, 0, 0], pulley_radius: 15,
+         offset: 0, scale: 1}
+    noise: {sigma: 0.1, linearity: 0.5, resolution: 0.01}   # optional; numbers or lists
+
+``anchor`` is the lower tangent point of wire and pulley, ``axis`` the direction the wire
+travels along the swivel axis, ``offset`` the reading with the wire end at the anchor.
+Wires sharing a ``sensor`` are routings of one sensor, read one at a time (S3).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from wirecal._errors import FileFormatError, ModelError
+from wirecal.io._common import Fields, angle_factor, atomic_write_text, length_factor, read_yaml
+from wirecal.measurement import Wire, WireNoise, WireRig
+
+_TOP_KEYS = (
+    "name",
+    "length_unit",
+    "angle_unit",
+    "placement",
+    "side",
+    "range",
+    "wires",
+    "noise",
+    "source",
+    "notes",
+)
+_WIRE_KEYS = ("name", "sensor", "anchor", "axis", "pulley_radius", "offset", "scale")
+_NOISE_KEYS = ("sigma", "linearity", "resolution")
+
+
+def builtin_rig_names() -> list[str]:
+    """Names of the rigs shipped in ``wirecal/library`` (``rig-*.yaml``)."""
+    lib = resources.files("wirecal.library")
+    return sorted(
+        p.name[len("rig-") : -len(".yaml")]
+        for p in lib.iterdir()
+        if p.name.startswith("rig-") and p.name.endswith(".yaml")
+    )
+
+
+def resolve_rig(spec: str | os.PathLike[str]) -> Path:
+    """A file path, or the path of the built-in rig named ``spec``."""
+    p = Path(spec)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    if str(spec) in builtin_rig_names():
+        return Path(str(resources.files("wirecal.library") / f"rig-{spec}.yaml"))
+    raise FileFormatError(
+        f"{spec}: no such rig file and no built-in rig of that name "
+        f"(built-in: {', '.join(builtin_rig_names())})"
+    )
+
+
+def load_rig(spec: str | os.PathLike[str]) -> WireRig:
+    """Load a rig from a YAML path or a built-in name (``paper-3wire``, …)."""
+    path = resolve_rig(spec)
+    return rig_from_dict(read_yaml(path), str(path))
+
+
+def _noise(top: Fields, lf: float, n_wires: int) -> WireNoise | None:
+    if not top.has("noise"):
+        return None
+    nf = top.sub("noise")
+    for key in nf.unknown(_NOISE_KEYS):
+        raise nf.error(key, f"unknown noise field; expected one of {', '.join(_NOISE_KEYS)}")
+    values: dict[str, Any] = {}
+    for key in ("sigma", "linearity"):
+        if not nf.has(key):
+            continue
+        if isinstance(nf.get(key), list):
+            vec = nf.vector(key, n_wires)
+            values[key] = tuple(v * lf for v in vec)
+        else:
+            values[key] = nf.number(key) * lf
+    values["resolution"] = nf.number("resolution", 0.0) * lf
+    try:
+        return WireNoise(**values)
+    except ModelError as exc:
+        raise top.error("noise", str(exc)) from None
+
+
+def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
+    """Build a :class:`WireRig` from the parsed YAML mapping (units converted to SI)."""
+    top = Fields(data, file)
+    for key in top.unknown(_TOP_KEYS):
+        raise top.error(key, f"unknown field; expected one of {', '.join(_TOP_KEYS)}")
+    lf = length_factor(top.require("length_unit", "'mm' or 'm'"), f"{file}: field 'length_unit'")
+    af = angle_factor(top.require("angle_unit", "'deg' or 'rad'"), f"{file}: field 'angle_unit'")
+    name = top.string("name", Path(file).stem)
+    p = top.vector("placement", 6, [0.0] * 6)
+    placement = (*(v * lf for v in p[:3]), *(v * af for v in p[3:]))
+    side = top.choice("side", ("+z", "-z"), "+z")
+    lo, hi = top.vector("range", 2, [0.0, math.inf]) if top.has("range") else (0.0, math.inf)
+    if not lo < hi:
+        raise top.error("range", f"expected [min, max] with min < max, got [{lo}, {hi}]")
+    wires = []
+    for wf in top.items("wires"):
+        for key in wf.unknown(_WIRE_KEYS):
+            raise wf.error(key, f"unknown wire field; expected one of {', '.join(_WIRE_KEYS)}")
+        wname = wf.string("name", f"w{len(wires) + 1}")
+        axis = wf.vector("axis", 3)
+        if math.sqrt(sum(v * v for v in axis)) < 1e-12:
+            raise wf.error("axis", f"wire {wname!r}: axis has zero length, got {axis}")
+        radius = wf.number("pulley_radius")
+        if radius < 0:
+            raise wf.error("pulley_radius", f"expected a radius >= 0, got {radius}")
+        scale = wf.number("scale", 1.0)
+        if scale <= 0:
+            raise wf.error("scale", f"expected a scale > 0, got {scale}")
+        wires.append(
+            Wire(
+                name=wname,
+                anchor=tuple(v * lf for v in wf.vector("anchor", 3)),  # type: ignore[arg-type]
+                axis=tuple(axis),  # type: ignore[arg-type]
+                radius=radius * lf,
+                offset=wf.number("offset", 0.0) * lf,
+                scale=scale,
+                sensor=wf.string("sensor", wname),
+            )
+        )
+    if not wires:
+        raise top.error("wires", "expected at least one wire")
+    names = [w.name for w in wires]
+    if len(set(names)) != len(names):
+        raise top.error("wires", f"wire names must be unique, got {names}")
+    try:
+        return WireRig(
+            name=name,
+            wires=tuple(wires),
+            rig2base=placement,
+            side=side,  # type: ignore[arg-type]
+            reading_range=(lo * lf, hi * lf),
+            noise=_noise(top, lf, len(wires)),
+        )
+    except ModelError as exc:
+        raise FileFormatError(f"{file}: {exc}") from None
+
+
+def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> dict[str, Any]:
+    """The YAML mapping of ``rig`` in the given units (full float precision)."""
+    lf = 1.0 / length_factor(length_unit)
+    af = 1.0 / angle_factor(angle_unit)
+    out: dict[str, Any] = {
+        "name": rig.name,
+        "length_unit": length_unit,
+        "angle_unit": angle_unit,
+        "placement": [
+            *(float(v * lf) for v in rig.rig2base[:3]),
+            *(float(v * af) for v in rig.rig2base[3:]),
+        ],
+        "side": "+z" if rig.side > 0 else "-z",
+    }
+    lo, hi = rig.reading_range
+    if lo != 0.0 or math.isfinite(hi):
+        out["range"] = [float(lo * lf), float(hi * lf)]
+    out["wires"] = [
+        {
+            "name": w.name,
+            **({"sensor": w.sensor} if w.sensor != w.name else {}),
+            "anchor": [float(v * lf) for v in w.anchor],
+            "axis": [float(v) for v in w.axis],
+            "pulley_radius": float(w.radius * lf),
+            "offset": float(w.offset * lf),
+            "scale": float(w.scale),
+        }
+        for w in rig.wires
+    ]
+    if rig.noise is not None:
+
+        def conv(v: float | tuple[float, ...]) -> float | list[float]:
+            return [float(x * lf) for x in v] if isinstance(v, tuple) else float(v * lf)
+
+        out["noise"] = {
+            "sigma": conv(rig.noise.sigma),
+            "linearity": conv(rig.noise.linearity),
+            "resolution": float(rig.noise.resolution * lf),
+        }
+    return out
+
+
+class _FlowListDumper(yaml.SafeDumper):
+    pass
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(isinstance(v, int | float | str) for v in data) and len(data) <= 8
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_FlowListDumper.add_representer(list, _represent_list)
+
+
+def dump_rig(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> str:
+    """YAML text of ``rig``."""
+    return yaml.dump(
+        rig_to_dict(rig, length_unit, angle_unit),
+        Dumper=_FlowListDumper,
+        sort_keys=False,
+        allow_unicode=True,
+        width=100,
+    )
+
+
+def save_rig(
+    rig: WireRig,
+    path: str | os.PathLike[str],
+    length_unit: str = "mm",
+    angle_unit: str = "deg",
+) -> None:
+    """Write ``rig`` to ``path`` atomically."""
+    atomic_write_text(path, dump_rig(rig, length_unit, angle_unit))

@@ -1,0 +1,401 @@
+"""Wire rigs: sets of wires in a rig frame placed in the robot base frame (S1, S2, S3, S14).
+
+A :class:`WireRig` holds its wires in the rig frame and the placement ``rig2base`` as a
+6-vector ``[x, y, z, rx, ry, rz]`` (``Trans·Rz·Ry·Rx``, metres and radians). Parameter names
+follow DESIGN.md §3: ``rig.x … rig.rz``, then for every wire ``<wire>.anchor.x/y/z``,
+``<wire>.offset``, ``<wire>.scale``, ``<wire>.axis.az``, ``<wire>.axis.el``, ``<wire>.radius``.
+
+:func:`rig_readings` and :func:`rig_jacobians` are vectorised over points and wires: readings
+``(n_points, n_wires)``, ∂reading/∂TCP in the base frame ``(n_points, n_wires, 3)``,
+∂reading/∂rig parameters ``(n_points, n_wires, n_rig_params)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError, ModelError
+from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z
+from wirecal.measurement._noise import WireNoise
+from wirecal.measurement._wire import (
+    WIRE_FIELDS,
+    Wire,
+    evaluate_wires,
+    wire_parameter_gradients,
+)
+
+Array = NDArray[np.float64]
+
+#: Names of the placement parameters of a rig (rig2base).
+RIG_FIELDS: tuple[str, ...] = ("x", "y", "z", "rx", "ry", "rz")
+
+# Unit vectors at 180°, 300° and 60° (wire 1 at −x as in the paper's Fig. 1), written exactly.
+_TRIAD = np.array(
+    [[-1.0, 0.0, 0.0], [0.5, -math.sqrt(3.0) / 2.0, 0.0], [0.5, math.sqrt(3.0) / 2.0, 0.0]]
+)
+
+
+def _side_value(side: int | str) -> int:
+    if side in (1, "+z", "+1", "z"):
+        return 1
+    if side in (-1, "-z", "-1"):
+        return -1
+    raise ModelError(f"rig side: expected '+z' or '-z', got {side!r}")
+
+
+@dataclass(frozen=True)
+class WireRig:
+    """A draw-wire measurement rig (SI units).
+
+    Attributes
+    ----------
+    name : str
+    wires : tuple of Wire — in the rig frame
+    rig2base : tuple of 6 float — placement [x, y, z, rx, ry, rz] [m, rad]
+    side : int — +1 or −1: located points lie on this side of the rig's xy-plane
+    reading_range : tuple of 2 float — sensor stroke [min, max] of a reading [m]
+        (``range`` in rig files)
+    noise : WireNoise or None — reading noise, for simulation and weighting
+    """
+
+    name: str
+    wires: tuple[Wire, ...]
+    rig2base: tuple[float, ...] = (0.0,) * 6
+    side: int = 1
+    reading_range: tuple[float, float] = (0.0, math.inf)
+    noise: WireNoise | None = None
+
+    def __post_init__(self) -> None:
+        wires = tuple(self.wires)
+        if not wires:
+            raise ModelError(f"rig {self.name!r}: expected at least one wire")
+        names = [w.name for w in wires]
+        if len(set(names)) != len(names):
+            raise ModelError(f"rig {self.name!r}: wire names must be unique, got {names}")
+        placement = np.asarray(self.rig2base, dtype=float)
+        if placement.shape != (6,) or not np.all(np.isfinite(placement)):
+            raise ModelError(
+                f"rig {self.name!r}: rig2base must be 6 finite numbers [x, y, z, rx, ry, rz], "
+                f"got {self.rig2base!r}"
+            )
+        lo, hi = (float(v) for v in self.reading_range)
+        if not lo < hi:
+            raise ModelError(f"rig {self.name!r}: reading range must be [min, max] with min < max")
+        object.__setattr__(self, "wires", wires)
+        object.__setattr__(self, "rig2base", tuple(placement.tolist()))
+        object.__setattr__(self, "side", _side_value(self.side))
+        object.__setattr__(self, "reading_range", (lo, hi))
+
+    @property
+    def n_wires(self) -> int:
+        return len(self.wires)
+
+    @property
+    def wire_names(self) -> tuple[str, ...]:
+        return tuple(w.name for w in self.wires)
+
+    @property
+    def occasions(self) -> tuple[int, ...]:
+        """Reading occasion of each wire: its index among the routings of its sensor.
+
+        Wires sharing a sensor (S3) are read one at a time, so the robot revisits the pose
+        for each; wires with the same occasion see the same physical robot position.
+        """
+        seen: dict[str, int] = {}
+        out = []
+        for w in self.wires:
+            out.append(seen.get(w.sensor, 0))
+            seen[w.sensor] = out[-1] + 1
+        return tuple(out)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """``rig.x … rig.rz`` then ``<wire>.<field>`` for every field of WIRE_FIELDS."""
+        names = [f"rig.{f}" for f in RIG_FIELDS]
+        for w in self.wires:
+            names.extend(f"{w.name}.{f}" for f in WIRE_FIELDS)
+        return tuple(names)
+
+    def parameter_values(self) -> Array:
+        """Parameter vector in the order of :attr:`parameter_names` (SI)."""
+        return np.concatenate([self.rig2base, *(w.parameter_values() for w in self.wires)])
+
+    def with_parameters(self, values: ArrayLike) -> WireRig:
+        """A new rig with every parameter replaced (order of :attr:`parameter_names`)."""
+        v = np.asarray(values, dtype=float)
+        n = len(self.parameter_names)
+        if v.shape != (n,):
+            raise DataError(f"rig {self.name!r}: expected {n} parameter values, got {v.shape}")
+        k = len(WIRE_FIELDS)
+        wires = tuple(
+            w.with_parameters(v[6 + i * k : 6 + (i + 1) * k]) for i, w in enumerate(self.wires)
+        )
+        return replace(self, rig2base=tuple(v[:6]), wires=wires)
+
+    def rotation(self) -> Array:
+        """Rotation of rig2base, shape (3, 3)."""
+        return matrix_from_euler_zyx(*self.rig2base[3:])
+
+    def arrays(self) -> tuple[Array, Array, Array, Array, Array]:
+        """Stacked anchors (k, 3), axes (k, 3), radii, offsets, scales (k,) in the rig frame."""
+        w = self.wires
+        return (
+            np.array([x.anchor for x in w]),
+            np.array([x.axis for x in w]),
+            np.array([x.radius for x in w]),
+            np.array([x.offset for x in w]),
+            np.array([x.scale for x in w]),
+        )
+
+    def to_rig(self, points_in_base: ArrayLike) -> Array:
+        """Points from the base frame to the rig frame, (n, 3) [m]."""
+        p = _points(points_in_base)
+        return (p - np.asarray(self.rig2base[:3])) @ self.rotation()
+
+    def to_base(self, points_in_rig: ArrayLike) -> Array:
+        """Points from the rig frame to the base frame, (n, 3) [m]."""
+        return _points(points_in_rig) @ self.rotation().T + np.asarray(self.rig2base[:3])
+
+
+def _points(points: ArrayLike) -> Array:
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise DataError(f"points: expected shape (n_points, 3), got {p.shape}")
+    if not np.all(np.isfinite(p)):
+        i = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
+        raise DataError(f"point {i}: expected finite coordinates, got {p[i].tolist()}")
+    return p
+
+
+def _evaluate(rig: WireRig, tcp_in_base: ArrayLike):
+    p_rig = rig.to_rig(tcp_in_base)
+    anchors, axes, radii, offsets, scales = rig.arrays()
+    ev = evaluate_wires(p_rig, anchors, axes, radii, offsets, scales)
+    if np.any(ev.inside):
+        i, k = (int(v[0]) for v in np.nonzero(ev.inside))
+        raise DataError(
+            f"point {i}: inside the pulley of wire {rig.wires[k].name!r} "
+            "(or at its anchor): no wire path reaches it"
+        )
+    return ev, axes, scales
+
+
+def rig_readings(rig: WireRig, tcp_in_base: ArrayLike) -> Array:
+    """Readings of every wire of ``rig`` at TCP positions.
+
+    Parameters
+    ----------
+    rig : WireRig
+    tcp_in_base : array_like, shape (n_points, 3) — targets in the base frame [m]
+
+    Returns
+    -------
+    ndarray, shape (n_points, n_wires) — readings [m]
+    """
+    return _evaluate(rig, tcp_in_base)[0].reading
+
+
+def rig_jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
+    """Readings and analytic Jacobians wrt the TCP (base frame) and the rig parameters.
+
+    Returns
+    -------
+    readings : ndarray, shape (n_points, n_wires) [m]
+    d_point : ndarray, shape (n_points, n_wires, 3) — ∂reading/∂TCP in the base frame
+    d_params : ndarray, shape (n_points, n_wires, n_rig_params) — columns in the order of
+        ``rig.parameter_names``; each wire depends only on ``rig.*`` and its own block.
+    """
+    ev, axes, scales = _evaluate(rig, tcp_in_base)
+    rot = rig.rotation()
+    g_rig = scales[None, :, None] * ev.direction
+    g_base = g_rig @ rot.T
+    n, k = ev.reading.shape
+    nf = len(WIRE_FIELDS)
+    d_params = np.zeros((n, k, 6 + k * nf))
+    d_params[..., 0:3] = -g_base
+    # rig2base = Trans·Rz·Ry·Rx: rotating by dθ about ω (base frame) moves the rig frame,
+    # so ∂l/∂θ = −g·(ω × (P − t)) with ω_rx = Rz Ry x̂, ω_ry = Rz ŷ, ω_rz = ẑ
+    rx, ry, rz = rig.rig2base[3:]
+    del rx
+    omegas = np.stack(
+        [
+            rot_z(rz) @ rot_y(ry) @ np.array([1.0, 0.0, 0.0]),
+            rot_z(rz) @ np.array([0.0, 1.0, 0.0]),
+            np.array([0.0, 0.0, 1.0]),
+        ]
+    )
+    lever = _points(tcp_in_base) - np.asarray(rig.rig2base[:3])
+    cross = np.cross(omegas[None, :, :], lever[:, None, :])  # (n, 3, 3)
+    d_params[..., 3:6] = -np.einsum("nkj,naj->nka", g_base, cross)
+    grads = wire_parameter_gradients(ev, axes, scales)
+    for i in range(k):  # loop over wires (a handful), not over points
+        d_params[:, i, 6 + i * nf : 6 + (i + 1) * nf] = grads[:, i]
+    return ev.reading, g_base, d_params
+
+
+# --- constructors of the paper's systems ------------------------------------------------
+
+
+def rig_nwire(
+    anchors: ArrayLike,
+    axes: ArrayLike,
+    radius: float | Sequence[float],
+    *,
+    offsets: float | Sequence[float] = 0.0,
+    scales: float | Sequence[float] = 1.0,
+    names: Sequence[str] | None = None,
+    sensors: Sequence[str] | None = None,
+    rig2base: Sequence[float] = (0.0,) * 6,
+    side: int | str = "+z",
+    reading_range: tuple[float, float] = (0.0, math.inf),
+    noise: WireNoise | None = None,
+    name: str = "nwire",
+) -> WireRig:
+    """Rig of any number of wires (S14, CompuGauge-like; also the base of the others).
+
+    Parameters
+    ----------
+    anchors : array_like, shape (k, 3) — reference points A in the rig frame [m]
+    axes : array_like, shape (k, 3) — directions the wires travel along the swivel axes
+    radius : float or sequence of k floats — pulley radii [m]
+    offsets, scales : float or sequence of k floats
+    names : sequence of str, default ``w1 … wk``
+    sensors : sequence of str, default one sensor per wire
+    """
+    a = np.asarray(anchors, dtype=float)
+    u = np.asarray(axes, dtype=float)
+    if a.ndim != 2 or a.shape[1] != 3 or u.shape != a.shape:
+        raise ModelError(f"anchors and axes: expected two (k, 3) arrays, got {a.shape}, {u.shape}")
+    k = a.shape[0]
+
+    def per(v: float | Sequence[float], what: str) -> list[float]:
+        arr = np.broadcast_to(np.asarray(v, dtype=float), (k,)) if np.ndim(v) == 0 else v
+        if len(arr) != k:
+            raise ModelError(f"{what}: expected {k} values, got {len(arr)}")
+        return [float(x) for x in arr]
+
+    names_ = list(names) if names is not None else [f"w{i + 1}" for i in range(k)]
+    sensors_ = list(sensors) if sensors is not None else names_
+    if len(names_) != k or len(sensors_) != k:
+        raise ModelError(f"names and sensors: expected {k} each")
+    wires = tuple(
+        Wire(n, tuple(a[i]), tuple(u[i]), r, o, s, sn)
+        for i, (n, sn, r, o, s) in enumerate(
+            zip(
+                names_,
+                sensors_,
+                per(radius, "radius"),
+                per(offsets, "offsets"),
+                per(scales, "scales"),
+                strict=True,
+            )
+        )
+    )
+    return WireRig(name, wires, tuple(rig2base), side, reading_range, noise)  # type: ignore[arg-type]
+
+
+def rig_1d(
+    origin: Sequence[float] = (2.0, 0.0, 0.0),
+    axis: Sequence[float] = (-1.0, 0.0, 0.0),
+    radius: float = 0.015,
+    *,
+    offset: float = 0.0,
+    reading_range: tuple[float, float] = (0.0, math.inf),
+    noise: WireNoise | None = None,
+    name: str = "paper-1d",
+) -> WireRig:
+    """Single-wire 1D system (S2): reference point O in the base frame, one pulley.
+
+    The paper (sensitivity analysis and S8) uses O = (2000, 0, 0) mm, r = 15 mm and the
+    swivel axis along x; here the wire travels from O toward the robot (−x), so a target on
+    the x axis between robot and O is read without wrap. The rig frame is O with the base
+    orientation.
+    """
+    return rig_nwire(
+        [[0.0, 0.0, 0.0]],
+        [axis],
+        radius,
+        offsets=offset,
+        names=["w1"],
+        rig2base=(*origin, 0.0, 0.0, 0.0),
+        reading_range=reading_range,
+        noise=noise,
+        name=name,
+    )
+
+
+def rig_3wire(
+    a: float,
+    radius: float,
+    *,
+    offsets: float | Sequence[float] = 0.0,
+    rig2base: Sequence[float] = (0.0,) * 6,
+    side: int | str = "+z",
+    reading_range: tuple[float, float] = (0.0, math.inf),
+    noise: WireNoise | None = None,
+    name: str = "paper-3wire",
+) -> WireRig:
+    """Three-wire 3D system (S1): anchors at 120° on a circle of radius ``a`` [m].
+
+    As in the paper's Fig. 1, wire 1 is at A1 = (−a, 0, 0) and the anchors A2, A3 follow at
+    +120° steps; each wire travels outward along the line O→Ai (the sensors sit near the
+    centre), so the pulley plane contains O, Ai and the target, as in eq. (2).
+    """
+    radial = _TRIAD.copy()
+    return rig_nwire(
+        a * radial,
+        radial,
+        radius,
+        offsets=offsets,
+        rig2base=rig2base,
+        side=side,
+        reading_range=reading_range,
+        noise=noise,
+        name=name,
+    )
+
+
+def rig_multiplexed(
+    a: float,
+    radius: float,
+    *,
+    offset: float = 0.0,
+    rig2base: Sequence[float] = (0.0,) * 6,
+    side: int | str = "+z",
+    reading_range: tuple[float, float] = (0.0, math.inf),
+    noise: WireNoise | None = None,
+    name: str = "paper-multiplexed",
+) -> WireRig:
+    """Single-wire multiplexed 3D system (S3): one sensor, routings 1, 1+2, 1+3.
+
+    Turning mechanisms at A1 = (−a, 0, 0) and A2, A3 at ±120° on the circle of radius
+    ``a``. The wire enters mechanism 1 travelling inward (+x). For routing 1+2 it leaves
+    pulley 1 toward A2; mechanism 2's swivel axis is that tangent line (the paper: "the
+    axes of mechanisms 2 and 3 extended are tangent to the pulley of mechanism 1"), so each
+    routing is one wire with reference point Ai and axis ui, and the fixed length from A1 to
+    Ai joins its offset: offset_1i = offset + (r φ + L of pulley 1 toward Ai).
+    """
+    radial = _TRIAD.copy()
+    anchors = a * radial
+    u1 = np.array([1.0, 0.0, 0.0])
+    first = evaluate_wires(anchors[1:], anchors[:1], u1[None], [radius], [0.0], [1.0])
+    axes = np.vstack([u1, first.direction[:, 0]])
+    offsets = [offset, offset + first.raw[0, 0], offset + first.raw[1, 0]]
+    return rig_nwire(
+        anchors,
+        axes,
+        radius,
+        offsets=offsets,
+        names=["w1", "w12", "w13"],
+        sensors=["s1", "s1", "s1"],
+        rig2base=rig2base,
+        side=side,
+        reading_range=reading_range,
+        noise=noise,
+        name=name,
+    )

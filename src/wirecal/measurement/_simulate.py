@@ -1,0 +1,103 @@
+"""Simulated wire readings: systematic rig errors, repeatability, noise, averaging.
+
+The paper's S8 scenario: the robot repeats each calibration point within a 1 mm sphere and
+every reading is the mean of 5; wires of one multiplexed sensor (S3) are read on separate
+visits of the pose, so each routing sees its own repeatability draw.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError
+from wirecal.measurement._noise import WireNoise, add_reading_noise, points_in_sphere
+from wirecal.measurement._rig import WireRig, rig_readings
+
+Array = NDArray[np.float64]
+
+
+def rig_with_errors(
+    rig: WireRig,
+    *,
+    offset: ArrayLike = 0.0,
+    scale: ArrayLike = 0.0,
+    radius: ArrayLike = 0.0,
+) -> WireRig:
+    """The "true" rig: per-wire offset errors [m], relative scale errors, radius errors [m].
+
+    ``scale`` is relative: a true scale of ``nominal · (1 + scale)``.
+    """
+    k = rig.n_wires
+    o, s, r = (np.broadcast_to(np.asarray(v, dtype=float), (k,)) for v in (offset, scale, radius))
+    wires = tuple(
+        replace(w, offset=w.offset + o[i], scale=w.scale * (1.0 + s[i]), radius=w.radius + r[i])
+        for i, w in enumerate(rig.wires)
+    )
+    return replace(rig, wires=wires)
+
+
+def draw_rig_errors(
+    rig: WireRig,
+    *,
+    offset_sigma: float = 0.0,
+    scale_sigma: float = 0.0,
+    radius_sigma: float = 0.0,
+    rng: np.random.Generator | None = None,
+) -> WireRig:
+    """A true rig with Gaussian per-wire offset [m], relative scale and radius [m] errors."""
+    gen = np.random.default_rng() if rng is None else rng
+    k = rig.n_wires
+    dr = gen.normal(size=k) * radius_sigma
+    return rig_with_errors(
+        rig,
+        offset=gen.normal(size=k) * offset_sigma,
+        scale=gen.normal(size=k) * scale_sigma,
+        radius=np.maximum(dr, -np.array([w.radius for w in rig.wires])),
+    )
+
+
+def simulate_readings(
+    rig: WireRig,
+    tcp_in_base: ArrayLike,
+    *,
+    noise: WireNoise | None = None,
+    repeatability: float = 0.0,
+    n_repeats: int = 1,
+    rng: np.random.Generator | None = None,
+) -> Array:
+    """Simulated readings of ``rig`` at commanded TCP positions, averaged over repeats.
+
+    Parameters
+    ----------
+    rig : WireRig — the true rig (see :func:`rig_with_errors`)
+    tcp_in_base : array_like, shape (n_points, 3) — commanded TCP positions [m]
+    noise : WireNoise, optional — default ``rig.noise`` (none if that is None)
+    repeatability : float — radius ρ of the sphere the attained TCP lies in [m]
+    n_repeats : int — readings averaged per wire (the paper: 5)
+    rng : numpy.random.Generator or None
+
+    Returns
+    -------
+    ndarray, shape (n_points, n_wires) — mean readings [m]
+    """
+    gen = np.random.default_rng() if rng is None else rng
+    p = np.asarray(tcp_in_base, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise DataError(f"tcp_in_base: expected shape (n_points, 3), got {p.shape}")
+    if n_repeats < 1:
+        raise DataError(f"n_repeats: expected >= 1, got {n_repeats}")
+    noise = rig.noise if noise is None else noise
+    occasions = np.asarray(rig.occasions)
+    n_occ = int(occasions.max()) + 1
+    total = np.zeros((p.shape[0], rig.n_wires))
+    for _ in range(n_repeats):  # a handful of repeats; each is vectorised over points
+        attained = points_in_sphere(p, repeatability, n_occ, gen)  # (n, n_occ, 3)
+        exact = np.empty_like(total)
+        for occ in range(n_occ):
+            cols = occasions == occ
+            exact[:, cols] = rig_readings(rig, attained[:, occ])[:, cols]
+        total += exact if noise is None else add_reading_noise(exact, noise, gen)
+    return total / n_repeats

@@ -1,0 +1,123 @@
+"""Point measurement systems: laser trackers, and located wire points treated alike.
+
+A :class:`PointSystem` reports 3-D points in its own frame; ``frame2base`` (6-vector
+``[x, y, z, rx, ry, rz]``, ``Trans·Rz·Ry·Rx``, SI) places that frame in the robot base frame.
+The identification ``position`` model compares measured points with FK mapped into the
+system frame and identifies the placement (parameters ``<prefix>.x … <prefix>.rz``). A laser
+tracker (prefix ``tracker``) and the points located by a wire rig (prefix ``rig``, frame =
+rig frame, placement = ``rig2base``) are both a PointSystem.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError, ModelError
+from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z
+from wirecal.measurement._rig import RIG_FIELDS, WireRig
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PointSystem:
+    """A measurement system that reports points in its own frame (SI units).
+
+    Attributes
+    ----------
+    name : str
+    frame2base : tuple of 6 float — placement [x, y, z, rx, ry, rz] [m, rad]
+    prefix : str — parameter-name prefix (``tracker`` → ``tracker.x … tracker.rz``)
+    sigma : float — standard deviation of each measured coordinate [m]
+    """
+
+    name: str
+    frame2base: tuple[float, ...] = (0.0,) * 6
+    prefix: str = "tracker"
+    sigma: float = 0.0
+
+    def __post_init__(self) -> None:
+        p = np.asarray(self.frame2base, dtype=float)
+        if p.shape != (6,) or not np.all(np.isfinite(p)):
+            raise ModelError(
+                f"{self.name!r}: frame2base must be 6 finite numbers, got {self.frame2base!r}"
+            )
+        if not math.isfinite(self.sigma) or self.sigma < 0:
+            raise ModelError(f"{self.name!r}: sigma must be >= 0 m, got {self.sigma!r}")
+        object.__setattr__(self, "frame2base", tuple(p.tolist()))
+        object.__setattr__(self, "sigma", float(self.sigma))
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(f"{self.prefix}.{f}" for f in RIG_FIELDS)
+
+    def rotation(self) -> Array:
+        return matrix_from_euler_zyx(*self.frame2base[3:])
+
+    def to_frame(self, points_in_base: ArrayLike) -> Array:
+        """Points from the base frame into the system frame, (n, 3) [m]."""
+        p = _points(points_in_base)
+        return (p - np.asarray(self.frame2base[:3])) @ self.rotation()
+
+    def to_base(self, points_in_frame: ArrayLike) -> Array:
+        """Points from the system frame into the base frame, (n, 3) [m]."""
+        return _points(points_in_frame) @ self.rotation().T + np.asarray(self.frame2base[:3])
+
+    def jacobians(self, points_in_base: ArrayLike) -> tuple[Array, Array, Array]:
+        """Measured point and its Jacobians wrt the base-frame point and the placement.
+
+        Returns
+        -------
+        measured : ndarray, shape (n, 3) — point in the system frame [m]
+        d_point : ndarray, shape (n, 3, 3) — ∂measured/∂(point in base)
+        d_placement : ndarray, shape (n, 3, 6) — ∂measured/∂(x, y, z, rx, ry, rz)
+        """
+        p = _points(points_in_base)
+        rot = self.rotation()
+        lever = p - np.asarray(self.frame2base[:3])
+        measured = lever @ rot
+        n = p.shape[0]
+        d_point = np.broadcast_to(rot.T, (n, 3, 3)).copy()
+        rz, ry = self.frame2base[5], self.frame2base[4]
+        omegas = np.stack(
+            [
+                rot_z(rz) @ rot_y(ry) @ np.array([1.0, 0.0, 0.0]),
+                rot_z(rz) @ np.array([0.0, 1.0, 0.0]),
+                np.array([0.0, 0.0, 1.0]),
+            ]
+        )
+        d_place = np.empty((n, 3, 6))
+        d_place[:, :, :3] = -rot.T
+        # measured = Rᵀ (p − t); dR = [ω]× R dθ gives d measured = −Rᵀ (ω × (p − t)) dθ
+        cross = np.cross(omegas[None], lever[:, None, :])  # (n, 3 angles, 3)
+        d_place[:, :, 3:] = -np.einsum("ji,naj->nia", rot, cross)
+        return measured, d_point, d_place
+
+    def measure(self, points_in_base: ArrayLike, rng: np.random.Generator | None = None) -> Array:
+        """Simulated measurement: points in the system frame plus Gaussian noise σ [m]."""
+        gen = np.random.default_rng() if rng is None else rng
+        m = self.to_frame(points_in_base)
+        return m + self.sigma * gen.normal(size=m.shape) if self.sigma > 0 else m
+
+
+def _points(points: ArrayLike) -> Array:
+    p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise DataError(f"points: expected shape (n_points, 3), got {p.shape}")
+    return p
+
+
+def laser_tracker(
+    tracker2base: ArrayLike = (0.0,) * 6, sigma: float = 15e-6, name: str = "tracker"
+) -> PointSystem:
+    """A laser tracker; the default σ = 15 µm is the paper's Leica AT901."""
+    return PointSystem(name, tuple(np.asarray(tracker2base, dtype=float)), "tracker", sigma)
+
+
+def rig_point_system(rig: WireRig, sigma: float = 0.0) -> PointSystem:
+    """The located points of ``rig`` as a point system (rig frame, prefix ``rig``)."""
+    return PointSystem(rig.name, rig.rig2base, "rig", sigma)

@@ -1,0 +1,146 @@
+"""The paper's simulated calibration (S8, Tables 1 and 2) as a reproducible scenario.
+
+Set-up (Luo et al. 2017, "仿真标定"): the SE4300 with the Table 2 "simulated error model" as
+the true robot; the 1D system with O = (2000, 0, 0) mm, r = 15 mm, swivel axis along x; the
+multiplexed and the 3-wire systems; 50 calibration points chosen inside the low-sensitivity
+region of the workspace; robot repeatability a 1 mm sphere; 5 readings averaged.
+
+What the paper leaves open, and wirecal's choice (all in :class:`PaperScenario`, all
+overridable):
+
+* placement of the 3-wire and multiplexed rigs: on the floor in front of the robot, rig
+  origin (1600, 0, −1400) mm, anchors on a circle of radius a = 500 mm, r = 15 mm;
+* sensor noise: Gaussian σ = 0.05 mm per reading (the paper states none);
+* the low-sensitivity region: the waist section around β = 0 (|q1| ≤ 20°), candidates with a
+  sensitivity coefficient of the 1D wire below the section's median (the paper: "l and z not
+  too small", β small), and 50 drawn at random from those for coverage;
+* validation: 50 further poses drawn the same way (never used for fitting).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal.kinematics import RobotModel, tcp_positions
+from wirecal.measurement import WireNoise, WireRig, rig_1d, rig_3wire, rig_multiplexed, rig_readings
+from wirecal.planning import sensitivity_coefficient
+from wirecal.simulation._poses import random_poses
+from wirecal.simulation._truth import paper_true_se4300
+
+Array = NDArray[np.float64]
+
+#: Systems of the paper and the identification model(s) each runs through.
+PAPER_SYSTEMS = (
+    ("S2 1D", "paper-1d", "point-distance"),
+    ("S3 multiplexed", "paper-multiplexed", "distance"),
+    ("S3 multiplexed", "paper-multiplexed", "wire"),
+    ("S1 3-wire", "paper-3wire", "distance"),
+    ("S1 3-wire", "paper-3wire", "wire"),
+)
+
+
+@dataclass(frozen=True)
+class PaperScenario:
+    """Everything that defines the virtual experiment (SI units)."""
+
+    nominal: RobotModel
+    truth: RobotModel
+    rigs: dict[str, WireRig]
+    q_cal: Array
+    q_val: Array
+    noise: WireNoise = field(default_factory=lambda: WireNoise(sigma=0.05e-3))
+    repeatability: float = 1e-3
+    repeats: int = 5
+    seed: int = 0
+
+    @property
+    def n_cal(self) -> int:
+        return int(self.q_cal.shape[0])
+
+
+def paper_rigs(radius: float = 0.015, a: float = 0.5) -> dict[str, WireRig]:
+    """The three rigs: 1D at O = (2000, 0, 0) mm, multiplexed and 3-wire on the floor."""
+    floor = (1.6, 0.0, -1.4, 0.0, 0.0, 0.0)
+    return {
+        "paper-1d": rig_1d((2.0, 0.0, 0.0), radius=radius, reading_range=(0.0, 5.0)),
+        "paper-multiplexed": rig_multiplexed(a, radius, rig2base=floor, reading_range=(0.0, 5.0)),
+        "paper-3wire": rig_3wire(a, radius, rig2base=floor, reading_range=(0.0, 5.0)),
+    }
+
+
+def _measurable(rigs: dict[str, WireRig], tcp: Array) -> NDArray[np.bool_]:
+    ok = np.ones(tcp.shape[0], dtype=bool)
+    for rig in rigs.values():
+        p_rig = rig.to_rig(tcp)
+        if rig.n_wires >= 3:
+            ok &= p_rig[:, 2] * rig.side > 0.2  # well above the rig plane
+        with np.errstate(invalid="ignore"):
+            lengths = rig_readings(rig, tcp)
+        lo, hi = rig.reading_range
+        ok &= np.all((lengths > lo + 0.1) & (lengths < hi), axis=1)
+        # keep clear of the 1D pulley itself
+        ok &= np.linalg.norm(p_rig, axis=1) > 0.3
+    return ok
+
+
+def low_sensitivity_poses(
+    robot: RobotModel,
+    rigs: dict[str, WireRig],
+    n: int,
+    rng: np.random.Generator,
+    *,
+    waist_half_width: float = np.deg2rad(20.0),
+    n_candidates: int = 4000,
+) -> Array:
+    """The paper's rule: poses in the waist section around β = 0 whose 1D sensitivity
+    coefficient is below the section's median, ``n`` of them drawn at random."""
+    ranges = np.array(robot.limits, dtype=float)
+    ranges[0] = (-waist_half_width, waist_half_width)
+    lim = robot.limits
+    for k in range(1, robot.n_axes):  # stay inside 90 % of the other axes' ranges
+        c, h = lim[k].mean(), 0.45 * (lim[k, 1] - lim[k, 0])
+        ranges[k] = (c - h, c + h)
+    ranges[-1] = (-np.pi / 2, np.pi / 2)  # flange rotation: irrelevant to position
+    q = random_poses(robot, n_candidates, rng, ranges=ranges)
+    tcp = tcp_positions(robot, q)
+    keep = _measurable(rigs, tcp)
+    q, tcp = q[keep], tcp[keep]
+    one_d = rigs["paper-1d"]
+    s = sensitivity_coefficient(one_d.wires[0], one_d.to_rig(tcp), rng=rng)
+    low = s <= np.median(s)
+    pool = np.flatnonzero(low)
+    if pool.size < n:
+        raise ValueError(f"only {pool.size} low-sensitivity candidates for {n} poses")
+    return q[rng.choice(pool, size=n, replace=False)]
+
+
+def paper_scenario(
+    nominal: RobotModel,
+    *,
+    seed: int = 0,
+    n_cal: int = 50,
+    n_val: int = 50,
+    noise: WireNoise | None = None,
+    repeatability: float = 1e-3,
+    repeats: int = 5,
+    radius: float = 0.015,
+) -> PaperScenario:
+    """Build the scenario from the nominal SE4300 (deterministic in ``seed``)."""
+    rng = np.random.default_rng(seed)
+    rigs = paper_rigs(radius)
+    q_cal = low_sensitivity_poses(nominal, rigs, n_cal, rng)
+    q_val = low_sensitivity_poses(nominal, rigs, n_val, rng)
+    scn = PaperScenario(
+        nominal=nominal,
+        truth=paper_true_se4300(nominal),
+        rigs=rigs,
+        q_cal=q_cal,
+        q_val=q_val,
+        repeatability=repeatability,
+        repeats=repeats,
+        seed=seed,
+    )
+    return scn if noise is None else replace(scn, noise=noise)

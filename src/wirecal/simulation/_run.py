@@ -1,0 +1,236 @@
+"""Run the paper's systems through their identification models and tabulate the outcome:
+the analogues of the paper's Table 1 (errors before/after) and Table 2 (parameters).
+
+Errors are measured against the *true* robot on the validation poses (noise-free): the
+position error in the base frame for models that see a frame (``point-distance``, ``wire``,
+``position``), and after the best-fit rigid transform for the distance models, which cannot
+see one. "Before" is the nominal model against the truth, in the base frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import DataError
+from wirecal.evaluation import (
+    ErrorStats,
+    distance_errors,
+    error_stats,
+    position_errors,
+    predicted_rms_error,
+)
+from wirecal.geometry import fit_rigid_transform
+from wirecal.identification import CalibrationResult, build_model, calibrate
+from wirecal.kinematics import robot_layout, tcp_positions
+from wirecal.measurement import locate
+from wirecal.simulation._campaign import SimulatedData, average_rows, simulate_wire_data
+from wirecal.simulation._paper import PaperScenario
+
+Array = NDArray[np.float64]
+REGISTERED_MODELS = ("distance", "distance-all")
+
+
+@dataclass(frozen=True)
+class SystemOutcome:
+    """One system × model run of the scenario (SI units)."""
+
+    system: str
+    rig_name: str
+    model: str
+    data: SimulatedData
+    result: CalibrationResult
+    position_before: Array
+    position_after: Array
+    distance_before: Array
+    distance_after: Array
+    registered: bool
+    predicted_rms: float
+    n_located_failed: int
+    position_after_registered: Array
+    predicted_rms_registered: float
+
+    @property
+    def achieved_rms(self) -> float:
+        return float(np.sqrt(np.mean(self.position_after**2)))
+
+    @property
+    def achieved_rms_registered(self) -> float:
+        return float(np.sqrt(np.mean(self.position_after_registered**2)))
+
+    def stats(self) -> dict[str, ErrorStats]:
+        return {
+            "distance_before": error_stats(self.distance_before),
+            "distance_after": error_stats(self.distance_after),
+            "position_before": error_stats(self.position_before),
+            "position_after": error_stats(self.position_after),
+        }
+
+
+def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator) -> SimulatedData:
+    """The rows one rig of the scenario records (true robot, noise, repeats)."""
+    return simulate_wire_data(
+        scn.truth,
+        scn.rigs[rig_name],
+        scn.q_cal,
+        scn.q_val,
+        noise=scn.noise,
+        repeatability=scn.repeatability,
+        repeats=scn.repeats,
+        rng=rng,
+    )
+
+
+def identify_system(
+    scn: PaperScenario, rig_name: str, model: str, data: SimulatedData
+) -> tuple[CalibrationResult, int]:
+    """Average the repeats, locate if the model needs points, identify."""
+    rig = scn.rigs[rig_name]
+    q, readings, _, split = average_rows(data)
+    cal = split == "calibration"
+    sigma = float(np.mean(scn.noise.sigma_per_wire(rig.n_wires))) / np.sqrt(scn.repeats)
+    failed = 0
+    if model in ("position", "distance", "distance-all"):
+        loc = locate(rig, readings[cal])
+        failed = int(np.sum(~loc.ok))
+        ok = loc.ok
+        if ok.sum() < 10:
+            raise DataError(f"{rig_name}: only {ok.sum()} calibration rows could be located")
+        res_model = build_model(
+            model, scn.nominal, q[cal][ok], points=loc.points_in_rig[ok], rig=rig, sigma=None
+        )
+    else:
+        res_model = build_model(
+            model, scn.nominal, q[cal], readings=readings[cal], rig=rig, sigma=sigma
+        )
+    return calibrate(res_model), failed
+
+
+def evaluate_system(scn: PaperScenario, result: CalibrationResult, model: str) -> dict:
+    """Errors against the truth on the validation poses, and the predicted RMS errors
+    (in the base frame, and after the best-fit rigid transform)."""
+    q_val = scn.q_val
+    truth = tcp_positions(scn.truth, q_val)
+    nominal = tcp_positions(scn.nominal, q_val)
+    calibrated = tcp_positions(result.robot, q_val)
+    registered = model in REGISTERED_MODELS
+    pos_before = position_errors(nominal, truth)
+    if registered:
+        pos_after = fit_rigid_transform(truth, calibrated).residuals
+    else:
+        pos_after = position_errors(calibrated, truth)
+    d_before = np.abs(distance_errors(nominal, truth))
+    d_after = np.abs(distance_errors(calibrated, truth))
+    jp, cov = result.robot_covariance(q_val)
+    return {
+        "position_before": pos_before,
+        "position_after": pos_after,
+        "distance_before": d_before,
+        "distance_after": d_after,
+        "registered": registered,
+        "predicted_rms": predicted_rms_error(jp, cov, calibrated, registered=registered),
+        "position_after_registered": fit_rigid_transform(truth, calibrated).residuals,
+        "predicted_rms_registered": predicted_rms_error(jp, cov, calibrated, registered=True),
+    }
+
+
+def run_system(
+    scn: PaperScenario,
+    system: str,
+    rig_name: str,
+    model: str,
+    rng: np.random.Generator,
+    data: SimulatedData | None = None,
+) -> SystemOutcome:
+    """Simulate (unless ``data`` is given), identify and evaluate one system × model."""
+    data = simulate_system(scn, rig_name, rng) if data is None else data
+    result, failed = identify_system(scn, rig_name, model, data)
+    ev = evaluate_system(scn, result, model)
+    return SystemOutcome(
+        system=system,
+        rig_name=rig_name,
+        model=model,
+        data=data,
+        result=result,
+        n_located_failed=failed,
+        **ev,
+    )
+
+
+def table1_rows(outcomes: list[SystemOutcome]) -> list[dict]:
+    """The analogue of the paper's Table 1 [mm]: max / mean / std of the distance and
+    position errors, before (nominal) and after each system's calibration."""
+    rows = []
+    if outcomes:
+        s = outcomes[0].stats()
+        rows.append(
+            _row("before", "nominal", s["distance_before"], s["position_before"], None, False)
+        )
+    for o in outcomes:
+        s = o.stats()
+        row = _row(
+            o.system,
+            o.model,
+            s["distance_after"],
+            s["position_after"],
+            o.predicted_rms,
+            o.registered,
+            o.achieved_rms,
+        )
+        row["registered_rms_mm"] = o.achieved_rms_registered * 1e3
+        row["registered_predicted_rms_mm"] = o.predicted_rms_registered * 1e3
+        rows.append(row)
+    return rows
+
+
+def _row(
+    system, model, dist: ErrorStats, pos: ErrorStats, predicted, registered, achieved=None
+) -> dict:
+    return {
+        "system": system,
+        "model": model,
+        "distance_max_mm": dist.max * 1e3,
+        "distance_mean_mm": dist.mean * 1e3,
+        "distance_std_mm": dist.std * 1e3,
+        "position_max_mm": pos.max * 1e3,
+        "position_mean_mm": pos.mean * 1e3,
+        "position_std_mm": pos.std * 1e3,
+        "position_rms_mm": pos.rms * 1e3,
+        "predicted_rms_mm": None if predicted is None else predicted * 1e3,
+        "ratio_achieved_predicted": (
+            None
+            if predicted is None or achieved is None or predicted == 0
+            else achieved / predicted
+        ),
+        "registered": registered,
+    }
+
+
+def table2_rows(scn: PaperScenario, outcomes: list[SystemOutcome]) -> list[dict]:
+    """The analogue of the paper's Table 2: the 20 DH parameters, true vs identified per
+    system (mm, deg), with each one's status (identified, or fixed and the combination)."""
+    layout = robot_layout(scn.nominal)
+    xt = scn.truth.parameter_vector()
+    rows = []
+    for k, name in enumerate(layout.names):
+        if not name.startswith("j") or name.endswith(".beta"):
+            continue
+        f = 180 / np.pi if layout.is_angle()[k] else 1e3
+        row = {
+            "parameter": name,
+            "unit": "deg" if layout.is_angle()[k] else "mm",
+            "nominal": scn.nominal.parameter_vector()[k] * f,
+            "true": xt[k] * f,
+        }
+        for o in outcomes:
+            ident = o.result.identifiability
+            status = "identified" if ident.identifiable[k] else "fixed"
+            row[f"{o.system} / {o.model}"] = {
+                "value": o.result.x[k] * f,
+                "std": o.result.std[k] * f,
+                "status": status,
+            }
+        rows.append(row)
+    return rows

@@ -1,0 +1,167 @@
+"""Writing measurement and point files: the text written, round trips, and atomicity."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from wirecal._errors import DataError, FileFormatError
+from wirecal.io import Dataset, read_measurements, write_measurements, write_points
+from wirecal.kinematics import Axis, Joint, RobotModel
+
+
+def test_written_file_declares_units_and_converts_to_mm_and_degrees(tmp_path):
+    d = Dataset(
+        q=[[math.pi / 2, -math.pi / 4]],
+        points=[[1.2, -0.0035, 0.0]],
+        point_ids=["p1"],
+        split=["validation"],
+    )
+    path = tmp_path / "out.csv"
+    write_measurements(path, d)
+    lines = path.read_text(encoding="utf-8").splitlines()
+    assert lines[0] == "# length_unit: mm, angle_unit: deg"
+    assert lines[1] == "q1,q2,x,y,z,point,split"
+    assert lines[2] == "90.0,-45.0,1200.0,-3.5,0.0,p1,validation"
+
+
+def test_missing_readings_are_written_as_empty_cells_without_split_column(tmp_path):
+    d = Dataset(q=[[0.0]], readings=[[1.5, np.nan]], wire_names=("w1", "w2"), point_ids=[3])
+    path = tmp_path / "out.csv"
+    write_measurements(path, d, length_unit="m", angle_unit="rad")
+    assert path.read_text().splitlines()[1:] == ["q1,w1,w2,point", "0.0,1.5,,3"]
+
+
+def test_decimal_commas_round_trip(tmp_path):
+    d = Dataset(q=[[0.5, 1.25]], points=[[0.0015, 2.0, -3.0]])
+    path = tmp_path / "out.csv"
+    write_measurements(path, d, sep=";", decimal=",", length_unit="m", angle_unit="rad")
+    assert path.read_text().splitlines()[2] == "0,5;1,25;0,0015;2,0;-3,0;0"
+    back = read_measurements(path, ["q1", "q2"], decimal=",")
+    np.testing.assert_allclose(back.points, d.points, atol=0)
+    np.testing.assert_allclose(back.q, d.q, atol=0)
+
+
+def test_prismatic_axes_are_written_in_the_length_unit(tmp_path):
+    joints = (Joint("j1", 0, 0, 0, 0), Joint("j2", 0, 0, 0, 0, kind="prismatic"))
+    robot = RobotModel("rp", "dh", joints, axes=(Axis("turn"), Axis("lift")))
+    d = Dataset(q=[[math.pi, 0.25]], points=[[0.0, 0.0, 0.0]], axis_names=("turn", "lift"))
+    path = tmp_path / "out.csv"
+    write_measurements(path, d, robot)
+    assert path.read_text().splitlines()[2].startswith("180.0,250.0,")
+
+
+def test_robot_with_other_axes_is_rejected_and_nothing_is_written(tmp_path):
+    robot = RobotModel("r", "dh", (Joint("j1", 0, 0, 0, 0),), axes=(Axis("a1"),))
+    path = tmp_path / "out.csv"
+    path.write_text("old content")
+    d = Dataset(q=[[0.0]], points=[[0.0, 0.0, 0.0]])
+    with pytest.raises(DataError, match=r"robot axes \('a1',\) differ from the dataset's"):
+        write_measurements(path, d, robot)
+    assert path.read_text() == "old content"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]
+
+
+def test_writing_into_a_missing_folder_is_an_error(tmp_path):
+    d = Dataset(q=[[0.0]], points=[[0.0, 0.0, 0.0]])
+    with pytest.raises(FileFormatError, match="does not exist"):
+        write_measurements(tmp_path / "no" / "out.csv", d)
+
+
+def test_bad_separator_for_writing_is_an_error(tmp_path):
+    d = Dataset(q=[[0.0]], points=[[0.0, 0.0, 0.0]])
+    with pytest.raises(DataError, match=r"sep: expected one character .* got ','"):
+        write_measurements(tmp_path / "o.csv", d, decimal=",")
+    with pytest.raises(DataError, match=r"sep: expected one character"):
+        write_measurements(tmp_path / "o.csv", d, sep=".")
+
+
+def test_point_ids_with_separators_are_quoted_and_read_back(tmp_path):
+    d = Dataset(q=[[0.0], [1.0]], points=np.zeros((2, 3)), point_ids=["a,b", 'say "hi"'])
+    path = tmp_path / "out.csv"
+    write_measurements(path, d)
+    back = read_measurements(path, ["q1"])
+    assert back.point_ids.tolist() == ["a,b", 'say "hi"']
+
+
+def test_points_file_has_ids_coordinates_and_extra_columns(tmp_path):
+    path = tmp_path / "pts.csv"
+    write_points(
+        path,
+        [[1.0, 2.0, 0.0005]],
+        point_ids=["A"],
+        extra_columns={"residual_mm": [0.25]},
+    )
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows == [
+        ["# length_unit: mm"],
+        ["point", "x", "y", "z", "residual_mm"],
+        ["A", "1000.0", "2000.0", "0.5", "0.25"],
+    ]
+
+
+def test_points_file_shape_errors():
+    with pytest.raises(DataError, match=r"points must have shape \(n_points, 3\), got \(2,\)"):
+        write_points("unused.csv", [1.0, 2.0])
+    with pytest.raises(DataError, match=r"point_ids must have shape \(1,\)"):
+        write_points("unused.csv", [[1.0, 2.0, 3.0]], point_ids=[1, 2])
+    with pytest.raises(DataError, match=r"column 'r' must have shape \(1,\)"):
+        write_points("unused.csv", [[1.0, 2.0, 3.0]], extra_columns={"r": [1, 2]})
+
+
+finite = st.floats(min_value=-1e4, max_value=1e4, allow_nan=False, allow_infinity=False)
+reading = st.one_of(st.just(np.nan), st.floats(min_value=0.0, max_value=10.0))
+
+
+@st.composite
+def datasets(draw: st.DrawFn) -> Dataset:
+    n = draw(st.integers(1, 8))
+    n_axes = draw(st.integers(1, 4))
+    n_wires = draw(st.integers(0, 3))
+    q = draw(hnp.arrays(float, (n, n_axes), elements=finite))
+    points = draw(st.one_of(st.none(), hnp.arrays(float, (n, 3), elements=finite)))
+    readings = draw(hnp.arrays(float, (n, n_wires), elements=reading)) if n_wires else None
+    if points is None and readings is None:
+        points = np.zeros((n, 3))
+    ids = draw(st.lists(st.integers(0, 3), min_size=n, max_size=n))
+    split = draw(
+        st.lists(st.sampled_from(["calibration", "validation", ""]), min_size=n, max_size=n)
+    )
+    return Dataset(
+        q=q,
+        points=points,
+        readings=readings,
+        wire_names=tuple(f"w{k}" for k in range(n_wires)) if n_wires else (),
+        point_ids=ids,
+        split=split,
+        axis_names=tuple(f"a{k}" for k in range(n_axes)),
+    )
+
+
+@settings(max_examples=60, deadline=None)
+@given(d=datasets(), units=st.sampled_from([("mm", "deg"), ("m", "rad")]))
+def test_write_then_read_gives_the_dataset_back(tmp_path_factory, d, units):
+    path = tmp_path_factory.mktemp("rt") / "m.csv"
+    write_measurements(path, d, length_unit=units[0], angle_unit=units[1])
+    back = read_measurements(path, d.axis_names, d.wire_names or None)
+    # unit conversion m -> mm -> m and rad -> deg -> rad costs at most a few ulp
+    np.testing.assert_allclose(back.q, d.q, rtol=1e-14, atol=1e-300)
+    if d.points is None:
+        assert back.points is None
+    else:
+        np.testing.assert_allclose(back.points, d.points, rtol=1e-14, atol=1e-300)
+    if d.readings is None:
+        assert back.readings is None
+    else:
+        assert np.array_equal(np.isnan(back.readings), np.isnan(d.readings))
+        np.testing.assert_allclose(back.readings, d.readings, rtol=1e-14, atol=1e-300)
+    assert back.point_ids.tolist() == d.point_ids.tolist()
+    assert back.split.tolist() == d.split.tolist()
+    assert back.rows.tolist() == list(range(3, 3 + d.n_rows))
