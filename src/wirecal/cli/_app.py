@@ -40,7 +40,8 @@ def main(argv: list[str] | None = None) -> int:
     """Console entry point: run the app, turning :class:`WirecalError` into exit code 2."""
     _load_commands()
     try:
-        app(args=argv, standalone_mode=False)
+        # standalone_mode=False hands typer.Exit codes back as the return value
+        rv = app(args=argv, standalone_mode=False)
     except WirecalError as exc:
         typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
         return EXIT_USAGE
@@ -52,14 +53,14 @@ def main(argv: list[str] | None = None) -> int:
     except typer.Abort:
         typer.echo("aborted", err=True)
         return 1
-    except Exception as exc:  # click usage errors arrive here in non-standalone mode
-        import click
-
-        if isinstance(exc, click.ClickException):
+    except Exception as exc:
+        # Usage errors of the click that typer bundles (typer._click): recognised by their
+        # interface, since that copy is not the public click package.
+        if callable(getattr(exc, "show", None)) and hasattr(exc, "exit_code"):
             exc.show()
-            return EXIT_USAGE
+            return int(getattr(exc, "exit_code", EXIT_USAGE) or EXIT_USAGE)
         raise
-    return 0
+    return rv if isinstance(rv, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

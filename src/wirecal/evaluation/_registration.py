@@ -48,7 +48,8 @@ class AxisRegistration:
     frame2meas : ndarray, shape (4, 4) — the axis-built frame F in the measurement frame
     frame2base : ndarray, shape (4, 4) — the same frame F in the base frame (nominal model)
     circles : tuple of 2 CircleFit — fits of the measured sweeps (measurement frame)
-    axis_distance : float — distance between the two measured axis lines [m]
+    axis_distance : float — distance between the two measured circle axes [m] (for a
+        coupled axis such as the SE4300's q2 the circle axis is offset from the joint axis)
     axis_angle : float — angle between the two measured axis directions [rad]
     """
 

@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from wirecal._errors import DataError
-from wirecal.kinematics import RobotModel, ik_numeric, tcp_positions
+from wirecal.kinematics import RobotModel, axis_jacobian, ik_numeric, tcp_positions
 
 Array = NDArray[np.float64]
 
@@ -124,9 +124,16 @@ class _Reach:
     """Reachability oracle: IK within limits, started from the nearest workspace sample."""
 
     def __init__(
-        self, robot: RobotModel, q_samples: Array, p_samples: Array, tol: float, n_grid: int
+        self,
+        robot: RobotModel,
+        q_samples: Array,
+        p_samples: Array,
+        tol: float,
+        n_grid: int,
+        free: NDArray[np.bool_],
     ):
         self.robot, self.q_samples, self.tol = robot, q_samples, tol
+        self.free = free
         # Started from a nearby sample, a reachable target converges in a few steps; a
         # cap keeps unreachable ones from spending the full default budget.
         self.max_iter = 30
@@ -140,7 +147,9 @@ class _Reach:
             self.robot, flat, q0=self.q_samples[idx], tol=self.tol, max_iter=self.max_iter
         )
         ok = res.success.reshape(targets.shape[:-1])
-        return ok, res.q.reshape((*targets.shape[:-1], self.robot.n_axes))
+        q = res.q.copy()
+        q[:, self.free] = self.q_samples[0, self.free]  # roundoff of the damped steps
+        return ok, q.reshape((*targets.shape[:-1], self.robot.n_axes))
 
     def cubes_ok(self, centres: Array, half: Array) -> NDArray[np.bool_]:
         # Corners fail first on most cubes that are too large: check them alone, then the
@@ -202,6 +211,7 @@ def iso_cube(
     -------
     IsoCube
         In the robot's world (base) frame; ``q`` from :func:`ik_numeric` within the limits.
+        Axes that do not move the TCP are left at the middle of their limits.
 
     Raises
     ------
@@ -216,8 +226,12 @@ def iso_cube(
         bad = [robot.axis_names[k] for k in np.flatnonzero(~np.all(np.isfinite(lim), axis=1))]
         raise DataError(f"robot {robot.name!r}: axes {bad} need finite limits to sample")
     q_s = lim[:, 0] + (lim[:, 1] - lim[:, 0]) * rng.random((n_samples, robot.n_axes))
+    # Axes that do not move the TCP (the SE4300 flange turn with the tool on its axis) stay
+    # at the middle of their limits, so the program gets a definite value for them.
+    free = np.all(np.abs(axis_jacobian(robot, q_s[:50])) < 1e-12, axis=(0, 1))
+    q_s[:, free] = lim[free].mean(axis=1)
     p_s = tcp_positions(robot, q_s)
-    reach = _Reach(robot, q_s, p_s, tol, n_grid)
+    reach = _Reach(robot, q_s, p_s, tol, n_grid, free)
     span = float(np.max(np.ptp(p_s, axis=0)))
     # Candidates: samples nearest to the cloud's centroid first, then random ones.
     d_centroid = np.linalg.norm(p_s - p_s.mean(axis=0), axis=1)

@@ -45,6 +45,23 @@ def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
     return arr
 
 
+def _check_sigma(sigma: float | None) -> float | None:
+    if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
+        raise DataError(f"sigma (stated measurement noise) must be > 0 m, got {sigma}")
+    return sigma
+
+
+def _check_frame(frame: ArrayLike | None, what: str = "rig2base") -> Array:
+    if frame is None:
+        return np.zeros(6)
+    f = np.asarray(frame, dtype=float)
+    if f.shape != (6,) or not np.all(np.isfinite(f)):
+        raise DataError(
+            f"{what}: expected 6 finite values [x, y, z, rx, ry, rz] [m, rad], got {f.tolist()}"
+        )
+    return f
+
+
 @dataclass(frozen=True)
 class ResidualModel:
     """Common part of every residual model (subclasses fill ``residuals``/``jacobian``).
@@ -157,7 +174,8 @@ class PositionModel(ResidualModel):
                 f"position model: expected {qa.shape[0]} finite measured points (n, 3), "
                 f"got shape {pts.shape}"
             )
-        frame0 = np.zeros(6) if rig2base is None else np.asarray(rig2base, dtype=float)
+        frame0 = _check_frame(rig2base)
+        sigma = _check_sigma(sigma)
         layout = robot_layout(robot) + ParameterLayout(FRAME_NAMES)
         x0 = np.concatenate([robot.parameter_vector(), frame0])
         rows = np.repeat(np.arange(qa.shape[0]), 3)
@@ -236,6 +254,7 @@ class DistanceModel(ResidualModel):
             )
         if qa.shape[0] < 2:
             raise DataError("distance model: needs at least 2 poses")
+        sigma = _check_sigma(sigma)
         pr = distance_pairs(qa.shape[0], pairs)
         measured = np.linalg.norm(pts[pr[:, 1]] - pts[pr[:, 0]], axis=1)
         if np.any(measured < 1e-9):

@@ -151,6 +151,7 @@ def calibrate(
     max_nfev: int | None = None,
     rtol: float = 1e-8,
     bounds: tuple[ArrayLike, ArrayLike] | None = None,
+    tol: float = 1e-14,
 ) -> CalibrationResult:
     """Identify the free, identifiable parameters of ``model``.
 
@@ -167,7 +168,12 @@ def calibrate(
     f_scale : float, optional
         Soft margin of the robust loss [m]; default 3 × the stated noise, else 1 mm.
     bounds : (lower, upper), optional
-        Bounds on the *full* parameter vector (trf only).
+        Bounds on the *full* parameter vector (trf only); the nominal start must lie
+        inside them.
+    tol : float
+        ``ftol = xtol = gtol`` of ``least_squares``. scipy's default 1e-8 is an absolute
+        gradient test that stops trf after two or three steps, 1e-9 short of convergence
+        on noise-free data; the parameters converge to ~1e-15 with this default.
     """
     if method not in METHODS:
         raise DataError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
@@ -175,7 +181,15 @@ def calibrate(
         raise DataError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
     if bounds is not None and method == "lm":
         raise DataError("bounds need method 'trf' (Levenberg–Marquardt takes none)")
+    if f_scale is not None and not f_scale > 0:
+        raise DataError(f"f_scale must be > 0 m, got {f_scale}")
+    if max_nfev is not None and max_nfev < 1:
+        raise DataError(f"max_nfev must be >= 1, got {max_nfev}")
+    if not (outlier_k > 0 and tol > 0 and rtol > 0):
+        raise DataError("outlier_k, tol and rtol must be > 0")
     mask = _free_mask(model, free, fix)
+    if not mask.any():
+        raise DataError(f"{model.name} model: no free parameters (check --free/--fix)")
     x0 = model.x0.copy()
     j0 = model.structural_jacobian(x0)
     ident = analyse_identifiability(j0, model.layout, mask, rtol=rtol)
@@ -193,7 +207,20 @@ def calibrate(
     lb = np.full(cols.size, -np.inf)
     ub = np.full(cols.size, np.inf)
     if bounds is not None:
-        lo, hi = (np.broadcast_to(np.asarray(b, dtype=float), x0.shape) for b in bounds)
+        lo, hi = (np.asarray(b, dtype=float) for b in bounds)
+        for name, b in (("lower", lo), ("upper", hi)):
+            if b.shape not in ((), x0.shape):
+                raise DataError(
+                    f"bounds: {name} bound must be a number or {x0.size} values (one per "
+                    f"parameter of the {model.name} model), got shape {b.shape}"
+                )
+        lo, hi = np.broadcast_to(lo, x0.shape), np.broadcast_to(hi, x0.shape)
+        outside = np.flatnonzero(mask & ((x0 < lo) | (x0 > hi)))
+        if outside.size:
+            raise DataError(
+                f"bounds: the nominal value of {model.layout.names[outside[0]]} lies outside "
+                "its bounds"
+            )
         lb, ub = lo[cols], hi[cols]
 
     def run(keep: NDArray[np.bool_], loss_: str, meth: str, start: Array):
@@ -213,7 +240,16 @@ def calibrate(
         if meth == "trf":
             kw["bounds"] = (lb, ub)
         return scipy.optimize.least_squares(
-            fun, start, jac=jac, method=meth, x_scale=units[cols], max_nfev=max_nfev, **kw
+            fun,
+            start,
+            jac=jac,
+            method=meth,
+            x_scale=units[cols],
+            max_nfev=max_nfev,
+            ftol=tol,
+            xtol=tol,
+            gtol=tol,
+            **kw,
         )
 
     keep = np.ones(m, dtype=bool)
@@ -265,10 +301,10 @@ def calibrate(
             "p_value": float(scipy.stats.chi2.sf(stat, dof)),
             "ratio": float(stat / dof),
         }
-    after = ResidualStats.of(np.where(keep, r_all, 0.0), model.row_pose, model.n_poses)
-    after = ResidualStats(
-        float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), after.per_pose_rms
-    )
+    # per-pose RMS over every row (flagged poses show their large residuals); RMS and max
+    # over the rows the final fit used
+    per_pose = ResidualStats.of(r_all, model.row_pose, model.n_poses).per_pose_rms
+    after = ResidualStats(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
     return CalibrationResult(
         model=model,
         x=x,

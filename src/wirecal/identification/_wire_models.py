@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.identification._models import DH_PATTERNS, ResidualModel, _check_q
+from wirecal.identification._models import DH_PATTERNS, ResidualModel, _check_q, _check_sigma
 from wirecal.kinematics import ParameterLayout, parameter_jacobian, robot_layout, tcp_positions
 from wirecal.measurement import WireRig, rig_jacobians, rig_readings
 
@@ -63,6 +63,7 @@ class WireModel(ResidualModel):
                 f"{name} model: expected readings with shape ({qa.shape[0]}, {rig.n_wires}) "
                 f"(poses × wires of rig {rig.name!r}), got {rd.shape}"
             )
+        sigma = _check_sigma(sigma)
         valid = np.isfinite(rd)
         if not valid.any():
             raise DataError(f"{name} model: no readings")

@@ -23,6 +23,47 @@ LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
 ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
 
 
+def to_si(value: float, unit: str) -> float:
+    """A file value in ``unit`` (mm, m, deg, rad) as SI, rounded once.
+
+    Millimetres are divided by 1000 (so ``9`` mm is exactly the float ``0.009`` m), degrees
+    multiplied by π/180.
+    """
+    if unit == "mm":
+        return value / 1000.0
+    if unit == "deg":
+        return value * (math.pi / 180.0)
+    if unit in ("m", "rad", "1"):
+        return float(value)
+    raise FileFormatError(f"unknown unit {unit!r}")
+
+
+def from_si(value: float, unit: str) -> float:
+    """An SI value in ``unit`` for writing, chosen so that :func:`to_si` gives it back.
+
+    The nearest float to the exact conversion is tried first, then its neighbours; this is
+    exact for every value that came from a file in that unit. For the rare SI value no float
+    in ``unit`` maps back to (about 2 % of arbitrary doubles in mm), the nearest is written
+    and the round trip is within one unit in the last place.
+    """
+    if unit in ("m", "rad", "1") or not math.isfinite(value):
+        return float(value)
+    guess = value * 1000.0 if unit == "mm" else value * (180.0 / math.pi)
+    if unit not in ("mm", "deg"):
+        raise FileFormatError(f"unknown unit {unit!r}")
+    candidate = guess
+    for _ in range(4):
+        if to_si(candidate, unit) == value:
+            return candidate
+        candidate = math.nextafter(candidate, math.inf)
+    candidate = guess
+    for _ in range(4):
+        candidate = math.nextafter(candidate, -math.inf)
+        if to_si(candidate, unit) == value:
+            return candidate
+    return guess
+
+
 def length_factor(unit: str, where: str = "length_unit") -> float:
     """Metres per ``unit`` (``mm`` or ``m``)."""
     try:
@@ -114,14 +155,23 @@ class Fields:
             raise self.error(key, "missing; expected a number")
         return self._to_number(self.data[key], key)
 
-    def _to_number(self, value: Any, key: str) -> float:
+    def _to_number(self, value: Any, key: str, allow_inf: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise self.error(key, f"expected a number, got {value!r}")
+        if allow_inf and math.isinf(value):
+            return float(value)
         if not math.isfinite(value):
             raise self.error(key, f"expected a finite number, got {value!r}")
         return float(value)
 
-    def vector(self, key: str, length: int, default: list[float] | None = None) -> list[float]:
+    def vector(
+        self,
+        key: str,
+        length: int,
+        default: list[float] | None = None,
+        *,
+        allow_inf: bool = False,
+    ) -> list[float]:
         if not self.has(key):
             if default is not None:
                 return list(default)
@@ -131,7 +181,7 @@ class Fields:
             raise self.error(key, f"expected a list of {length} numbers, got {value!r}")
         if len(value) != length:
             raise self.error(key, f"expected {length} numbers, got {len(value)}: {value!r}")
-        return [self._to_number(v, f"{key}[{k}]") for k, v in enumerate(value)]
+        return [self._to_number(v, f"{key}[{k}]", allow_inf) for k, v in enumerate(value)]
 
     def items(self, key: str, required: bool = True) -> list[Fields]:
         if not self.has(key):
@@ -164,6 +214,10 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) ->
     try:
         with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh
+        # mkstemp creates 0600; give the file the permissions a plain open() would
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
     except BaseException:
         try:

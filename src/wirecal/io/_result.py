@@ -161,7 +161,10 @@ def result_to_dict(
             "chi2": result.chi2,
         },
         "outlier_poses": (result.outlier_poses + 1).tolist(),
-        "calibration_axes_deg": np.rad2deg(model.q),
+        "calibration_axes_deg": np.where(
+            model.robot.revolute_axes, np.rad2deg(model.q), model.q * MM
+        ),
+        "calibration_axes_units": ["deg" if r else "mm" for r in model.robot.revolute_axes],
         "nominal_robot": robot_to_dict(model.robot),
         "calibrated_robot": robot_to_dict(calibrated_robot(result)),
     }

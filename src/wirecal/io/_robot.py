@@ -31,7 +31,15 @@ from typing import Any
 import yaml
 
 from wirecal._errors import FileFormatError, ModelError
-from wirecal.io._common import Fields, angle_factor, atomic_write_text, length_factor, read_yaml
+from wirecal.io._common import (
+    Fields,
+    angle_factor,
+    atomic_write_text,
+    from_si,
+    length_factor,
+    read_yaml,
+    to_si,
+)
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
 
 _TOP_KEYS = (
@@ -90,8 +98,10 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
     top = Fields(data, file)
     for key in top.unknown(_TOP_KEYS):
         raise top.error(key, f"unknown field; expected one of {', '.join(_TOP_KEYS)}")
-    lf = length_factor(top.require("length_unit", "'mm' or 'm'"), f"{file}: field 'length_unit'")
-    af = angle_factor(top.require("angle_unit", "'deg' or 'rad'"), f"{file}: field 'angle_unit'")
+    lu = top.require("length_unit", "'mm' or 'm'")
+    au = top.require("angle_unit", "'deg' or 'rad'")
+    length_factor(lu, f"{file}: field 'length_unit'")
+    angle_factor(au, f"{file}: field 'angle_unit'")
     convention = top.choice("convention", ("dh", "mdh"))
     name = top.string("name", Path(file).stem)
     joints = []
@@ -101,7 +111,7 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
                 key, f"unknown joint field; expected {', '.join(JOINT_FIELDS)}, name, kind"
             )
         values = {
-            f: jf.number(f, 0.0 if f == "beta" else None) * (lf if f in _LENGTH_FIELDS else af)
+            f: to_si(jf.number(f, 0.0 if f == "beta" else None), lu if f in _LENGTH_FIELDS else au)
             for f in JOINT_FIELDS
         }
         kind = jf.choice("kind", ("revolute", "prismatic"), "revolute")
@@ -114,7 +124,7 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
         aname = af_.string("name", f"q{k + 1}")
         limits = (-math.inf, math.inf)
         if af_.has("limits"):
-            lo, hi = af_.vector("limits", 2)
+            lo, hi = af_.vector("limits", 2, allow_inf=True)
             if lo > hi:
                 raise af_.error("limits", f"expected [lo, hi] with lo <= hi, got [{lo}, {hi}]")
             limits = (lo, hi)
@@ -142,11 +152,11 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
 
     axis_objs = []
     for (aname, (lo, hi)), col in zip(axes, _axis_kinds(joints, coupling, len(axes)), strict=True):
-        f = lf if col == "prismatic" else af
-        axis_objs.append(Axis(aname, (lo * f, hi * f)))
-    tool = [v * lf for v in top.vector("tool", 3, [0.0, 0.0, 0.0])]
+        unit = lu if col == "prismatic" else au
+        axis_objs.append(Axis(aname, (to_si(lo, unit), to_si(hi, unit))))
+    tool = [to_si(v, lu) for v in top.vector("tool", 3, [0.0, 0.0, 0.0])]
     b = top.vector("base", 6, [0.0] * 6)
-    base = [*(v * lf for v in b[:3]), *(v * af for v in b[3:])]
+    base = [*(to_si(v, lu) for v in b[:3]), *(to_si(v, au) for v in b[3:])]
     meta = {k: top.get(k) for k in ("notes", "identification", "assumed") if top.has(k)}
     try:
         return RobotModel(
@@ -183,27 +193,32 @@ def robot_to_dict(
     robot: RobotModel, length_unit: str = "mm", angle_unit: str = "deg", *, exact: bool = True
 ) -> dict[str, Any]:
     """The YAML mapping of ``robot`` in the given units (SI values converted)."""
-    lf = 1.0 / length_factor(length_unit)
-    af = 1.0 / angle_factor(angle_unit)
-    conv = (lambda v: float(v)) if exact else _num
+    length_factor(length_unit)
+    angle_factor(angle_unit)
+    lu, au = length_unit, angle_unit
+
+    def conv(value: float, unit: str) -> float:
+        v = from_si(value, unit)
+        return float(v) if exact else _num(v)
+
     joints = []
     for j in robot.joints:
         row: dict[str, Any] = {"name": j.name}
         for f in JOINT_FIELDS:
-            value = getattr(j, f) * (lf if f in _LENGTH_FIELDS else af)
+            value = getattr(j, f)
             if f == "beta" and value == 0.0:
                 continue
-            row[f] = conv(value)
+            row[f] = conv(value, lu if f in _LENGTH_FIELDS else au)
         if j.kind != "revolute":
             row["kind"] = j.kind
         joints.append(row)
     kinds = _axis_kinds(list(robot.joints), robot.coupling, robot.n_axes)
     axes = []
     for ax, kind in zip(robot.axes, kinds, strict=True):
-        f = lf if kind == "prismatic" else af
+        unit = lu if kind == "prismatic" else au
         entry: dict[str, Any] = {"name": ax.name}
         if math.isfinite(ax.limits[0]) or math.isfinite(ax.limits[1]):
-            entry["limits"] = [conv(ax.limits[0] * f), conv(ax.limits[1] * f)]
+            entry["limits"] = [conv(ax.limits[0], unit), conv(ax.limits[1], unit)]
         axes.append(entry)
     coupling = [
         {robot.axes[k].name: float(c) for k, c in enumerate(row) if c != 0.0}
@@ -219,8 +234,8 @@ def robot_to_dict(
         joints=joints,
         axes=axes,
         coupling=coupling,
-        tool=[conv(v * lf) for v in robot.tool],
-        base=[*(conv(v * lf) for v in robot.base[:3]), *(conv(v * af) for v in robot.base[3:])],
+        tool=[conv(v, lu) for v in robot.tool],
+        base=[*(conv(v, lu) for v in robot.base[:3]), *(conv(v, au) for v in robot.base[3:])],
     )
     for key in ("assumed", "notes", "identification"):
         if key in robot.metadata:

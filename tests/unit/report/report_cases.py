@@ -1,0 +1,70 @@
+"""A small real calibration for the report tests: SE4300, 20 calibration poses, exact
+tracker points of a robot with a known DH error plus 20 µm noise, 8 validation poses.
+
+SI inside (m, rad); the returned mapping is the ``wirecal-result/1`` JSON (mm, deg).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from wirecal.identification import PositionModel, calibrate
+from wirecal.io import load_robot, result_to_dict
+from wirecal.kinematics import robot_layout, tcp_positions
+
+NOISE = 20e-6  # [m]
+
+#: A 3-wire rig (S1) 1.8 m in front of the robot, turned 30° about z [mm, deg]; anchors on a
+#: circle of radius 300 mm at 0°, 120°, 240° in the rig frame.
+RIG = {
+    "name": "three-wire",
+    "placement": [1800.0, 0.0, -200.0, 0.0, 0.0, 30.0],
+    "wires": [
+        {"name": "w1", "anchor": [300.0, 0.0, 0.0], "axis": [0.0, 0.0, 1.0]},
+        {"name": "w2", "anchor": [-150.0, 259.8076211353316, 0.0], "axis": [0.0, 0.0, 1.0]},
+        {"name": "w3", "anchor": [-150.0, -259.8076211353316, 0.0], "axis": [0.0, 0.0, 1.0]},
+    ],
+}
+
+
+def make_result(seed: int = 7, *, validation: bool = True, rig: bool = True) -> dict[str, Any]:
+    """The JSON mapping of a position-model calibration with known truth."""
+    rng = np.random.default_rng(seed)
+    robot = load_robot("se4300")
+    lo = np.array([a.limits[0] for a in robot.axes])
+    hi = np.array([a.limits[1] for a in robot.axes])
+    q_cal = rng.uniform(0.6 * lo, 0.6 * hi, size=(20, robot.n_axes))
+    q_val = rng.uniform(0.6 * lo, 0.6 * hi, size=(8, robot.n_axes))
+    names = robot_layout(robot).names
+    is_dh = np.array([n.startswith("j") and n.split(".")[1] != "beta" for n in names])
+    scale = np.array(
+        [np.deg2rad(0.05) if n.split(".")[-1] in ("alpha", "theta") else 0.5e-3 for n in names]
+    )
+    x_true = (
+        robot.parameter_vector() + np.where(is_dh, rng.normal(0.0, 1.0, len(names)), 0.0) * scale
+    )
+    points = tcp_positions(robot, q_cal, x_true) + rng.normal(0.0, NOISE, (20, 3))
+    result = calibrate(PositionModel.build(robot, q_cal, points, sigma=NOISE))
+    extra: dict[str, Any] = {"system": "tracker (position model)"}
+    if rig:
+        extra["rig"] = RIG
+    val = None
+    if validation:
+        truth = tcp_positions(robot, q_val, x_true)
+        before = np.linalg.norm(tcp_positions(robot, q_val) - truth, axis=1)
+        after = np.linalg.norm(tcp_positions(result.robot, q_val) - truth, axis=1)
+        d_true = np.linalg.norm(np.diff(truth, axis=0), axis=1)
+        d_before = np.linalg.norm(np.diff(tcp_positions(robot, q_val), axis=0), axis=1) - d_true
+        d_after = (
+            np.linalg.norm(np.diff(tcp_positions(result.robot, q_val), axis=0), axis=1) - d_true
+        )
+        val = {
+            "per_pose_before_m": before,
+            "per_pose_after_m": after,
+            "distance_before_m": d_before,
+            "distance_after_m": d_after,
+            "stats": {"position": {"max_m": before.max(), "mean_m": before.mean()}},
+        }
+    return result_to_dict(result, dataset_file="sim-tracker.csv", validation=val, extra=extra)
