@@ -102,6 +102,7 @@ def demo(
     from wirecal.io import (
         atomic_write_text,
         calibrated_robot,
+        load_rig,
         load_robot,
         save_result_json,
         save_rig,
@@ -122,12 +123,15 @@ def demo(
         raise DataError("--sigma and --repeatability must be >= 0, --repeats >= 1")
     output.mkdir(parents=True, exist_ok=True)
     nominal = load_robot("se4300")
+    # the built-in rig files, as a user would load them
+    rigs = {name: load_rig(name) for name in ("paper-1d", "paper-multiplexed", "paper-3wire")}
     scn = paper_scenario(
         nominal,
         seed=seed,
         noise=WireNoise(sigma=sigma_mm * 1e-3),
         repeatability=repeatability_mm * 1e-3,
         repeats=repeats,
+        rigs=rigs,
     )
     rng = np.random.default_rng(seed + 1)
     save_robot(scn.truth.replace(name="se4300-true"), output / "truth.yaml")

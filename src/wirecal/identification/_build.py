@@ -27,6 +27,7 @@ def build_model(
     readings: ArrayLike | None = None,
     rig: WireRig | None = None,
     sigma: float | None = None,
+    point_covariance: ArrayLike | None = None,
 ) -> ResidualModel:
     """The residual model ``kind`` on the given data.
 
@@ -37,6 +38,9 @@ def build_model(
         when ``rig`` is given, whose placement starts the ``rig.*`` parameters).
     readings : array_like, shape (n_poses, n_wires), optional
         Raw readings [m], NaN where not measured (``wire``, ``point-distance``).
+    point_covariance : array_like, shape (n_poses, 3, 3), optional
+        Covariance of the measured points [m²] (e.g. of located wire points); turns the
+        ``distance`` model into generalised least squares.
     """
     if kind not in MODEL_KINDS:
         raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
@@ -50,7 +54,9 @@ def build_model(
             frame = rig.rig2base if rig is not None else None
             return PositionModel.build(robot, q, points, frame, sigma=sigma)
         pairs = "consecutive" if kind == "distance" else "all"
-        return DistanceModel.build(robot, q, points, pairs, sigma=sigma)
+        return DistanceModel.build(
+            robot, q, points, pairs, sigma=sigma, point_covariance=point_covariance
+        )
     if rig is None or readings is None:
         raise DataError(f"model {kind!r} needs wire readings and the rig (--rig)")
     if kind == "point-distance":

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
@@ -230,11 +231,19 @@ class DistanceModel(ResidualModel):
 
     ``L_m = |P_m^j − P_m^i|`` from the measured points (any frame), ``L = |P^j − P^i|`` from
     the model; no frame transform is involved, so none is identified.
+
+    With ``point_covariance`` (consecutive pairs only) the fit is generalised least squares:
+    located wire points have very different, anisotropic errors from pose to pose, and
+    consecutive distances share a point, so ``Cov(L_i, L_{i+1}) = −u_iᵀ C_{i+1} u_{i+1}``.
+    The residuals are whitened by the banded Cholesky factor of that tridiagonal covariance
+    (scaled to its mean variance, so they stay in metres); without it the paper's unweighted
+    sum of squares, whose covariance estimate is then only approximate.
     """
 
     points: Array = field(default_factory=lambda: np.zeros((0, 3)))
     pairs: NDArray[np.intp] = field(default_factory=lambda: np.zeros((0, 2), dtype=np.intp))
     measured: Array = field(default_factory=lambda: np.zeros(0))
+    chol_banded: Array | None = None  # lower Cholesky factor of Cov(L)/mean var, banded (2, m)
 
     @classmethod
     def build(
@@ -244,6 +253,7 @@ class DistanceModel(ResidualModel):
         points: ArrayLike,
         pairs: str = "consecutive",
         sigma: float | None = None,
+        point_covariance: ArrayLike | None = None,
     ) -> DistanceModel:
         qa = _check_q(robot, q)
         pts = np.asarray(points, dtype=float)
@@ -262,6 +272,19 @@ class DistanceModel(ResidualModel):
             raise DataError(
                 f"distance model: poses {pr[k, 0] + 1} and {pr[k, 1] + 1} are at the same point"
             )
+        chol = None
+        if point_covariance is not None:
+            if pairs != "consecutive":
+                raise DataError(
+                    "distance model: point covariances need consecutive pairs (all pairs are "
+                    "linearly dependent: their covariance is singular)"
+                )
+            cov = np.asarray(point_covariance, dtype=float)
+            if cov.shape != (qa.shape[0], 3, 3) or not np.all(np.isfinite(cov)):
+                raise DataError(
+                    f"distance model: point_covariance must have shape ({qa.shape[0]}, 3, 3)"
+                )
+            chol = _distance_cholesky(pts, pr, cov)
         return cls(
             robot=robot,
             layout=robot_layout(robot),
@@ -274,7 +297,13 @@ class DistanceModel(ResidualModel):
             points=pts,
             pairs=pr,
             measured=measured,
+            chol_banded=chol,
         )
+
+    def _whiten(self, a: Array) -> Array:
+        if self.chol_banded is None:
+            return a
+        return scipy.linalg.solve_banded((1, 0), self.chol_banded, a)
 
     def _predicted(self, x: ArrayLike) -> tuple[Array, Array]:
         p = tcp_positions(self.robot, self.q, self.robot_part(x))
@@ -282,7 +311,7 @@ class DistanceModel(ResidualModel):
         return diff, np.linalg.norm(diff, axis=1)
 
     def residuals(self, x: ArrayLike) -> Array:
-        return self.measured - self._predicted(x)[1]
+        return self._whiten(self.measured - self._predicted(x)[1])
 
     def jacobian(self, x: ArrayLike) -> Array:
         diff, length = self._predicted(x)
@@ -291,4 +320,23 @@ class DistanceModel(ResidualModel):
         # d|Pj − Pi| = uᵀ (Jj − Ji); residual is measured − model, hence the sign.
         ji = np.einsum("mk,mkp->mp", u, jp[self.pairs[:, 0]])
         jj = np.einsum("mk,mkp->mp", u, jp[self.pairs[:, 1]])
-        return ji - jj
+        return self._whiten(ji - jj)
+
+
+def _distance_cholesky(points: Array, pairs: NDArray[np.intp], cov: Array) -> Array:
+    """Banded lower Cholesky factor of Cov(L) / mean(Var L) for consecutive pairs."""
+    d = points[pairs[:, 1]] - points[pairs[:, 0]]
+    u = d / np.linalg.norm(d, axis=1)[:, None]
+    a, b = pairs[:, 0], pairs[:, 1]
+    var = np.einsum("mi,mij,mj->m", u, cov[a] + cov[b], u)
+    off = -np.einsum("mi,mij,mj->m", u[:-1], cov[b[:-1]], u[1:])  # Cov(L_i, L_{i+1})
+    scale = float(np.mean(var))
+    banded = np.zeros((2, var.size))
+    banded[0] = var / scale
+    banded[1, :-1] = off / scale
+    try:
+        return scipy.linalg.cholesky_banded(banded, lower=True)
+    except np.linalg.LinAlgError:
+        raise DataError(
+            "distance model: the distance covariance is not positive definite"
+        ) from None

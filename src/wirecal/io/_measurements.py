@@ -318,6 +318,7 @@ def read_measurements(
     split_column: str = "split",
     point_column: str = "point",
     ignore_columns: Sequence[str] = (),
+    require_measurements: bool = True,
 ) -> Dataset:
     """Read a measurement CSV file into a :class:`Dataset` (SI units).
 
@@ -344,6 +345,8 @@ def read_measurements(
         Canonical names of the optional split and point-id columns.
     ignore_columns : sequence of str
         Columns of the file to skip (any other unknown column is an error).
+    require_measurements : bool
+        With ``False`` a file of axis values only (poses to run, targets) is accepted.
 
     Raises
     ------
@@ -418,7 +421,7 @@ def read_measurements(
         readings[:, present] = lf * table.block(
             [name(wires[k]) for k in present], "wire reading", allow_missing=True
         )
-    if points is None and readings is None:
+    if points is None and readings is None and require_measurements:
         expected = f"x, y, z or wire columns ({', '.join(wires)})" if wires else "x, y, z"
         raise table.error(f"no measurement columns; expected {expected}")
 

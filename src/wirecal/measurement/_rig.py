@@ -200,6 +200,32 @@ def rig_readings(rig: WireRig, tcp_in_base: ArrayLike) -> Array:
     return _evaluate(rig, tcp_in_base)[0].reading
 
 
+def rig_measurable(
+    rig: WireRig,
+    tcp_in_base: ArrayLike,
+    *,
+    margin: float = 0.05,
+    min_height: float = 0.1,
+) -> NDArray[np.bool_]:
+    """Which TCP positions the rig can measure, shape (n_points,).
+
+    A point is measurable when no pulley contains it, every wire's reading lies inside
+    ``reading_range`` shrunk by ``margin`` [m] at both ends, and — for rigs that locate points
+    (three or more wires) — it lies at least ``min_height`` [m] on the declared side of the
+    rig's xy-plane.
+    """
+    p = _points(tcp_in_base)
+    p_rig = rig.to_rig(p)
+    anchors, axes, radii, offsets, scales = rig.arrays()
+    ev = evaluate_wires(p_rig, anchors, axes, radii, offsets, scales)
+    lo, hi = rig.reading_range
+    ok = ~np.any(ev.inside, axis=1)
+    ok &= np.all((ev.reading > lo + margin) & (ev.reading < hi - margin), axis=1)
+    if rig.n_wires >= 3:
+        ok &= p_rig[:, 2] * rig.side > min_height
+    return ok
+
+
 def rig_jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
     """Readings and analytic Jacobians wrt the TCP (base frame) and the rig parameters.
 

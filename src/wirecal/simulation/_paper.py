@@ -9,7 +9,8 @@ What the paper leaves open, and wirecal's choice (all in :class:`PaperScenario`,
 overridable):
 
 * placement of the 3-wire and multiplexed rigs: on the floor in front of the robot, rig
-  origin (1600, 0, −1400) mm, anchors on a circle of radius a = 500 mm, r = 15 mm;
+  origin (1600, 0, −1300) mm, anchors on a circle of radius a = 1000 mm (3-wire) and
+  600 mm (multiplexed), r = 15 mm — the built-in rig files;
 * sensor noise: Gaussian σ = 0.05 mm per reading (the paper states none);
 * the low-sensitivity region: the waist section around β = 0 (|q1| ≤ 20°), candidates with a
   sensitivity coefficient of the 1D wire below the section's median (the paper: "l and z not
@@ -61,13 +62,20 @@ class PaperScenario:
         return int(self.q_cal.shape[0])
 
 
-def paper_rigs(radius: float = 0.015, a: float = 0.5) -> dict[str, WireRig]:
-    """The three rigs: 1D at O = (2000, 0, 0) mm, multiplexed and 3-wire on the floor."""
-    floor = (1.6, 0.0, -1.4, 0.0, 0.0, 0.0)
+def paper_rigs(
+    radius: float = 0.015, a_3wire: float = 1.0, a_multiplexed: float = 0.6
+) -> dict[str, WireRig]:
+    """The three rigs, as the built-in ``paper-1d``, ``paper-multiplexed`` and
+    ``paper-3wire`` files describe them: 1D at O = (2000, 0, 0) mm; the multiplexed
+    (a = 600 mm) and 3-wire (a = 1000 mm) rigs on the floor at (1600, 0, −1300) mm."""
+    floor = (1.6, 0.0, -1.3, 0.0, 0.0, 0.0)
+    stroke = (0.0, 5.0)
     return {
-        "paper-1d": rig_1d((2.0, 0.0, 0.0), radius=radius, reading_range=(0.0, 5.0)),
-        "paper-multiplexed": rig_multiplexed(a, radius, rig2base=floor, reading_range=(0.0, 5.0)),
-        "paper-3wire": rig_3wire(a, radius, rig2base=floor, reading_range=(0.0, 5.0)),
+        "paper-1d": rig_1d((2.0, 0.0, 0.0), radius=radius, reading_range=stroke),
+        "paper-multiplexed": rig_multiplexed(
+            a_multiplexed, radius, rig2base=floor, reading_range=stroke
+        ),
+        "paper-3wire": rig_3wire(a_3wire, radius, rig2base=floor, reading_range=stroke),
     }
 
 
@@ -127,10 +135,14 @@ def paper_scenario(
     repeatability: float = 1e-3,
     repeats: int = 5,
     radius: float = 0.015,
+    rigs: dict[str, WireRig] | None = None,
 ) -> PaperScenario:
-    """Build the scenario from the nominal SE4300 (deterministic in ``seed``)."""
+    """Build the scenario from the nominal SE4300 (deterministic in ``seed``).
+
+    ``rigs`` (by the names of :data:`PAPER_SYSTEMS`) default to :func:`paper_rigs`.
+    """
     rng = np.random.default_rng(seed)
-    rigs = paper_rigs(radius)
+    rigs = paper_rigs(radius) if rigs is None else dict(rigs)
     q_cal = low_sensitivity_poses(nominal, rigs, n_cal, rng)
     q_val = low_sensitivity_poses(nominal, rigs, n_val, rng)
     scn = PaperScenario(

@@ -83,6 +83,25 @@ def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator)
     )
 
 
+def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array:
+    """Covariance of located points (n, 3, 3) [m²] under the scenario's noise.
+
+    Sensor noise propagates through the wire Jacobian. The robot's repeatability (uniform in
+    a ball of radius ρ: variance ρ²/5 per axis) either moves the point every wire sees alike
+    (all wires read on one visit: it adds (ρ²/5) I to the point) or, for routings read on
+    separate visits, adds ρ²/5 to each reading's variance. Both shrink with the repeats.
+    """
+    from wirecal.measurement import point_covariance
+
+    k = scn.repeats
+    sigma = scn.noise.sigma_per_wire(rig.n_wires)
+    ball = scn.repeatability**2 / 5.0
+    if len(set(rig.occasions)) == 1:
+        cov = point_covariance(rig, points_in_base, sigma / np.sqrt(k))
+        return cov + (ball / k) * np.eye(3)
+    return point_covariance(rig, points_in_base, np.sqrt((sigma**2 + ball) / k))
+
+
 def identify_system(
     scn: PaperScenario, rig_name: str, model: str, data: SimulatedData
 ) -> tuple[CalibrationResult, int]:
@@ -98,8 +117,14 @@ def identify_system(
         ok = loc.ok
         if ok.sum() < 10:
             raise DataError(f"{rig_name}: only {ok.sum()} calibration rows could be located")
+        cov = located_covariance(scn, rig, loc.points[ok]) if model == "distance" else None
         res_model = build_model(
-            model, scn.nominal, q[cal][ok], points=loc.points_in_rig[ok], rig=rig, sigma=None
+            model,
+            scn.nominal,
+            q[cal][ok],
+            points=loc.points_in_rig[ok],
+            rig=rig,
+            point_covariance=cov,
         )
     else:
         res_model = build_model(
