@@ -3,6 +3,7 @@ options, and rich tables. Nothing here computes; it only connects the CLI to the
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import typer
@@ -11,8 +12,11 @@ from rich.table import Table
 
 from wirecal._errors import DataError
 
-console = Console(highlight=False)
-err_console = Console(stderr=True, highlight=False)
+# piped output (logs, CI, tests) gets a width that fits the tables instead of 80 columns
+_WIDTH = None if sys.stdout.isatty() else 132
+console = Console(highlight=False, markup=False, width=_WIDTH)
+
+err_console = Console(stderr=True, highlight=False, markup=False)
 
 SEP_HELP = "cell separator of the CSV (default: detected, ',' or ';')"
 DECIMAL_HELP = "decimal mark of the CSV: '.' or ',' (decimal commas need ';' separators)"
@@ -42,11 +46,12 @@ def check_decimal(decimal: str) -> str:
 
 def table(title: str, columns: list[str], rows: list[list[str]], right: int = 1) -> Table:
     """A rich table; columns from index ``right`` on are right-aligned (numbers)."""
+    # the consoles print without markup: units like "[mm]" and text from data stay as is
     t = Table(title=title, title_justify="left", header_style="bold")
     for k, c in enumerate(columns):
         t.add_column(c, justify="right" if k >= right else "left")
     for r in rows:
-        t.add_row(*r)
+        t.add_row(*(str(c) for c in r))
     return t
 
 

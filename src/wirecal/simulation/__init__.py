@@ -30,6 +30,7 @@ from wirecal.simulation._run import (
     table1_rows,
     table2_rows,
 )
+from wirecal.simulation._study import StudyRow, study
 from wirecal.simulation._truth import (
     PAPER_TABLE2_TRUE_MM_DEG,
     draw_errors,
@@ -43,6 +44,7 @@ __all__ = [
     "PAPER_TABLE2_TRUE_MM_DEG",
     "PaperScenario",
     "SimulatedData",
+    "StudyRow",
     "SystemOutcome",
     "average_rows",
     "axis_ranges",
@@ -61,6 +63,7 @@ __all__ = [
     "simulate_system",
     "simulate_tracker_data",
     "simulate_wire_data",
+    "study",
     "table1_rows",
     "table2_rows",
 ]

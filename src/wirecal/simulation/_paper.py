@@ -26,7 +26,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wirecal.kinematics import RobotModel, tcp_positions
-from wirecal.measurement import WireNoise, WireRig, rig_1d, rig_3wire, rig_multiplexed, rig_readings
+from wirecal.measurement import (
+    WireNoise,
+    WireRig,
+    rig_1d,
+    rig_3wire,
+    rig_measurable,
+    rig_multiplexed,
+)
 from wirecal.planning import sensitivity_coefficient
 from wirecal.simulation._poses import random_poses
 from wirecal.simulation._truth import paper_true_se4300
@@ -80,17 +87,12 @@ def paper_rigs(
 
 
 def _measurable(rigs: dict[str, WireRig], tcp: Array) -> NDArray[np.bool_]:
+    """Poses every rig can measure (:func:`wirecal.measurement.rig_measurable`), kept 0.3 m
+    clear of each rig's origin (the 1D pulley sits there)."""
     ok = np.ones(tcp.shape[0], dtype=bool)
     for rig in rigs.values():
-        p_rig = rig.to_rig(tcp)
-        if rig.n_wires >= 3:
-            ok &= p_rig[:, 2] * rig.side > 0.2  # well above the rig plane
-        with np.errstate(invalid="ignore"):
-            lengths = rig_readings(rig, tcp)
-        lo, hi = rig.reading_range
-        ok &= np.all((lengths > lo + 0.1) & (lengths < hi), axis=1)
-        # keep clear of the 1D pulley itself
-        ok &= np.linalg.norm(p_rig, axis=1) > 0.3
+        ok &= rig_measurable(rig, tcp, margin=0.1, min_height=0.2)
+        ok &= np.linalg.norm(rig.to_rig(tcp), axis=1) > 0.3
     return ok
 
 

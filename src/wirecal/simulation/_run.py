@@ -83,7 +83,7 @@ def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator)
     )
 
 
-def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array:
+def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array | None:
     """Covariance of located points (n, 3, 3) [m²] under the scenario's noise.
 
     Sensor noise propagates through the wire Jacobian. The robot's repeatability (uniform in
@@ -96,6 +96,8 @@ def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array:
     k = scn.repeats
     sigma = scn.noise.sigma_per_wire(rig.n_wires)
     ball = scn.repeatability**2 / 5.0
+    if not np.any(sigma > 0) and ball == 0:
+        return None  # noise-free: nothing to weight by
     if len(set(rig.occasions)) == 1:
         cov = point_covariance(rig, points_in_base, sigma / np.sqrt(k))
         return cov + (ball / k) * np.eye(3)
@@ -109,7 +111,9 @@ def identify_system(
     rig = scn.rigs[rig_name]
     q, readings, _, split = average_rows(data)
     cal = split == "calibration"
+    # stated noise of an averaged reading, for the chi-square test (none when noise-free)
     sigma = float(np.mean(scn.noise.sigma_per_wire(rig.n_wires))) / np.sqrt(scn.repeats)
+    sigma = sigma if sigma > 0 else None
     failed = 0
     if model in ("position", "distance", "distance-all"):
         loc = locate(rig, readings[cal])

@@ -1,0 +1,95 @@
+"""Monte-Carlo studies of a scenario: repeat the campaign with fresh noise over many seeds
+and compare the validation error reached with the error predicted from the covariance (the
+statistical limit of the estimator).
+
+The poses and the true robot stay fixed (the scenario's); only the measurement noise and the
+robot's repeatability draws change from seed to seed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal.simulation._paper import PAPER_SYSTEMS, PaperScenario
+from wirecal.simulation._run import run_system, simulate_system
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class StudyRow:
+    """One system × model over the seeds (RMS position errors over the validation poses, m).
+
+    ``achieved``/``predicted`` are per seed; ``*_registered`` after the best-fit rigid
+    transform, the others in the base frame (distance models: registered in both).
+    """
+
+    system: str
+    model: str
+    achieved: Array
+    predicted: Array
+    achieved_registered: Array
+    predicted_registered: Array
+    failures: int
+
+    @staticmethod
+    def _rms(v: Array) -> float:
+        return float(np.sqrt(np.mean(v**2))) if v.size else float("nan")
+
+    def summary(self) -> dict:
+        """Means, spreads and ratios [mm]; the ratio compares RMS over seeds."""
+        out = {"system": self.system, "model": self.model, "seeds": int(self.achieved.size)}
+        for tag, a, p in (
+            ("", self.achieved, self.predicted),
+            ("registered_", self.achieved_registered, self.predicted_registered),
+        ):
+            out[f"{tag}achieved_mean_mm"] = float(np.mean(a)) * 1e3
+            out[f"{tag}achieved_std_mm"] = float(np.std(a, ddof=1)) * 1e3 if a.size > 1 else 0.0
+            out[f"{tag}predicted_mm"] = self._rms(p) * 1e3
+            out[f"{tag}ratio"] = self._rms(a) / self._rms(p)
+        out["failures"] = self.failures
+        return out
+
+
+def study(
+    scn: PaperScenario,
+    seeds: Sequence[int],
+    systems: Sequence[tuple[str, str, str]] = PAPER_SYSTEMS,
+    progress: Callable[[int], None] | None = None,
+) -> list[StudyRow]:
+    """Run every system of ``systems`` once per seed (fresh noise), same poses and truth.
+
+    ``progress(k)`` is called after each seed with the number of seeds done.
+    """
+    acc: dict[tuple[str, str], list[list[float]]] = {(s, m): [] for s, _, m in systems}
+    failures = dict.fromkeys(acc, 0)
+    for k, seed in enumerate(seeds):
+        rng = np.random.default_rng(seed)
+        data = {}
+        for system, rig_name, model in systems:
+            if rig_name not in data:
+                data[rig_name] = simulate_system(scn, rig_name, rng)
+            o = run_system(scn, system, rig_name, model, rng, data=data[rig_name])
+            if not o.result.success:
+                failures[(system, model)] += 1
+            acc[(system, model)].append(
+                [
+                    o.achieved_rms,
+                    o.predicted_rms,
+                    o.achieved_rms_registered,
+                    o.predicted_rms_registered,
+                ]
+            )
+        if progress is not None:
+            progress(k + 1)
+    rows = []
+    for (system, model), values in acc.items():
+        v = np.asarray(values, dtype=float).reshape(-1, 4)
+        rows.append(
+            StudyRow(system, model, v[:, 0], v[:, 1], v[:, 2], v[:, 3], failures[(system, model)])
+        )
+    return rows
