@@ -28,6 +28,8 @@ def build_model(
     rig: WireRig | None = None,
     sigma: float | None = None,
     point_covariance: ArrayLike | None = None,
+    reading_sigma: float | ArrayLike | None = None,
+    point_variance: float = 0.0,
 ) -> ResidualModel:
     """The residual model ``kind`` on the given data.
 
@@ -41,6 +43,10 @@ def build_model(
     point_covariance : array_like, shape (n_poses, 3, 3), optional
         Covariance of the measured points [m²] (e.g. of located wire points); turns the
         ``distance`` model into generalised least squares.
+    reading_sigma, point_variance : optional
+        Reading noise per wire [m] and the TCP displacement variance per visit [m²]: the
+        ``wire``/``point-distance`` models then weight each pose's correlated readings
+        (:class:`WireModel`).
     """
     if kind not in MODEL_KINDS:
         raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
@@ -60,5 +66,21 @@ def build_model(
     if rig is None or readings is None:
         raise DataError(f"model {kind!r} needs wire readings and the rig (--rig)")
     if kind == "point-distance":
-        return point_distance_model(robot, q, readings, rig, sigma=sigma)
-    return WireModel.build(robot, q, readings, rig, sigma=sigma)
+        return point_distance_model(
+            robot,
+            q,
+            readings,
+            rig,
+            sigma=sigma,
+            reading_sigma=reading_sigma,
+            point_variance=point_variance,
+        )
+    return WireModel.build(
+        robot,
+        q,
+        readings,
+        rig,
+        sigma=sigma,
+        reading_sigma=reading_sigma,
+        point_variance=point_variance,
+    )

@@ -37,11 +37,20 @@ class WireModel(ResidualModel):
 
     The instrument part of the parameter vector is ``rig.parameter_names`` (``rig.x …``,
     then every wire's fields), evaluated through :func:`wirecal.measurement.rig_jacobians`.
+
+    Weighting (optional, generalised least squares): with ``reading_sigma`` (per wire) and
+    ``point_variance`` (the variance per axis of the robot's TCP displacement at a visit,
+    e.g. ρ²/5 for a uniform repeatability ball of radius ρ) the readings of one pose are
+    correlated: wires read on the same visit (the same ``rig.occasions`` value) see the same
+    displacement, ``Σ_ij = σ_i² δ_ij + v g_i·g_j`` with ``g`` the wire directions at the TCP.
+    Each pose's residuals are then whitened by the inverse Cholesky factor of its Σ (scaled
+    to the mean reading variance, so they stay in metres).
     """
 
     rig: WireRig | None = None
     readings: Array = field(default_factory=lambda: np.zeros((0, 0)))
     valid: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
+    whiteners: Array | None = None  # (n_poses, k, k), zero rows/columns for missing readings
 
     @classmethod
     def build(
@@ -55,6 +64,8 @@ class WireModel(ResidualModel):
         default_free: Sequence[str] | None = None,
         default_fix: Sequence[str] = (),
         name: str = "wire",
+        reading_sigma: float | ArrayLike | None = None,
+        point_variance: float = 0.0,
     ) -> WireModel:
         qa = _check_q(robot, q)
         rd = np.asarray(readings, dtype=float)
@@ -88,6 +99,11 @@ class WireModel(ResidualModel):
             rig=rig,
             readings=rd,
             valid=valid,
+            whiteners=(
+                None
+                if reading_sigma is None
+                else _pose_whiteners(robot, qa, rig, valid, reading_sigma, point_variance)
+            ),
         )
 
     def rig_at(self, x: ArrayLike) -> WireRig:
@@ -100,7 +116,10 @@ class WireModel(ResidualModel):
         return rig_readings(self.rig_at(x), tcp)
 
     def residuals(self, x: ArrayLike) -> Array:
-        return (self.readings - self.predicted(x))[self.valid]
+        r = np.where(self.valid, self.readings - self.predicted(x), 0.0)
+        if self.whiteners is not None:
+            r = np.einsum("nij,nj->ni", self.whiteners, r)
+        return r[self.valid]
 
     def jacobian(self, x: ArrayLike) -> Array:
         xr = self.robot_part(x)
@@ -108,7 +127,43 @@ class WireModel(ResidualModel):
         _, d_point, d_rig = rig_jacobians(self.rig_at(x), tcp)
         jr = parameter_jacobian(self.robot, self.q, xr)  # (n, 3, p)
         d_robot = np.einsum("nki,nip->nkp", d_point, jr)
-        return -np.concatenate([d_robot, d_rig], axis=2)[self.valid]
+        full = -np.concatenate([d_robot, d_rig], axis=2)
+        if self.whiteners is not None:
+            full = np.einsum(
+                "nij,njp->nip", self.whiteners, np.where(self.valid[..., None], full, 0.0)
+            )
+        return full[self.valid]
+
+
+def _pose_whiteners(
+    robot, q: Array, rig: WireRig, valid: NDArray[np.bool_], sigma, point_variance: float
+) -> Array:
+    """Per-pose inverse Cholesky factors of the reading covariance (class docstring)."""
+    k = rig.n_wires
+    s = np.broadcast_to(np.asarray(sigma, dtype=float), (k,))
+    if not (np.all(np.isfinite(s)) and np.all(s >= 0)) or not point_variance >= 0:
+        raise DataError("reading_sigma and point_variance must be finite and >= 0")
+    _, g, _ = rig_jacobians(rig, tcp_positions(robot, q))  # (n, k, 3), nominal geometry
+    same = np.equal.outer(rig.occasions, rig.occasions)
+    cov = np.einsum("nia,nja->nij", g, g) * point_variance * same + np.diag(s**2)
+    scale = float(np.mean(np.diagonal(cov, axis1=1, axis2=2)[valid]))
+    if not scale > 0:
+        raise DataError("reading_sigma and point_variance are all zero: nothing to weight by")
+    cov = cov / scale
+    out = np.zeros_like(cov)
+    for pattern in np.unique(valid, axis=0):  # a few reading patterns (S3: routings missing)
+        rows = np.all(valid == pattern, axis=1)
+        idx = np.flatnonzero(pattern)
+        sub = cov[np.ix_(rows, idx, idx)]
+        try:
+            chol = np.linalg.cholesky(sub)
+        except np.linalg.LinAlgError:
+            raise DataError("the reading covariance is not positive definite") from None
+        inv = np.linalg.inv(chol)
+        block = np.zeros((int(rows.sum()), k, k))
+        block[:, idx[:, None], idx[None, :]] = inv
+        out[rows] = block
+    return out
 
 
 def point_distance_model(
@@ -118,6 +173,8 @@ def point_distance_model(
     rig: WireRig,
     *,
     sigma: float | None = None,
+    reading_sigma: float | ArrayLike | None = None,
+    point_variance: float = 0.0,
 ) -> WireModel:
     """The paper's eq. (6)–(7) on a single-wire rig: P_o (the wire's ``anchor``, in the rig
     frame, which the placement maps into the base frame) and the zero offset are identified
@@ -146,4 +203,6 @@ def point_distance_model(
         default_free=(*DH_PATTERNS, f"{wire.name}.anchor.*", f"{wire.name}.offset"),
         default_fix=("j1.theta",),
         name="point-distance",
+        reading_sigma=reading_sigma,
+        point_variance=point_variance,
     )

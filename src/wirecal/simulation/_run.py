@@ -131,8 +131,18 @@ def identify_system(
             point_covariance=cov,
         )
     else:
+        weighted = sigma is not None or scn.repeatability > 0
         res_model = build_model(
-            model, scn.nominal, q[cal], readings=readings[cal], rig=rig, sigma=sigma
+            model,
+            scn.nominal,
+            q[cal],
+            readings=readings[cal],
+            rig=rig,
+            sigma=sigma,
+            reading_sigma=(
+                scn.noise.sigma_per_wire(rig.n_wires) / np.sqrt(scn.repeats) if weighted else None
+            ),
+            point_variance=scn.repeatability**2 / 5.0 / scn.repeats,
         )
     return calibrate(res_model), failed
 

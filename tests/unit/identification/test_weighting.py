@@ -1,0 +1,92 @@
+"""Generalised least squares: the distance model weighted by located-point covariances and
+the wire model weighted by correlated readings of one visit. The whitening is checked
+against covariances built independently (dense matrices, Monte-Carlo)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from wirecal._errors import DataError
+from wirecal.identification import DistanceModel, WireModel
+from wirecal.io import load_robot
+from wirecal.kinematics import tcp_positions
+from wirecal.measurement import points_in_sphere, rig_readings
+from wirecal.simulation import measurable_poses, paper_rigs
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot("se4300")
+
+
+def _dense_distance_covariance(points, covs):
+    """Cov of consecutive distances from the block-diagonal point covariance (3n × 3n)."""
+    n = len(points)
+    d = np.zeros((n - 1, 3 * n))
+    for k in range(n - 1):
+        u = points[k + 1] - points[k]
+        u /= np.linalg.norm(u)
+        d[k, 3 * (k + 1) : 3 * (k + 2)] = u
+        d[k, 3 * k : 3 * (k + 1)] = -u
+    return d @ scipy.linalg.block_diag(*covs) @ d.T
+
+
+def test_distance_whitening_inverts_the_dense_covariance(robot):
+    rng = np.random.default_rng(0)
+    q = measurable_poses(robot, [], 8, rng)
+    pts = tcp_positions(robot, q)
+    a = rng.normal(size=(8, 3, 3)) * 1e-4
+    covs = a @ np.swapaxes(a, 1, 2) + 1e-9 * np.eye(3)
+    model = DistanceModel.build(robot, q, pts, point_covariance=covs)
+    sigma = _dense_distance_covariance(pts, covs)
+    # whitening W with W Σ Wᵀ = I · mean(diag Σ): apply W to the columns of Σ's Cholesky
+    chol = np.linalg.cholesky(sigma)
+    w_chol = model._whiten(chol)
+    np.testing.assert_allclose(
+        w_chol @ w_chol.T, np.eye(7) * np.mean(np.diag(sigma)), rtol=1e-9, atol=1e-18
+    )
+
+
+def test_point_covariance_is_refused_for_all_pairs(robot):
+    q = measurable_poses(robot, [], 5, np.random.default_rng(1))
+    covs = np.tile(np.eye(3) * 1e-8, (5, 1, 1))
+    with pytest.raises(DataError, match="consecutive pairs"):
+        DistanceModel.build(robot, q, tcp_positions(robot, q), "all", point_covariance=covs)
+
+
+def test_whitened_wire_residuals_of_one_visit_are_uncorrelated(robot):
+    """3-wire rig read on one visit: a common TCP displacement correlates the three readings;
+    after whitening their covariance is the identity (× the mean variance), by Monte-Carlo."""
+    rig = paper_rigs()["paper-3wire"]
+    q = measurable_poses(robot, [rig], 1, np.random.default_rng(2))
+    tcp = tcp_positions(robot, q)
+    sigma, rho = 0.05e-3, 1e-3
+    rng = np.random.default_rng(3)
+    draws = 20000
+    attained = points_in_sphere(tcp, rho, draws, rng)[0]
+    readings = rig_readings(rig, attained) + rng.normal(size=(draws, 3)) * sigma
+    exact = rig_readings(rig, tcp)
+    model = WireModel.build(
+        robot,
+        np.repeat(q, draws, axis=0),
+        readings,
+        rig,
+        reading_sigma=sigma,
+        point_variance=rho**2 / 5,
+    )
+    raw = readings - exact
+    assert abs(np.corrcoef(raw.T)[0, 1]) > 0.3  # the displacement correlates the wires
+    white = model.residuals(model.x0).reshape(draws, 3)
+    cov = np.cov(white.T)
+    scale = np.mean(np.diag(cov))
+    np.testing.assert_allclose(cov / scale, np.eye(3), atol=0.05)  # 20 000 draws
+
+
+def test_negative_reading_sigma_is_a_data_error(robot):
+    rig = paper_rigs()["paper-3wire"]
+    q = measurable_poses(robot, [rig], 3, np.random.default_rng(4))
+    readings = rig_readings(rig, tcp_positions(robot, q))
+    with pytest.raises(DataError, match="reading_sigma"):
+        WireModel.build(robot, q, readings, rig, reading_sigma=-1.0)
