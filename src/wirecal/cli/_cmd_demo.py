@@ -111,7 +111,7 @@ def demo(
     )
     from wirecal.measurement import WireNoise
     from wirecal.simulation import (
-        PAPER_SYSTEMS,
+        DEMO_SYSTEMS,
         paper_scenario,
         run_system,
         simulate_system,
@@ -137,7 +137,7 @@ def demo(
     save_robot(scn.truth.replace(name="se4300-true"), output / "truth.yaml")
     data_by_rig = {}
     outcomes, results = [], []
-    for system, rig_name, model in PAPER_SYSTEMS:
+    for system, rig_name, model in DEMO_SYSTEMS:
         rig = scn.rigs[rig_name]
         if rig_name not in data_by_rig:
             data_by_rig[rig_name] = simulate_system(scn, rig_name, rng)

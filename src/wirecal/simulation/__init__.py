@@ -14,6 +14,8 @@ from wirecal.simulation._campaign import (
     simulate_wire_data,
 )
 from wirecal.simulation._paper import (
+    DEMO_SYSTEMS,
+    PAPER_1D_STRAIGHT,
     PAPER_SYSTEMS,
     PaperScenario,
     low_sensitivity_poses,
@@ -40,6 +42,8 @@ from wirecal.simulation._truth import (
 )
 
 __all__ = [
+    "DEMO_SYSTEMS",
+    "PAPER_1D_STRAIGHT",
     "PAPER_SYSTEMS",
     "PAPER_TABLE2_TRUE_MM_DEG",
     "PaperScenario",

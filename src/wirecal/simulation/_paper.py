@@ -49,6 +49,14 @@ PAPER_SYSTEMS = (
     ("S1 3-wire", "paper-3wire", "wire"),
 )
 
+#: The paper's own treatment of the 1D system: eq. (7) models the reading as the straight
+#: distance |P − P_o|, so the pulley wrap (up to r·(φ − sin φ), tens of mm) goes unmodelled.
+#: Same data as "S2 1D"; the model's rig has r = 0.
+PAPER_1D_STRAIGHT = ("S2 1D, wrap ignored", "paper-1d", "point-distance-straight")
+
+#: What ``wirecal demo`` runs: the paper's systems with the straight-line 1D variant.
+DEMO_SYSTEMS = (PAPER_SYSTEMS[0], PAPER_1D_STRAIGHT, *PAPER_SYSTEMS[1:])
+
 
 @dataclass(frozen=True)
 class PaperScenario:

@@ -9,7 +9,7 @@ see one. "Before" is the nominal model against the truth, in the base frame.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -107,8 +107,16 @@ def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array 
 def identify_system(
     scn: PaperScenario, rig_name: str, model: str, data: SimulatedData
 ) -> tuple[CalibrationResult, int]:
-    """Average the repeats, locate if the model needs points, identify."""
+    """Average the repeats, locate if the model needs points, identify.
+
+    ``model`` is a model kind of :func:`wirecal.identification.build_model`, or
+    ``point-distance-straight`` (the paper's eq. (7): the same model on a rig whose pulley
+    radius is taken as 0, i.e. the wrap ignored).
+    """
     rig = scn.rigs[rig_name]
+    if model.endswith("-straight"):
+        model = model.removesuffix("-straight")
+        rig = replace(rig, wires=tuple(replace(w, radius=0.0) for w in rig.wires))
     q, readings, _, split = average_rows(data)
     cal = split == "calibration"
     # stated noise of an averaged reading, for the chi-square test (none when noise-free)

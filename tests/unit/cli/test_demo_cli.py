@@ -38,7 +38,7 @@ def test_demo_writes_data_calibrated_robots_results_and_report(demo_dir):
     for rig in ("paper-1d", "paper-multiplexed", "paper-3wire"):
         assert (out / f"data-{rig}.csv").is_file()
     results = sorted(out.glob("result-*.json"))
-    assert len(results) == 5
+    assert len(results) == 6  # five paper systems × models + the wrap-ignored 1D
     for path in results:
         data = load_result_json(path)
         assert data["success"] is True
@@ -50,7 +50,7 @@ def test_demo_writes_data_calibrated_robots_results_and_report(demo_dir):
         assert load_robot(path).n_axes == 4
     html = (out / "report.html").read_text(encoding="utf-8")
     assert html.startswith("<!DOCTYPE html>") and "<img" in html and "http://" not in html
-    assert len(json.loads((out / "table1.json").read_text())) == 6
+    assert len(json.loads((out / "table1.json").read_text())) == 7
 
 
 def test_demo_data_files_read_back_as_measurements(demo_dir):
