@@ -39,13 +39,18 @@ def test_demo_writes_data_calibrated_robots_results_and_report(demo_dir):
         assert (out / f"data-{rig}.csv").is_file()
     results = sorted(out.glob("result-*.json"))
     assert len(results) == 6  # five paper systems × models + the wrap-ignored 1D
+    mean_after = {}
     for path in results:
         data = load_result_json(path)
         assert data["success"] is True
-        assert (
-            data["validation"]["stats"]["position_after"]["mean_mm"]
-            < (data["validation"]["stats"]["position_before"]["mean_mm"])
-        )
+        stats = data["validation"]["stats"]
+        mean_after[path.stem] = stats["position_after"]["mean_mm"]
+        if not path.stem.endswith("-straight"):
+            assert stats["position_after"]["mean_mm"] < stats["position_before"]["mean_mm"]
+    # ignoring the pulley wrap (the paper's eq. (7)) costs accuracy on the same data
+    assert mean_after["result-paper-1d-point-distance-straight"] > 3 * (
+        mean_after["result-paper-1d-point-distance"]
+    )
     for path in out.glob("calibrated-*.yaml"):
         assert load_robot(path).n_axes == 4
     html = (out / "report.html").read_text(encoding="utf-8")
