@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import typer
@@ -20,6 +21,9 @@ def study(
     sigma_mm: float = typer.Option(0.05, "--sigma", help="wire reading noise σ [mm]"),
     repeatability_mm: float = typer.Option(1.0, "--repeatability", help="sphere radius [mm]"),
     repeats: int = typer.Option(5, "--repeats", help="readings averaged per point"),
+    unweighted: bool = typer.Option(
+        False, "--unweighted", help="the paper's unweighted sums of squares (no GLS)"
+    ),
     json_out: Path | None = typer.Option(None, "--json", help="write the summary as JSON"),
 ) -> None:
     """Repeat the paper's simulated calibration over SEEDS noise draws; compare the validation
@@ -45,6 +49,7 @@ def study(
         repeats=repeats,
         rigs=rigs,
     )
+    scn = replace(scn, weighted=not unweighted)
     with Progress(console=console, transient=True) as bar:
         task = bar.add_task("seeds", total=seeds)
         rows = run_study(

@@ -71,6 +71,9 @@ class PaperScenario:
     repeatability: float = 1e-3
     repeats: int = 5
     seed: int = 0
+    #: generalised least squares with the scenario's noise model (False: the paper's
+    #: unweighted sums of squares)
+    weighted: bool = True
 
     @property
     def n_cal(self) -> int:

@@ -129,7 +129,11 @@ def identify_system(
         ok = loc.ok
         if ok.sum() < 10:
             raise DataError(f"{rig_name}: only {ok.sum()} calibration rows could be located")
-        cov = located_covariance(scn, rig, loc.points[ok]) if model == "distance" else None
+        cov = (
+            located_covariance(scn, rig, loc.points[ok])
+            if model == "distance" and scn.weighted
+            else None
+        )
         res_model = build_model(
             model,
             scn.nominal,
@@ -139,7 +143,7 @@ def identify_system(
             point_covariance=cov,
         )
     else:
-        weighted = sigma is not None or scn.repeatability > 0
+        weighted = scn.weighted and (sigma is not None or scn.repeatability > 0)
         res_model = build_model(
             model,
             scn.nominal,
