@@ -284,7 +284,9 @@ class DistanceModel(ResidualModel):
                 raise DataError(
                     f"distance model: point_covariance must have shape ({qa.shape[0]}, 3, 3)"
                 )
-            chol = _distance_cholesky(pts, pr, cov)
+            chol, mean_var = _distance_cholesky(pts, pr, cov)
+            # the whitened residuals have this standard deviation if the covariances hold
+            sigma = float(np.sqrt(mean_var)) if sigma is None else sigma
         return cls(
             robot=robot,
             layout=robot_layout(robot),
@@ -323,8 +325,9 @@ class DistanceModel(ResidualModel):
         return self._whiten(ji - jj)
 
 
-def _distance_cholesky(points: Array, pairs: NDArray[np.intp], cov: Array) -> Array:
-    """Banded lower Cholesky factor of Cov(L) / mean(Var L) for consecutive pairs."""
+def _distance_cholesky(points: Array, pairs: NDArray[np.intp], cov: Array) -> tuple[Array, float]:
+    """Banded lower Cholesky factor of Cov(L) / mean(Var L) for consecutive pairs, and
+    mean(Var L) [m²]."""
     d = points[pairs[:, 1]] - points[pairs[:, 0]]
     u = d / np.linalg.norm(d, axis=1)[:, None]
     a, b = pairs[:, 0], pairs[:, 1]
@@ -335,7 +338,7 @@ def _distance_cholesky(points: Array, pairs: NDArray[np.intp], cov: Array) -> Ar
     banded[0] = var / scale
     banded[1, :-1] = off / scale
     try:
-        return scipy.linalg.cholesky_banded(banded, lower=True)
+        return scipy.linalg.cholesky_banded(banded, lower=True), scale
     except np.linalg.LinAlgError:
         raise DataError(
             "distance model: the distance covariance is not positive definite"

@@ -78,6 +78,13 @@ class WireModel(ResidualModel):
         valid = np.isfinite(rd)
         if not valid.any():
             raise DataError(f"{name} model: no readings")
+        whiteners = None
+        if reading_sigma is not None:
+            whiteners, mean_var = _pose_whiteners(
+                robot, qa, rig, valid, reading_sigma, point_variance
+            )
+            # the whitened residuals have this standard deviation if the noise model holds
+            sigma = float(np.sqrt(mean_var)) if sigma is None else sigma
         layout = robot_layout(robot) + ParameterLayout(rig.parameter_names)
         x0 = np.concatenate([robot.parameter_vector(), rig.parameter_values()])
         pose_idx, _ = np.nonzero(valid)
@@ -99,11 +106,7 @@ class WireModel(ResidualModel):
             rig=rig,
             readings=rd,
             valid=valid,
-            whiteners=(
-                None
-                if reading_sigma is None
-                else _pose_whiteners(robot, qa, rig, valid, reading_sigma, point_variance)
-            ),
+            whiteners=whiteners,
         )
 
     def rig_at(self, x: ArrayLike) -> WireRig:
@@ -138,7 +141,8 @@ class WireModel(ResidualModel):
 def _pose_whiteners(
     robot, q: Array, rig: WireRig, valid: NDArray[np.bool_], sigma, point_variance: float
 ) -> Array:
-    """Per-pose inverse Cholesky factors of the reading covariance (class docstring)."""
+    """Per-pose inverse Cholesky factors of the reading covariance scaled to its mean
+    variance (class docstring), and that mean variance [m²]."""
     k = rig.n_wires
     s = np.broadcast_to(np.asarray(sigma, dtype=float), (k,))
     if not (np.all(np.isfinite(s)) and np.all(s >= 0)) or not point_variance >= 0:
@@ -163,7 +167,7 @@ def _pose_whiteners(
         block = np.zeros((int(rows.sum()), k, k))
         block[:, idx[:, None], idx[None, :]] = inv
         out[rows] = block
-    return out
+    return out, scale
 
 
 def point_distance_model(

@@ -119,8 +119,10 @@ def identify_system(
         rig = replace(rig, wires=tuple(replace(w, radius=0.0) for w in rig.wires))
     q, readings, _, split = average_rows(data)
     cal = split == "calibration"
-    # stated noise of an averaged reading, for the chi-square test (none when noise-free)
-    sigma = float(np.mean(scn.noise.sigma_per_wire(rig.n_wires))) / np.sqrt(scn.repeats)
+    # stated noise of an averaged reading for the chi-square test: sensor noise plus the
+    # repeatability displacement along the wire (variance ρ²/5); none when noise-free
+    sensor = scn.noise.sigma_per_wire(rig.n_wires)
+    sigma = float(np.sqrt(np.mean(sensor**2) + scn.repeatability**2 / 5.0) / np.sqrt(scn.repeats))
     sigma = sigma if sigma > 0 else None
     failed = 0
     if model in ("position", "distance", "distance-all"):
