@@ -3,6 +3,7 @@ registration by the axis-measurement method, and compensation of targets."""
 
 from __future__ import annotations
 
+from wirecal.evaluation._compensate import Compensation, compensate, nominal_solution
 from wirecal.evaluation._iso9283 import (
     DistanceCharacteristics,
     PoseAccuracy,
@@ -39,6 +40,7 @@ from wirecal.evaluation._validate import Validation, predicted_rms_error, valida
 __all__ = [
     "POSE_NAMES",
     "AxisRegistration",
+    "Compensation",
     "CycleProgram",
     "DistanceCharacteristics",
     "ErrorStats",
@@ -48,6 +50,7 @@ __all__ = [
     "Validation",
     "check_cycles",
     "check_single_axis_sweep",
+    "compensate",
     "cycle_program",
     "distance_characteristics",
     "distance_error_stats",
@@ -55,6 +58,7 @@ __all__ = [
     "error_stats",
     "iso_cube",
     "iso_pose_offsets",
+    "nominal_solution",
     "pair_indices",
     "pose_accuracy",
     "pose_repeatability",

@@ -1,0 +1,60 @@
+"""``wirecal cube``: the ISO 9283 test poses P1 … P5 of a robot as a program of axis values.
+
+Writes one row per visit, P1 → P5 cycle after cycle (30 cycles by default, ISO 9283 §7.2),
+as a measurement CSV without measurements: the axis columns [deg; mm for prismatic axes]
+and ``point`` = P1 … P5. Run it on the robot, add the measured ``x, y, z`` columns, and
+``wirecal evaluate`` reads the rows with the same ``point`` as the cycles of one pose.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from wirecal._errors import DataError
+from wirecal.cli._app import app
+from wirecal.cli._common import console, fmt, out_path, table
+
+
+@app.command()
+def cube(
+    robot: str = typer.Argument(..., help="robot YAML file or built-in name"),
+    output: Path = typer.Option(..., "-o", "--output", help="poses CSV to write"),
+    cycles: int = typer.Option(30, "--cycles", help="number of cycles (ISO 9283: 30)"),
+    seed: int = typer.Option(0, "--seed", help="seed of the workspace sampling"),
+) -> None:
+    """Largest cube found in the workspace, its poses P1 … P5, and the cycle program."""
+    from wirecal.evaluation import cycle_program, iso_cube
+    from wirecal.io import Dataset, load_robot, write_measurements
+
+    if cycles < 1:
+        raise DataError(f"--cycles: expected >= 1, got {cycles}")
+    out_path(output, "-o")
+    model = load_robot(robot)
+    found = iso_cube(model, rng=np.random.default_rng(seed))
+    program = cycle_program(found, cycles)
+    names = np.array(program.names)[program.pose]
+    write_measurements(output, Dataset(q=program.q, point_ids=names), model)
+    console.print(
+        f"ISO 9283 cube of {model.name}: centre "
+        f"({', '.join(fmt(v * 1e3, 1) for v in found.centre)}) mm, edge "
+        f"{fmt(found.edge * 1e3, 1)} mm"
+    )
+    revolute = model.revolute_axes
+    rows = [
+        [
+            name,
+            *(fmt(v * 1e3, 1) for v in found.positions[k]),
+            *(
+                fmt(np.degrees(v) if r else v * 1e3, 3)
+                for v, r in zip(found.q[k], revolute, strict=True)
+            ),
+        ]
+        for k, name in enumerate(found.names)
+    ]
+    console.print(
+        table("test poses", ["pose", "x [mm]", "y [mm]", "z [mm]", *model.axis_names], rows)
+    )
+    console.print(f"wrote {program.q.shape[0]} rows ({cycles} cycles × 5 poses): {output}")

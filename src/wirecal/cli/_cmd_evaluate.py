@@ -1,0 +1,356 @@
+"""``wirecal evaluate``: accuracy of a robot model on measured validation data, before and
+after calibration side by side — the analogue of the paper's Table 4 (GB/T 12642 = ISO 9283).
+
+DATA is a measurement CSV (axes + ``x, y, z``, or wire readings with ``--rig``). Rows with
+the same ``point`` id are the cycles of one commanded pose (ISO 9283: 5 poses × 30 cycles);
+without a ``point`` column every row is its own pose. If some rows are marked
+``split = validation`` only those are used, else all rows.
+
+For each model (ROBOT = before, ``--robot-after`` = after) and each row j:
+commanded ``c_j = FK_model(q_j)``, attained ``p_j`` = the measured point in the base frame,
+position error ``|p_j − c_j|``; statistics of the errors over all rows (max, mean, std,
+RMS, p95) and, per commanded pose, ISO 9283 AP (§7.2.1, against the mean commanded
+position of its cycles) and RP (§7.2.2, needs ≥ 2 cycles; RP does not depend on the model).
+
+Registration of the measured points into the base frame (``--registration``):
+
+* ``none`` — the points are in the base frame already (a tracker registered beforehand, as
+  the UR5 example); located wire points are taken to the base by the rig's placement;
+* ``best-fit`` — per model, the rigid transform (Kabsch) of the measured points onto that
+  model's FK. It absorbs every error that looks like a rigid motion, so it flatters both
+  models (the nominal one most); use it only when no registration is available;
+* ``axis`` — the axis-measurement method (paper ref. [12]) from ``--sweeps``: a CSV with the
+  axis columns, ``x, y, z`` in the frame of DATA and ``sweep`` = 1 (axis 1 moves alone) or
+  2 (axis 2 moves alone); each model is registered through its own axis lines.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from wirecal._errors import DataError, FileFormatError
+from wirecal.cli._app import app
+from wirecal.cli._common import (
+    ANGLE_HELP,
+    COLUMNS_HELP,
+    DECIMAL_HELP,
+    LENGTH_HELP,
+    SEP_HELP,
+    check_decimal,
+    column_mapping,
+    console,
+    fmt,
+    out_path,
+    table,
+)
+
+REGISTRATIONS = ("none", "best-fit", "axis")
+MM = 1e3
+
+
+def _header(path: Path, sep: str | None) -> list[str]:
+    try:
+        with path.open(encoding="utf-8-sig", newline="") as fh:
+            for line in fh:
+                if line.strip() and not line.lstrip().startswith("#"):
+                    delim = sep or max((";", ",", "\t"), key=line.count)
+                    return [c.strip() for c in next(csv.reader([line], delimiter=delim))]
+    except FileNotFoundError:
+        raise FileFormatError(f"{path}: file not found") from None
+    raise FileFormatError(f"{path}: empty file; expected a header row")
+
+
+def _group_cycles(ds, axis_tol: np.ndarray, revolute: np.ndarray) -> tuple[list, np.ndarray, int]:
+    """Pose ids in order of first appearance, the row order (n_poses, n_cycles) and the
+    number of cycles; one-line errors for unequal cycles and inconsistent axis values."""
+    ids = ds.point_ids
+    _, first, inverse = np.unique(ids, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    group = rank[inverse.ravel()]
+    counts = np.bincount(group)
+    if np.any(counts != counts[0]):
+        k = int(np.flatnonzero(counts != counts[0])[0])
+        rows = ds.rows[group == k].tolist()
+        shown = ", ".join(map(str, rows[:6])) + (", …" if len(rows) > 6 else "")
+        raise DataError(
+            f"{ds.file}: point {ids[first[order[k]]].item()!r} has {counts[k]} cycles (rows "
+            f"{shown}) but point {ids[first[order[0]]].item()!r} has {counts[0]}; ISO 9283 "
+            "needs the same number of cycles at every pose"
+        )
+    rows = np.argsort(group, kind="stable").reshape(counts.size, counts[0])
+    dq = np.abs(ds.q[rows] - ds.q[rows[:, :1]])  # (n_poses, n_cycles, n_axes)
+    if np.any(dq > axis_tol):
+        k, j, a = (int(v) for v in np.argwhere(dq > axis_tol)[0])
+        diff, unit = (np.degrees(dq[k, j, a]), "deg") if revolute[a] else (dq[k, j, a] * MM, "mm")
+        raise DataError(
+            f"{ds.file}: row {ds.rows[rows[k, j]]}, column {ds.axis_names[a]!r}: point "
+            f"{ids[rows[k, 0]].item()!r} is one commanded pose, but its axis value differs "
+            f"from row {ds.rows[rows[k, 0]]} by {diff:.3g} {unit} (more than --axis-tol)"
+        )
+    return [ids[first[o]].item() for o in order], rows, int(counts[0])
+
+
+def _sweeps(path: Path, robot, opts: dict, still_tol: float):
+    """(q1, p1, q2, p2) of the two single-axis sweeps, with per-row errors."""
+    from wirecal.io import read_measurements
+
+    if "sweep" not in _header(path, opts["sep"]):
+        raise FileFormatError(
+            f"{path}: missing column 'sweep' (1 = axis 1 moves alone, 2 = axis 2 moves alone)"
+        )
+    ds = read_measurements(path, robot, point_column="sweep", ignore_columns=("point",), **opts)
+    if ds.points is None:
+        raise FileFormatError(f"{path}: the sweeps need measured points x, y, z")
+    out = []
+    for s in (1, 2):
+        sel = np.flatnonzero(ds.point_ids.astype(str) == str(s))
+        if sel.size < 3:
+            raise DataError(f"{path}: sweep {s} has {sel.size} rows; a circle fit needs at least 3")
+        q = ds.q[sel]
+        moved = np.abs(q - q[0]) > still_tol
+        moved[:, s - 1] = False
+        if moved.any():
+            k = int(np.flatnonzero(moved.any(axis=1))[0])
+            names = [robot.axis_names[a] for a in np.flatnonzero(moved[k])]
+            raise DataError(
+                f"{path}: row {ds.rows[sel[k]]}: sweep {s} is of axis {robot.axis_names[s - 1]} "
+                f"alone, but {' and '.join(names)} also moved from row {ds.rows[sel[0]]}"
+            )
+        out += [q, ds.points[sel]]
+    bad = ~np.isin(ds.point_ids.astype(str), ["1", "2"])
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise DataError(
+            f"{path}: row {ds.rows[k]}, column 'sweep': expected 1 or 2, "
+            f"got {ds.point_ids[k].item()!r}"
+        )
+    return out
+
+
+def _evaluate_model(robot, q, measured, rows, n_cycles, registration, sweeps, still_tol):
+    """Errors, ISO metrics and the registration of one model (SI)."""
+    from wirecal.evaluation import error_stats, pose_accuracy, pose_repeatability, register_by_axes
+    from wirecal.geometry import fit_rigid_transform
+    from wirecal.kinematics import tcp_positions
+
+    commanded = tcp_positions(robot, q)
+    info: dict = {"method": registration}
+    if registration == "best-fit":
+        fit = fit_rigid_transform(measured, commanded)
+        meas2base = fit.A2B
+        info["rms_mm"] = fit.rms * MM
+    elif registration == "axis":
+        reg = register_by_axes(robot, *sweeps, still_tol=still_tol)
+        meas2base = reg.meas2base
+        info["axis_distance_mm"] = reg.axis_distance * MM
+        info["axis_angle_deg"] = float(np.degrees(reg.axis_angle))
+    else:
+        meas2base = np.eye(4)
+    attained = measured @ meas2base[:3, :3].T + meas2base[:3, 3]
+    errors = np.linalg.norm(attained - commanded, axis=1)
+    ap = pose_accuracy(commanded[rows].mean(axis=1), attained[rows])
+    rp = pose_repeatability(attained[rows]) if n_cycles >= 2 else None
+    return {
+        "errors": errors,
+        "stats": error_stats(errors) if errors.size >= 2 else None,
+        "ap": ap,
+        "rp": rp,
+        "meas2base": meas2base,
+        "registration": info,
+    }
+
+
+def _pose_mm_deg(transform: np.ndarray) -> list[float]:
+    from wirecal.geometry import pose_from_transform
+
+    p = pose_from_transform(transform)
+    return [*(p[:3] * MM).tolist(), *np.degrees(p[3:]).tolist()]
+
+
+@app.command()
+def evaluate(
+    robot: str = typer.Argument(..., help="robot YAML or built-in name (before calibration)"),
+    data: Path = typer.Argument(..., help="validation CSV: axes + x,y,z (or wire readings)"),
+    robot_after: str | None = typer.Option(
+        None, "--robot-after", help="calibrated robot YAML (after calibration)"
+    ),
+    rig: str | None = typer.Option(None, "--rig", help="rig YAML or built-in name (readings)"),
+    registration: str = typer.Option(
+        "none", "--registration", help="none | best-fit | axis (how points reach the base)"
+    ),
+    sweeps: Path | None = typer.Option(
+        None, "--sweeps", help="CSV of the axis-1 and axis-2 sweeps (for --registration axis)"
+    ),
+    json_out: Path | None = typer.Option(None, "--json", help="result JSON for wirecal report"),
+    axis_tol_deg: float = typer.Option(
+        0.01, "--axis-tol", help="largest axis difference between cycles of one pose [deg]"
+    ),
+    sweep_tol_deg: float = typer.Option(
+        0.001, "--sweep-tol", help="largest motion of a still axis in a sweep [deg]"
+    ),
+    sep: str | None = typer.Option(None, "--sep", help=SEP_HELP),
+    decimal: str = typer.Option(".", "--decimal", help=DECIMAL_HELP),
+    angle_unit: str | None = typer.Option(None, "--angle-unit", help=ANGLE_HELP),
+    length_unit: str | None = typer.Option(None, "--length-unit", help=LENGTH_HELP),
+    columns: str | None = typer.Option(None, "--columns", help=COLUMNS_HELP),
+) -> None:
+    """Position error statistics and ISO 9283 AP/RP of ROBOT (and --robot-after) on DATA."""
+    from wirecal.io import load_rig, load_robot, read_measurements, save_result_json
+    from wirecal.measurement import locate
+
+    if registration not in REGISTRATIONS:
+        raise DataError(
+            f"--registration: expected one of {', '.join(REGISTRATIONS)}, got {registration!r}"
+        )
+    if (registration == "axis") != (sweeps is not None):
+        raise DataError(
+            "--registration axis needs --sweeps SWEEPS.csv"
+            if sweeps is None
+            else f"--sweeps is used only with --registration axis, not {registration!r}"
+        )
+    if not (axis_tol_deg >= 0 and sweep_tol_deg >= 0):
+        raise DataError("--axis-tol and --sweep-tol must be >= 0 deg")
+    out_path(json_out, "--json")
+    before = load_robot(robot)
+    after = load_robot(robot_after) if robot_after else None
+    if after is not None and after.axis_names != before.axis_names:
+        raise DataError(
+            f"--robot-after {robot_after}: axes {list(after.axis_names)} differ from "
+            f"{robot}'s {list(before.axis_names)}"
+        )
+    the_rig = load_rig(rig) if rig else None
+    opts = {
+        "sep": sep,
+        "decimal": check_decimal(decimal),
+        "angle_unit": angle_unit,
+        "length_unit": length_unit,
+        "columns": column_mapping(columns),
+    }
+    ds = read_measurements(data, before, the_rig.wire_names if the_rig else None, **opts)
+    if np.any(ds.split == "validation"):
+        ds = ds.validation()
+    if ds.points is not None:
+        measured = ds.points
+    elif the_rig is not None:
+        loc = locate(the_rig, ds.readings, rows=ds.rows.tolist(), source=str(data))
+        if not np.all(loc.ok):
+            k = int(np.flatnonzero(~loc.ok)[0])
+            raise DataError(f"{data}: row {ds.rows[k]}: readings not located ({loc.status[k]})")
+        measured = (
+            the_rig.to_base(loc.points_in_rig) if registration == "none" else (loc.points_in_rig)
+        )
+    else:
+        raise DataError(f"{data}: wire readings need the rig (--rig)")
+    revolute = before.revolute_axes
+    # --axis-tol is in deg for revolute axes and taken as mm for prismatic ones
+    ids, rows, n_cycles = _group_cycles(
+        ds, np.where(revolute, np.radians(axis_tol_deg), axis_tol_deg * 1e-3), revolute
+    )
+    still_tol = float(np.radians(sweep_tol_deg))
+    sw = _sweeps(sweeps, before, opts, still_tol) if sweeps is not None else None
+    models = {"before": before} if after is None else {"before": before, "after": after}
+    res = {
+        k: _evaluate_model(m, ds.q, measured, rows, n_cycles, registration, sw, still_tol)
+        for k, m in models.items()
+    }
+    block = _json(robot, robot_after, data, ds, ids, n_cycles, registration, models, res)
+    if json_out is not None:
+        save_result_json(json_out, block)
+    _print(block, res, ids, n_cycles, json_out)
+
+
+def _json(robot, robot_after, data, ds, ids, n_cycles, registration, models, res) -> dict:
+    stats, iso, reg = {}, {}, {}
+    for k, r in res.items():
+        if r["stats"] is not None:
+            stats[f"position_{k}"] = r["stats"].as_mm_dict()
+        ap = r["ap"]
+        iso[k] = {
+            "ap_p_mm": ap.ap_p * MM,
+            "ap_x_mm": ap.ap_x * MM,
+            "ap_y_mm": ap.ap_y * MM,
+            "ap_z_mm": ap.ap_z * MM,
+        }
+        reg[k] = {**r["registration"], "meas2base_mm_deg": _pose_mm_deg(r["meas2base"])}
+    rp = res["before"]["rp"]
+    iso["rp_mm"] = None if rp is None else rp.rp * MM
+    iso["poses"] = [str(i) for i in ids]
+    iso["n_cycles"] = n_cycles
+    validation = {
+        "registration": registration,
+        "quantity": "position error per measured row (all cycles)",
+        "per_pose_before_mm": res["before"]["errors"] * MM,
+        "stats": stats,
+    }
+    if "after" in res:
+        validation["per_pose_after_mm"] = res["after"]["errors"] * MM
+    return {
+        "format": "wirecal-result/1",
+        "kind": "evaluation",
+        "length_unit": "mm",
+        "angle_unit": "deg",
+        "system": f"Validation of {models['before'].name}"
+        + (f" and {models['after'].name}" if "after" in models else "")
+        + f" on {Path(str(data)).name}",
+        "model": "evaluation",
+        "success": True,
+        "message": "evaluation only (no identification)",
+        "dataset": str(data),
+        "n_poses": ds.n_rows,
+        "robots": {"before": str(robot), "after": robot_after},
+        "validation": validation,
+        "iso9283": iso,
+        "registration": reg,
+    }
+
+
+def _print(block, res, ids, n_cycles, json_out) -> None:
+    rows = []
+    for k, r in res.items():
+        s = r["stats"]
+        k = k if len(res) > 1 else "model"
+        rp = r["rp"]
+        rows.append(
+            [
+                k,
+                *(fmt(getattr(s, f) * MM if s else None, 3) for f in ("max", "mean", "std")),
+                *(fmt(getattr(s, f) * MM if s else None, 3) for f in ("rms", "p95")),
+                fmt(float(r["ap"].ap_p.max()) * MM, 3),
+                fmt(float(rp.rp.max()) * MM if rp is not None else None, 3),
+            ]
+        )
+    n = sum(len(r["errors"]) for r in list(res.values())[:1])
+    console.print(
+        table(
+            f"position error [mm], {len(ids)} poses × {n_cycles} cycles = {n} rows, "
+            f"registration {block['validation']['registration']}",
+            ["", "max", "mean", "std", "RMS", "p95", "AP_P max", "RP max"],
+            rows,
+        )
+    )
+    prow = []
+    rp = res["before"]["rp"]
+    for p, pid in enumerate(ids):
+        prow.append(
+            [
+                str(pid),
+                *(fmt(r["ap"].ap_p[p] * MM, 3) for r in res.values()),
+                fmt(rp.rp[p] * MM if rp is not None else None, 3),
+            ]
+        )
+    if len(ids) <= 30:
+        console.print(
+            table(
+                "ISO 9283 per pose [mm]",
+                ["pose", *(f"AP_P {k}" if len(res) > 1 else "AP_P" for k in res), "RP"],
+                prow,
+            )
+        )
+    if json_out is not None:
+        console.print(f"wrote result: {json_out}")
