@@ -166,8 +166,8 @@ def nominal_solution(
     The closed form :func:`ik_se4300` for the nominal SE4300 structure (unless ``q0`` is
     given), else :func:`ik_numeric` on the nominal model from ``q0`` or the limit centres.
     Rows the closed form cannot reach get the numeric solver's best iterate, so every row
-    is finite. Revolute axes of the numeric solution are moved by whole turns to the value
-    nearest ``q0`` (or the limit centre), which the solver itself does not do.
+    is finite. ``ik_numeric`` returns revolute axes within half a turn of ``q0`` (or the limit
+    centre).
 
     Returns
     -------
@@ -194,22 +194,8 @@ def nominal_solution(
         max_iter=max_iter,
     )
     out = np.zeros((positions.shape[0], nominal.n_axes)) if q is None else q.copy()
-    out[sub] = _wrap(nominal, res.q, None if q0 is None else q0_rows[sub])
+    out[sub] = res.q  # within half a turn of the start (ik_numeric wraps whole turns)
     return out
-
-
-def _wrap(robot: RobotModel, q: Array, reference: Array | None) -> Array:
-    """Revolute axes moved by whole turns to the value nearest ``reference`` (default: the
-    limit centre). Only axes whose coupling coefficients are integers: a turn of such an
-    axis turns every joint it drives by whole turns, so the pose is the same."""
-    c = robot.coupling_matrix
-    turnable = robot.revolute_axes & np.all(c == np.round(c), axis=0)
-    if reference is None:
-        lim = robot.limits
-        reference = np.where(np.isfinite(lim).all(axis=1), lim.mean(axis=1), 0.0)
-    ref = np.broadcast_to(reference, q.shape)
-    wrapped = ref + (q - ref + np.pi) % (2 * np.pi) - np.pi
-    return np.where(turnable, wrapped, q)
 
 
 def _rows_of(robot: RobotModel, q0: ArrayLike, n: int) -> Array:

@@ -175,6 +175,19 @@ def _rotation_error(r_target: Array, r_now: Array) -> Array:
     return w * scale[:, None]
 
 
+def wrap_turns(robot: RobotModel, q: Array, reference: ArrayLike) -> Array:
+    """Revolute axes moved by whole turns to the value nearest ``reference``.
+
+    Only axes whose coupling coefficients are all integers: a turn of such an axis turns
+    every joint it drives by whole turns, so the pose is the same.
+    """
+    c = robot.coupling_matrix
+    turnable = robot.revolute_axes & np.all(c == np.round(c), axis=0)
+    ref = np.broadcast_to(np.asarray(reference, dtype=float), q.shape)
+    wrapped = ref + (q - ref + np.pi) % (2 * np.pi) - np.pi
+    return np.where(turnable, wrapped, q)
+
+
 def _yaw(rot: Array) -> Array:
     return np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
 
@@ -218,7 +231,8 @@ def ik_numeric(
     IKResult
         ``status`` is ``ok``, ``joint_limits`` (converged outside the limits),
         ``unreachable`` (the error stopped decreasing above ``tol``: target out of reach)
-        or ``not_converged`` (iteration cap hit while still improving).
+        or ``not_converged`` (iteration cap hit while still improving). Revolute axes are
+        returned within half a turn of the start (whole turns leave the pose unchanged).
     """
     target = np.atleast_2d(np.asarray(positions, dtype=float))
     if target.ndim != 2 or target.shape[1] != 3 or not np.all(np.isfinite(target)):
@@ -249,6 +263,7 @@ def ik_numeric(
         if q.shape[0] != n:
             raise DataError(f"q0 must have {n} rows (one per target), got {q.shape[0]}")
     params_v = robot.parameter_vector() if params is None else np.asarray(params, dtype=float)
+    q_start = q.copy()
 
     def residual(qq: Array, rows: NDArray[np.intp]) -> Array:
         t = tcp_poses(robot, qq, params_v)
@@ -296,6 +311,8 @@ def ik_numeric(
         lam[good] = np.maximum(lam[good] / 3.0, 1e-12)
         lam[bad] *= 4.0
         stuck[bad[lam[bad] > 1e10]] = True
+    # the iteration may wander by whole turns; report the equivalent values nearest the start
+    q = wrap_turns(robot, q, q_start)
     err = np.sqrt(cost)
     pos_err = np.linalg.norm(res[:, :3], axis=1)
     rot_err = np.linalg.norm(res[:, 3:], axis=1) if mode != "position" else np.zeros(n)
