@@ -240,3 +240,36 @@ MODEL_CASES: list[ModelCase] = [
     ModelCase("distance", _distance("consecutive")),
     ModelCase("distance-all", _distance("all")),
 ]
+
+
+# -- wire rigs and true instruments for the wire and point-distance models ----------------------
+#
+# Appended for ``test_wire_models*.py``. The wire models' layouts end with the whole rig
+# parameter vector (placement, then 8 fields per wire), so they do not fit the frame-only
+# ``Measured`` above; their truths are (robot, rig) pairs instead.
+
+
+def ur5_rigs():
+    """Rigs placed for the UR5 (reach ≈ 0.85 m) [m, rad]: the 1D wire 1.2 m in front of the
+    base, the 3-wire and multiplexed rigs 1.2 m below it, turned by 0.3 rad."""
+    from wirecal.measurement import rig_1d, rig_3wire, rig_multiplexed
+
+    floor = (0.2, 0.1, -1.2, 0.0, 0.0, 0.3)
+    return {
+        "paper-1d": rig_1d((1.2, 0.3, 0.2), radius=0.015),
+        "paper-multiplexed": rig_multiplexed(0.5, 0.015, rig2base=floor),
+        "paper-3wire": rig_3wire(0.5, 0.015, rig2base=floor),
+    }
+
+
+def rig_truth(rig, patterns, rng: np.random.Generator, length_m=1e-3, angle_rad=1e-3):
+    """``rig`` with N(0, 1 mm) / N(0, 1 mrad) errors on the rig parameters ``patterns``
+    match (names as ``rig.parameter_names``; scale errors are 1e-3 relative)."""
+    from wirecal.kinematics import ParameterLayout
+
+    layout = ParameterLayout(rig.parameter_names)
+    mask = layout.select(patterns)
+    step = np.where(layout.is_angle(), angle_rad, length_m)
+    x = rig.parameter_values()
+    x[mask] += rng.normal(size=int(mask.sum())) * step[mask]
+    return rig.with_parameters(x)
