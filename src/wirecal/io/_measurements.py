@@ -296,7 +296,13 @@ def _unit(
     arg: str | None, declared: dict[str, tuple[str, int]], key: str, default: str, file: str
 ) -> str:
     if key not in declared:
-        return default if arg is None else arg
+        if arg is None:
+            # DESIGN.md §3: a file declares its units; a loader rejects one without them
+            raise FileFormatError(
+                f"{file}: {key} not declared: start the file with a comment line "
+                f"'# length_unit: mm, angle_unit: deg' or give the unit (--{key.replace('_', '-')})"
+            )
+        return arg
     value, line = declared[key]
     if arg is not None and arg != value:
         raise FileFormatError(

@@ -253,11 +253,6 @@ def test_unlocatable_wire_readings_for_a_point_model(tmp_path, capsys):
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="io.read_measurements defaults silently to mm/deg when a file declares no units; "
-    "DESIGN.md §3 says a loader rejects such a file (the CLI checks it itself for now)",
-)
 def test_read_measurements_rejects_a_file_without_declared_units(good_csv, tmp_path):
     bad = _edit(good_csv, tmp_path, lambda ln: ln[1:])
     with pytest.raises(FileFormatError, match=r"length_unit"):

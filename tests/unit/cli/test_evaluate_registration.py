@@ -202,6 +202,9 @@ def test_a_sweeps_file_without_the_sweep_column_is_rejected(campaign, capsys):
 def test_a_sweep_with_too_few_rows_is_rejected(campaign, capsys):
     tmp = campaign[0]
     path = tmp / "short.csv"
-    path.write_text("q1,q2,q3,q4,x,y,z,sweep\n0,0,0,0,1,2,3,1\n10,0,0,0,1,2,3,1\n")
+    path.write_text(
+        "# length_unit: mm, angle_unit: deg\n"
+        "q1,q2,q3,q4,x,y,z,sweep\n0,0,0,0,1,2,3,1\n10,0,0,0,1,2,3,1\n"
+    )
     rc, err = _evaluate_with(campaign, path, capsys)
     assert rc == 2 and "sweep 1 has 2 rows; a circle fit needs at least 3" in err

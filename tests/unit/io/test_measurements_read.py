@@ -11,11 +11,34 @@ import numpy as np
 import pytest
 
 from wirecal._errors import DataError, FileFormatError
-from wirecal.io import load_column_mapping, parse_column_mapping, read_measurements
+from wirecal.io import load_column_mapping, parse_column_mapping
+from wirecal.io import read_measurements as _read_measurements
 from wirecal.kinematics import Axis, Joint, RobotModel
 
 AXES = ["q1", "q2"]
 DEG = math.pi / 180.0
+
+
+def read_measurements(path, *args, **kwargs):
+    """The reader, told mm and degrees where a file of these tests declares no units (a
+    file must declare them or the caller must give them; that rule is tested below)."""
+    p = Path(path)
+    text = p.read_text(encoding="utf-8-sig", errors="replace") if p.is_file() else ""
+    if "length_unit" not in text:
+        kwargs.setdefault("length_unit", "mm")
+    if "angle_unit" not in text:
+        kwargs.setdefault("angle_unit", "deg")
+    return _read_measurements(path, *args, **kwargs)
+
+
+def test_a_file_without_declared_units_is_refused_unless_the_caller_gives_them(tmp_path):
+    path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\n")
+    with pytest.raises(FileFormatError, match=err(path, "length_unit not declared")):
+        _read_measurements(path, AXES)
+    with pytest.raises(FileFormatError, match=err(path, "angle_unit not declared")):
+        _read_measurements(path, AXES, length_unit="mm")
+    d = _read_measurements(path, AXES, length_unit="m", angle_unit="rad")
+    np.testing.assert_allclose(d.points, [[3.0, 4.0, 5.0]], atol=0)  # [m]
 
 
 def write(tmp_path: Path, text: str, name: str = "m.csv") -> Path:
