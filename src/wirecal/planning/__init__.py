@@ -1,7 +1,90 @@
-"""Planning: candidate poses, observability indices, pose selection, sensitivity maps."""
+"""Planning: candidate poses, observability indices, pose selection, sensitivity maps.
+
+SI units throughout (metres, radians); poses are batch-first ``(n_poses, n_axes)``.
+"""
 
 from __future__ import annotations
 
-from wirecal.planning._sensitivity import sensitivity_coefficient, wrap_error
+from wirecal.planning._candidates import (
+    Candidates,
+    MeasurableLimits,
+    candidate_poses,
+    draw_ranges,
+    measurable,
+)
+from wirecal.planning._design import (
+    PAIR_MODELS,
+    DesignAssessment,
+    DesignJacobian,
+    assess_design,
+    design_jacobian,
+    free_mask,
+    simulated_model,
+)
+from wirecal.planning._observability import (
+    INDEX_NAMES,
+    ObservabilityIndices,
+    indices_from_eigenvalues,
+    observability_indices,
+)
+from wirecal.planning._selection import (
+    CRITERIA,
+    Selection,
+    low_sensitivity_pool,
+    select_detmax,
+    select_greedy,
+    select_low_sensitivity,
+    select_random,
+)
+from wirecal.planning._sensitivity import rig_sensitivity, sensitivity_coefficient, wrap_error
+from wirecal.planning._sensitivity_map import (
+    PAPER_GRID,
+    PAPER_SECTIONS,
+    SensitivityFindings,
+    SensitivityMap,
+    map_coordinates,
+    paper_sensitivity_rig,
+    reference_direction,
+    section_grid,
+    sensitivity_findings,
+    sensitivity_map,
+)
 
-__all__ = ["sensitivity_coefficient", "wrap_error"]
+__all__ = [
+    "CRITERIA",
+    "INDEX_NAMES",
+    "PAIR_MODELS",
+    "PAPER_GRID",
+    "PAPER_SECTIONS",
+    "Candidates",
+    "DesignAssessment",
+    "DesignJacobian",
+    "MeasurableLimits",
+    "ObservabilityIndices",
+    "Selection",
+    "SensitivityFindings",
+    "SensitivityMap",
+    "assess_design",
+    "candidate_poses",
+    "design_jacobian",
+    "draw_ranges",
+    "free_mask",
+    "indices_from_eigenvalues",
+    "low_sensitivity_pool",
+    "map_coordinates",
+    "measurable",
+    "observability_indices",
+    "paper_sensitivity_rig",
+    "reference_direction",
+    "rig_sensitivity",
+    "section_grid",
+    "select_detmax",
+    "select_greedy",
+    "select_low_sensitivity",
+    "select_random",
+    "sensitivity_coefficient",
+    "sensitivity_findings",
+    "sensitivity_map",
+    "simulated_model",
+    "wrap_error",
+]

@@ -1,0 +1,133 @@
+"""``wirecal sensitivity``: the paper's sensitivity map (S7, Fig. 7) with its findings."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import typer
+
+from wirecal._errors import DataError
+from wirecal.cli._app import app
+from wirecal.cli._common import console, out_path, table
+
+CSV_COLUMNS = ("q1_deg", "q2_deg", "q3_deg", "section_deg", "l_mm", "beta_deg", "z_mm", "S")
+
+
+def _write_csv(path: Path, smap) -> None:
+    from wirecal.io import atomic_write
+
+    cols = np.column_stack(
+        [
+            np.rad2deg(smap.q[:, :3]),
+            np.rad2deg(smap.section),
+            smap.l * 1e3,
+            np.rad2deg(smap.beta),
+            smap.z * 1e3,
+            smap.coefficient,
+        ]
+    )
+
+    def writer(fh) -> None:
+        fh.write(
+            "# length_unit: mm, angle_unit: deg; S = sensitivity coefficient of the wire "
+            "measurement error [mm per mm], empty where no wire path reaches the point\n"
+        )
+        fh.write(",".join(CSV_COLUMNS) + "\n")
+        for row in cols:
+            cells = [f"{v:.6g}" for v in row[:-1]]
+            cells.append("" if not np.isfinite(row[-1]) else f"{row[-1]:.6e}")
+            fh.write(",".join(cells) + "\n")
+
+    atomic_write(path, writer, mode="w", encoding="utf-8", newline="")
+
+
+@app.command()
+def sensitivity(
+    robot: str = typer.Option("se4300", "--robot", help="robot YAML file or built-in name"),
+    rig: str | None = typer.Option(
+        None,
+        "--rig",
+        help="rig YAML file or built-in name (default: the paper's wire, O = (2000, 0, 0) mm, "
+        "swivel axis +x, r = 15 mm)",
+    ),
+    radius_mm: float = typer.Option(10.0, "--radius", help="perturbation sphere radius [mm]"),
+    samples: int = typer.Option(10, "--samples", help="Monte-Carlo samples per configuration"),
+    seed: int = typer.Option(0, "--seed", help="random seed"),
+    output: Path | None = typer.Option(None, "-o", "--output", help="figure (PNG) of Fig. 7"),
+    csv_out: Path | None = typer.Option(None, "--csv", help="the map as CSV (mm, deg)"),
+) -> None:
+    """The sensitivity map of the paper (10 701 configurations in 9 waist sections)."""
+    from wirecal.io import load_rig, load_robot
+    from wirecal.planning import (
+        paper_sensitivity_rig,
+        sensitivity_findings,
+        sensitivity_map,
+    )
+
+    if not radius_mm > 0:
+        raise DataError(f"--radius: expected > 0 mm, got {radius_mm}")
+    if samples < 1:
+        raise DataError(f"--samples: expected >= 1, got {samples}")
+    out_path(output, "-o")
+    out_path(csv_out, "--csv")
+    the_robot = load_robot(robot)
+    the_rig = load_rig(rig) if rig else paper_sensitivity_rig()
+    t0 = time.perf_counter()
+    smap = sensitivity_map(
+        the_robot,
+        the_rig,
+        radius=radius_mm * 1e-3,
+        n_samples=samples,
+        rng=np.random.default_rng(seed),
+    )
+    runtime = time.perf_counter() - t0
+    found = sensitivity_findings(smap)
+    rows = [
+        [
+            f"{np.rad2deg(s):.0f}",
+            f"{lo * 1e3:.4f}",
+            f"{q10 * 1e3:.4f}",
+            f"{med * 1e3:.4f}",
+        ]
+        for s, lo, q10, med in zip(
+            found.sections, found.minimum, found.low_decile, found.median, strict=True
+        )
+    ]
+    console.print(
+        table(
+            "sensitivity S per waist section [µm per mm]",
+            ["section [deg]", "min", "10 % quantile", "median"],
+            rows,
+        )
+    )
+    console.print(
+        f"map: {smap.n} configurations × {samples} samples in a {radius_mm:g} mm sphere, "
+        f"rig {the_rig.name}, computed in {runtime:.3f} s"
+        + (f" ({found.n_invalid} inside a pulley, left out)" if found.n_invalid else "")
+    )
+    verdict = "yes: it holds" if found.beta0_lowest else "no: it does not hold"
+    console.print(
+        f"finding 1, minimum at β = 0: {verdict} the map's minimum and lowest 10 % quantile "
+        f"(section {np.rad2deg(found.beta0_section):.0f}°)"
+    )
+    console.print(
+        f"finding 2, S decreases with l: Spearman ρ = {found.rho_l:+.2f} in the β = 0 section, "
+        f"{found.rho_l_all:+.2f} over the map"
+    )
+    console.print(
+        f"finding 3, S decreases with z: Spearman ρ = {found.rho_z:+.2f} in the β = 0 section, "
+        f"{found.rho_z_all:+.2f} over the map"
+    )
+    if csv_out is not None:
+        _write_csv(csv_out, smap)
+        console.print(f"map written to {csv_out}")
+    if output is not None:
+        from wirecal.io import atomic_open
+        from wirecal.report._sensitivity_figure import sensitivity_figure
+
+        fig = sensitivity_figure(smap)
+        with atomic_open(output, "wb") as fh:
+            fig.savefig(fh, format="png", dpi=110, metadata={"Software": None})
+        console.print(f"figure written to {output}")

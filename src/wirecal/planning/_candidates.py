@@ -1,0 +1,178 @@
+"""Candidate calibration poses: drawn within the axis limits, kept where the rig can
+measure them (DESIGN.md section 4 "Pose selection").
+
+What a draw-wire rig can measure at a TCP position P (all wires of a multi-wire rig):
+
+* every wire's reading within the sensor stroke ``rig.reading_range`` (5 m for the paper's
+  SICK BCG13);
+* every wrap angle φ within ``wrap_limits``. For a swivelling pulley φ is also the angle
+  between the free wire and the swivel axis (the free wire leaves the pulley in the
+  direction ``cos φ u + sin φ e``), so this one range is both the wrap limit (the wire must
+  not rub on the incoming wire near 180°) and the wire-direction limit (near 0° the pulley
+  plane is undefined and the swivel flips under small motions);
+* P at least ``min_distance`` from every wire's reference point (clear of the pulleys);
+* for rigs of three or more wires (which locate points), P on the rig's declared side,
+  at least ``min_height`` from the rig's xy-plane, where the mirror solution is far away.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import DataError
+from wirecal.kinematics import RobotModel, tcp_positions
+from wirecal.measurement import WireRig, evaluate_wires
+
+Array = NDArray[np.float64]
+
+#: Range used to draw an unlimited revolute axis [rad].
+UNLIMITED_RANGE = np.pi
+
+
+@dataclass(frozen=True)
+class MeasurableLimits:
+    """What the rig can measure (module docstring); SI units."""
+
+    wrap_limits: tuple[float, float] = (np.deg2rad(2.0), np.deg2rad(170.0))
+    min_distance: float = 0.3
+    min_height: float = 0.2
+
+    def __post_init__(self) -> None:
+        lo, hi = (float(v) for v in self.wrap_limits)
+        if not 0.0 <= lo < hi <= 2 * np.pi:
+            raise DataError(
+                f"wrap limits: expected 0 <= min < max <= 360 deg, got "
+                f"[{np.rad2deg(lo):.4g}, {np.rad2deg(hi):.4g}] deg"
+            )
+        if not (self.min_distance >= 0 and self.min_height >= 0):
+            raise DataError(
+                f"min_distance and min_height must be >= 0 m, got {self.min_distance}, "
+                f"{self.min_height}"
+            )
+        object.__setattr__(self, "wrap_limits", (lo, hi))
+
+
+def measurable(
+    rig: WireRig, tcp_in_base: NDArray, limits: MeasurableLimits | None = None
+) -> NDArray[np.bool_]:
+    """True where ``rig`` can measure the TCP position, shape (n,) (module docstring).
+
+    Parameters
+    ----------
+    rig : WireRig
+    tcp_in_base : ndarray, shape (n, 3) — TCP positions in the base frame [m]
+    limits : MeasurableLimits, optional
+    """
+    lim = MeasurableLimits() if limits is None else limits
+    p = rig.to_rig(tcp_in_base)
+    anchors, axes, radii, offsets, scales = rig.arrays()
+    ev = evaluate_wires(p, anchors, axes, radii, offsets, scales)
+    lo, hi = rig.reading_range
+    ok = ~np.any(ev.inside, axis=1)
+    ok &= np.all((ev.reading >= lo) & (ev.reading <= hi), axis=1)
+    ok &= np.all((ev.wrap >= lim.wrap_limits[0]) & (ev.wrap <= lim.wrap_limits[1]), axis=1)
+    ok &= np.all(np.linalg.norm(p[:, None, :] - anchors[None], axis=-1) >= lim.min_distance, axis=1)
+    if rig.n_wires >= 3:
+        ok &= p[:, 2] * rig.side >= lim.min_height
+    return ok
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Candidate poses (SI units).
+
+    Attributes
+    ----------
+    q : ndarray, shape (n, n_axes) — axis values [rad or m]
+    tcp : ndarray, shape (n, 3) — nominal TCP positions in the base frame [m]
+    n_drawn : int — poses drawn to find them (the acceptance rate is n / n_drawn)
+    """
+
+    q: Array
+    tcp: Array
+    n_drawn: int
+
+    @property
+    def n(self) -> int:
+        return int(self.q.shape[0])
+
+    def subset(self, index: NDArray[np.intp]) -> Candidates:
+        idx = np.asarray(index, dtype=np.intp)
+        return Candidates(self.q[idx], self.tcp[idx], self.n_drawn)
+
+
+def draw_ranges(robot: RobotModel) -> Array:
+    """Axis ranges poses are drawn from, shape (n_axes, 2): the limits, ±π when unlimited."""
+    lim = robot.limits.copy()
+    lim[~np.isfinite(lim[:, 0]), 0] = -UNLIMITED_RANGE
+    lim[~np.isfinite(lim[:, 1]), 1] = UNLIMITED_RANGE
+    return lim
+
+
+def candidate_poses(
+    robot: RobotModel,
+    rig: WireRig | None,
+    n: int,
+    rng: np.random.Generator | None = None,
+    *,
+    limits: MeasurableLimits | None = None,
+    ranges: Array | None = None,
+    max_draws: int = 200_000,
+) -> Candidates:
+    """``n`` poses drawn uniformly within the axis limits that ``rig`` can measure.
+
+    Parameters
+    ----------
+    robot : RobotModel — the nominal robot
+    rig : WireRig or None — None: no measurability filter (a laser tracker sees every pose)
+    n : int — number of candidates
+    rng : numpy.random.Generator or None
+    limits : MeasurableLimits, optional
+    ranges : ndarray, shape (n_axes, 2), optional — draw ranges [rad or m], default the
+        axis limits (:func:`draw_ranges`); they are clipped to the limits
+    max_draws : int — give up after drawing this many poses
+
+    Raises
+    ------
+    DataError
+        When fewer than ``n`` measurable poses are found within ``max_draws`` draws.
+    """
+    gen = np.random.default_rng() if rng is None else rng
+    if n < 1:
+        raise DataError(f"number of candidates must be >= 1, got {n}")
+    r = draw_ranges(robot)
+    if ranges is not None:
+        given = np.asarray(ranges, dtype=float)
+        if given.shape != r.shape:
+            raise DataError(f"ranges: expected shape {r.shape}, got {given.shape}")
+        r = np.stack([np.maximum(r[:, 0], given[:, 0]), np.minimum(r[:, 1], given[:, 1])], 1)
+        if np.any(r[:, 0] > r[:, 1]):
+            raise DataError("ranges: a draw range lies outside the axis limits")
+    qs, ps, drawn = [], [], 0
+    found = 0
+    batch = max(4 * n, 1000)
+    while found < n and drawn < max_draws:
+        q = gen.uniform(r[:, 0], r[:, 1], size=(batch, robot.n_axes))
+        tcp = tcp_positions(robot, q)
+        ok = measurable(rig, tcp, limits) if rig is not None else np.ones(batch, dtype=bool)
+        need = n - found
+        hits = np.flatnonzero(ok)
+        if hits.size >= need:  # count the draws up to the n-th accepted pose only
+            drawn += int(hits[need - 1]) + 1
+            hits = hits[:need]
+        else:
+            drawn += batch
+        qs.append(q[hits])
+        ps.append(tcp[hits])
+        found += hits.size
+    if found < n:
+        raise DataError(
+            f"only {found} of {n} candidate poses are measurable by rig "
+            f"{rig.name if rig is not None else ''!r} after {drawn} draws; check the rig "
+            "placement, its reading range and the limits"
+        )
+    q_all, p_all = np.vstack(qs), np.vstack(ps)
+    return Candidates(q_all, p_all, drawn)

@@ -1,0 +1,225 @@
+"""The identification Jacobian of a pose set before any measurement, and what a chosen pose
+set predicts: observability indices, parameter standard deviations and the validation TCP
+error.
+
+The model is built by :func:`wirecal.identification.build_model` on noise-free simulated
+data of the nominal robot and rig at the poses (the Jacobian's structure depends on the
+poses, not on the measured values: ``structural_jacobian``), the free set is the model's
+default (or the user's ``free``/``fix``), the identifiable subset comes from
+:func:`wirecal.identification.analyse_identifiability`, and the columns are scaled by
+:func:`wirecal.identification.parameter_units` (1 mm ↔ 1 mrad).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError
+from wirecal.evaluation import predicted_rms_error
+from wirecal.identification import (
+    MODEL_KINDS,
+    ResidualModel,
+    analyse_identifiability,
+    build_model,
+    parameter_units,
+)
+from wirecal.kinematics import RobotModel, parameter_jacobian, tcp_positions
+from wirecal.measurement import WireRig, rig_readings
+from wirecal.planning._observability import ObservabilityIndices, observability_indices
+
+Array = NDArray[np.float64]
+
+#: Models whose rows belong to pairs of poses; pose selection uses the position model's
+#: per-pose rows for them (the same robot parameters, less the frame).
+PAIR_MODELS = ("distance", "distance-all")
+Patterns = str | Iterable[str] | None
+
+
+def simulated_model(
+    kind: str, robot: RobotModel, q: ArrayLike, rig: WireRig | None = None
+) -> ResidualModel:
+    """``build_model(kind, …)`` on noise-free data of ``robot`` and ``rig`` at ``q``."""
+    if kind not in MODEL_KINDS:
+        raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
+    qa = robot.check_axes(q)
+    tcp = tcp_positions(robot, qa)
+    if kind in ("position", *PAIR_MODELS):
+        points = rig.to_rig(tcp) if rig is not None else tcp
+        return build_model(kind, robot, qa, points=points, rig=rig)
+    if rig is None:
+        raise DataError(f"model {kind!r} needs a wire rig (--rig)")
+    return build_model(kind, robot, qa, readings=rig_readings(rig, tcp), rig=rig)
+
+
+def free_mask(model: ResidualModel, free: Patterns = None, fix: Patterns = None) -> NDArray:
+    """The free mask calibrate uses: the model's default (less its default fix) or ``free``,
+    less ``fix``."""
+    layout = model.layout
+    if free is None:
+        mask = layout.mask(free=model.default_free)
+        if model.default_fix:
+            mask &= ~layout.select(model.default_fix)
+    else:
+        mask = layout.mask(free=free)
+    if fix is not None:
+        mask &= ~layout.select(fix)
+    if not mask.any():
+        raise DataError(f"{model.name} model: no free parameters (check free/fix)")
+    return mask
+
+
+@dataclass(frozen=True)
+class DesignJacobian:
+    """Scaled identification Jacobian of candidate poses, by pose blocks.
+
+    Attributes
+    ----------
+    kind : str — the identification model asked for
+    selection_kind : str — the model whose rows the blocks are (``position`` for pair models)
+    blocks : ndarray, shape (n_poses, k, L) — the k scaled rows of every pose [per 1 mm /
+        1 mrad of each identifiable parameter]
+    names : tuple of str — the L identifiable parameters
+    units : ndarray, shape (L,) — their scaling units [m or rad]
+    messages : tuple of str — what is not identifiable and why
+    model_names : tuple of str — identifiable parameters of ``kind`` itself on the
+        candidates (differs from ``names`` for pair models)
+    """
+
+    kind: str
+    selection_kind: str
+    blocks: Array
+    names: tuple[str, ...]
+    units: Array
+    messages: tuple[str, ...]
+    model_names: tuple[str, ...] = ()
+
+    @property
+    def n_poses(self) -> int:
+        return int(self.blocks.shape[0])
+
+    def information(self, index: ArrayLike) -> Array:
+        """``JᵀJ`` of the poses ``index``, shape (L, L)."""
+        b = self.blocks[np.asarray(index, dtype=np.intp)]
+        return np.einsum("nki,nkj->ij", b, b)
+
+
+def design_jacobian(
+    kind: str,
+    robot: RobotModel,
+    q: ArrayLike,
+    rig: WireRig | None = None,
+    *,
+    free: Patterns = None,
+    fix: Patterns = None,
+) -> DesignJacobian:
+    """Per-pose blocks of the scaled Jacobian of the identifiable parameters at ``q``."""
+    selection_kind = "position" if kind in PAIR_MODELS else kind
+    if kind not in MODEL_KINDS:
+        raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
+    model = simulated_model(selection_kind, robot, q, rig)
+    jac = model.structural_jacobian(model.x0)
+    ident = analyse_identifiability(jac, model.layout, free_mask(model, free, fix))
+    cols = np.flatnonzero(ident.identifiable)
+    units = parameter_units(model.layout)[cols]
+    rows = model.row_pose
+    counts = np.bincount(rows, minlength=model.n_poses)
+    if np.any(counts != counts[0]):
+        raise DataError(f"{model.name} model: poses have different numbers of rows")
+    order = np.argsort(rows, kind="stable")
+    blocks = (jac[order][:, cols] * units).reshape(model.n_poses, counts[0], cols.size)
+    names = tuple(model.layout.names[k] for k in cols)
+    model_names = names
+    if kind != selection_kind:  # the pair model's own identifiable set on the candidates
+        pair = simulated_model(kind, robot, q, rig)
+        pid = analyse_identifiability(
+            pair.structural_jacobian(pair.x0), pair.layout, free_mask(pair, free, fix)
+        )
+        model_names = tuple(pair.layout.names_where(pid.identifiable))
+    return DesignJacobian(
+        kind, selection_kind, blocks, names, units, tuple(ident.messages()), model_names
+    )
+
+
+@dataclass(frozen=True)
+class DesignAssessment:
+    """What a chosen pose set predicts (SI units).
+
+    Attributes
+    ----------
+    indices : ObservabilityIndices — of the scaled Jacobian of the identifiable parameters
+    names : tuple of str — the identifiable parameters of the chosen set
+    std : ndarray, shape (L,) — predicted standard deviations ``σ √diag((JᵀJ)⁻¹)`` [m, rad]
+    sigma : float — the stated noise per residual [m]
+    predicted_rms : float — predicted RMS TCP position error on the validation poses [m]
+        (after the best rigid fit for pair models, which do not see a frame)
+    rank_deficient : bool — the chosen set determines fewer parameters than the candidates
+    messages : tuple of str — non-identifiable parameters and their combinations
+    """
+
+    indices: ObservabilityIndices
+    names: tuple[str, ...]
+    std: Array
+    sigma: float
+    predicted_rms: float
+    rank_deficient: bool
+    messages: tuple[str, ...]
+
+
+def assess_design(
+    kind: str,
+    robot: RobotModel,
+    q: ArrayLike,
+    rig: WireRig | None,
+    sigma: float,
+    q_validation: ArrayLike,
+    *,
+    free: Patterns = None,
+    fix: Patterns = None,
+    expected_names: Iterable[str] | None = None,
+) -> DesignAssessment:
+    """Indices, predicted parameter std and validation TCP error of the poses ``q``.
+
+    Parameters
+    ----------
+    kind : str — identification model (any of ``MODEL_KINDS``; pair models in ``q`` order)
+    sigma : float — stated noise of one residual [m] (a reading, or a point coordinate)
+    q_validation : array_like, shape (n_val, n_axes) — poses of the predicted TCP error
+    expected_names : iterable of str, optional — the candidates' identifiable set; fewer
+        here sets ``rank_deficient``
+    """
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise DataError(f"sigma (stated noise per reading) must be > 0 m, got {sigma}")
+    model = simulated_model(kind, robot, q, rig)
+    jac = model.structural_jacobian(model.x0)
+    ident = analyse_identifiability(jac, model.layout, free_mask(model, free, fix))
+    cols = np.flatnonzero(ident.identifiable)
+    units = parameter_units(model.layout)[cols]
+    js = jac[:, cols] * units
+    indices = observability_indices(js)
+    _, s, vt = np.linalg.svd(js, full_matrices=False)
+    with np.errstate(divide="ignore"):
+        inv_scaled = (vt.T / s**2) @ vt
+    cov = sigma**2 * inv_scaled * np.outer(units, units)
+    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    robot_sel = cols < model.n_robot
+    qv = robot.check_axes(q_validation)
+    jp = parameter_jacobian(robot, qv)[:, :, cols[robot_sel]]
+    pred = predicted_rms_error(
+        jp,
+        cov[np.ix_(robot_sel, robot_sel)],
+        tcp_positions(robot, qv),
+        registered=kind in PAIR_MODELS,
+    )
+    names = tuple(model.layout.names[k] for k in cols)
+    # compare the robot's parameters only: a pair model has no frame parameters
+    robot_names = set(model.layout.names[: model.n_robot])
+    deficient = expected_names is not None and len(robot_names.intersection(names)) < len(
+        robot_names.intersection(expected_names)
+    )
+    return DesignAssessment(
+        indices, names, std, float(sigma), pred, deficient, tuple(ident.messages())
+    )

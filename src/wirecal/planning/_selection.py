@@ -1,0 +1,282 @@
+"""Pose selection from candidates: greedy start and DETMAX-style exchange by an
+observability index, random selection, and the paper's low-sensitivity rule.
+
+Exchange (Mitchell's DETMAX with excursions of one pose): from the current N poses add the
+candidate that raises the index most (N + 1), then drop the pose whose removal lowers it
+least (N). When the pose dropped is the one just added, every single swap of a chosen pose
+for a candidate is evaluated (Fedorov's exchange) and the best improving one is made; the
+search stops when no swap improves the index, so the result is a local optimum under
+single exchanges (for O2 … O5 among a shortlist of candidates, see ``shortlist``). The
+information matrix ``M = Σ B_cᵀ B_c`` is updated by pose blocks B_c (k rows);
+every candidate's effect is evaluated at once:
+
+* O1 (D-optimal-like): ``log det(M ± BᵀB) = log det M + log det(I ± B M⁻¹ Bᵀ)`` (the
+  matrix determinant lemma: (C, k, k) determinants, no L × L work per candidate);
+* O2 … O5: batched symmetric eigenvalues of ``M ± B_cᵀB_c`` for all candidates.
+
+The greedy start adds poses one at a time by the regularised D-criterion (every index is 0
+until M has full rank, so the others cannot rank the first poses).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import DataError
+from wirecal.measurement import WireRig
+from wirecal.planning._candidates import Candidates
+from wirecal.planning._design import DesignJacobian
+from wirecal.planning._observability import INDEX_NAMES, indices_from_eigenvalues
+from wirecal.planning._sensitivity import rig_sensitivity
+from wirecal.planning._sensitivity_map import map_coordinates, reference_direction
+
+Array = NDArray[np.float64]
+Index = NDArray[np.intp]
+
+#: Criteria of :func:`select_detmax`.
+CRITERIA = INDEX_NAMES
+
+
+@dataclass(frozen=True)
+class Selection:
+    """Outcome of :func:`select_detmax`.
+
+    Attributes
+    ----------
+    index : ndarray of int, shape (N,) — chosen candidates, in the order chosen
+    criterion : str
+    value : float — the index of the chosen set
+    start_value : float — the index after the greedy start
+    n_exchanges : int
+    converged : bool — False when ``max_exchanges`` stopped the exchange
+    """
+
+    index: Index
+    criterion: str
+    value: float
+    start_value: float
+    n_exchanges: int
+    converged: bool
+
+
+def _check(design: DesignJacobian, n: int) -> None:
+    c, k, p = design.blocks.shape
+    if not 1 <= n <= c:
+        raise DataError(f"number of poses must be in 1..{c} (the candidates), got {n}")
+    if n * k < p:
+        raise DataError(
+            f"{n} poses give {n * k} rows for {p} identifiable parameters; choose at least "
+            f"{-(-p // k)} poses"
+        )
+
+
+def _logdet_gain(blocks: Array, m_inv: Array, sign: float) -> Array:
+    """``log det(I + sign · B M⁻¹ Bᵀ)`` for every block, shape (n,); −inf if not positive."""
+    g = (blocks @ m_inv) @ np.swapaxes(blocks, 1, 2)
+    eye = np.eye(blocks.shape[1])
+    s, logdet = np.linalg.slogdet(eye[None] + sign * g)
+    return np.where(s > 0, logdet, -np.inf)
+
+
+def _values(m: Array, grams: Array, sign: float, n_rows: int, criterion: str) -> Array:
+    lam = np.linalg.eigvalsh(m[None] + sign * grams)
+    return indices_from_eigenvalues(lam, n_rows)[:, INDEX_NAMES.index(criterion)]
+
+
+def _criterion(m: Array, n_rows: int, criterion: str) -> float:
+    lam = np.linalg.eigvalsh(m)
+    return float(indices_from_eigenvalues(lam, n_rows)[INDEX_NAMES.index(criterion)])
+
+
+def _best_swap(
+    m: Array,
+    grams: Array,
+    blocks: Array,
+    sel: Index,
+    in_set: NDArray[np.bool_],
+    rows: int,
+    criterion: str,
+    shortlist: int,
+) -> tuple[int, int, float]:
+    """The best exchange of one chosen pose for one candidate: (position in sel, candidate,
+    value), evaluating all N × C swaps in N batched calls (O1: determinant lemma)."""
+    best = (0, 0, -np.inf)
+    p = m.shape[0]
+    for j, s in enumerate(sel):  # N batched evaluations over all candidates
+        m_s = m - grams[s]
+        if criterion == "O1":
+            sign, logdet = np.linalg.slogdet(m_s)
+            if sign <= 0:
+                continue
+            gain = _logdet_gain(blocks, np.linalg.inv(m_s), 1.0)
+            values = np.exp((logdet + gain) / (2 * p)) / np.sqrt(rows)
+        else:
+            # exact eigenvalues for the `shortlist` candidates of largest D-gain on M − G_s
+            values = np.full(grams.shape[0], -np.inf)
+            gain = _logdet_gain(blocks, np.linalg.pinv(m_s), 1.0)
+            gain[in_set] = -np.inf
+            short = np.argsort(-gain)[:shortlist]
+            values[short] = _values(m_s, grams[short], 1.0, rows, criterion)
+        values[in_set] = -np.inf
+        c = int(np.argmax(values))
+        if values[c] > best[2]:
+            best = (j, c, float(values[c]))
+    return best
+
+
+def select_greedy(design: DesignJacobian, n: int) -> Index:
+    """N poses added one at a time, each maximising ``log det(M + εI)`` (D-optimal)."""
+    _check(design, n)
+    b = design.blocks
+    c, _, p = b.shape
+    grams = np.einsum("nki,nkj->nij", b, b)
+    eps = 1e-8 * np.trace(grams.sum(axis=0)) / (c * p) + 1e-300
+    m = eps * np.eye(p)
+    chosen: list[int] = []
+    free = np.ones(c, dtype=bool)
+    for _ in range(n):
+        gain = _logdet_gain(b, np.linalg.inv(m), 1.0)
+        gain[~free] = -np.inf
+        best = int(np.argmax(gain))
+        chosen.append(best)
+        free[best] = False
+        m = m + grams[best]
+    return np.array(chosen, dtype=np.intp)
+
+
+def select_detmax(
+    design: DesignJacobian,
+    n: int,
+    criterion: str = "O1",
+    *,
+    start: Index | None = None,
+    max_exchanges: int = 500,
+    rtol: float = 1e-4,
+    shortlist: int = 100,
+) -> Selection:
+    """N poses of ``design`` chosen by DETMAX exchange on ``criterion`` (module docstring).
+
+    Parameters
+    ----------
+    design : DesignJacobian — per-pose scaled blocks of the candidates
+    n : int — poses to choose
+    criterion : {'O1', 'O2', 'O3', 'O4', 'O5'}
+    start : ndarray of int, optional — initial set (default: :func:`select_greedy`)
+    max_exchanges : int — cap on exchanges
+    rtol : float — an exchange must raise the index by this relative amount
+    shortlist : int — at a stall, O2 … O5 evaluate for each chosen pose the swaps with the
+        ``shortlist`` candidates of largest D-gain (all when there are no more candidates);
+        O1 evaluates every swap
+    """
+    if criterion not in CRITERIA:
+        raise DataError(f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}")
+    _check(design, n)
+    b = design.blocks
+    c, k, _ = b.shape
+    grams = np.einsum("nki,nkj->nij", b, b)
+    sel = select_greedy(design, n) if start is None else np.asarray(start, dtype=np.intp)
+    if sel.shape != (n,) or np.unique(sel).size != n or sel.min() < 0 or sel.max() >= c:
+        raise DataError(f"start: expected {n} distinct candidate indices in 0..{c - 1}")
+    sel = sel.copy()
+    in_set = np.zeros(c, dtype=bool)
+    in_set[sel] = True
+    m = grams[sel].sum(axis=0)
+    rows = n * k
+    value = start_value = _criterion(m, rows, criterion)
+    exchanges = 0
+    converged = False
+    while exchanges < max_exchanges:
+        if criterion == "O1":
+            add = _logdet_gain(b, np.linalg.pinv(m), 1.0)
+        else:
+            add = _values(m, grams, 1.0, rows + k, criterion)
+        add[in_set] = -np.inf
+        c_new = int(np.argmax(add))
+        m_plus = m + grams[c_new]
+        pool = np.append(sel, c_new)
+        if criterion == "O1":
+            drop = _logdet_gain(b[pool], np.linalg.pinv(m_plus), -1.0)
+        else:
+            drop = _values(m_plus, grams[pool], -1.0, rows, criterion)
+        j = int(np.argmax(drop))
+        new_value = -np.inf
+        if j < n:
+            m_new = m_plus - grams[pool[j]]
+            new_value = _criterion(m_new, rows, criterion)
+        if not new_value > value * (1.0 + rtol):
+            # the excursion returned to the start: search every single swap (Fedorov)
+            j, c_new, new_value = _best_swap(m, grams, b, sel, in_set, rows, criterion, shortlist)
+            if not new_value > value * (1.0 + rtol):
+                converged = True
+                break
+            m_new = m - grams[sel[j]] + grams[c_new]
+        in_set[sel[j]] = False
+        in_set[c_new] = True
+        sel[j] = c_new
+        m, value = m_new, new_value
+        exchanges += 1
+    return Selection(sel, criterion, value, start_value, exchanges, converged)
+
+
+def select_random(n_candidates: int, n: int, rng: np.random.Generator | None = None) -> Index:
+    """N distinct candidates drawn uniformly (the baseline)."""
+    gen = np.random.default_rng() if rng is None else rng
+    if not 1 <= n <= n_candidates:
+        raise DataError(f"number of poses must be in 1..{n_candidates}, got {n}")
+    return np.sort(gen.choice(n_candidates, size=n, replace=False)).astype(np.intp)
+
+
+def low_sensitivity_pool(
+    candidates: Candidates,
+    rig: WireRig,
+    *,
+    half_width: float = np.deg2rad(20.0),
+    radius: float = 0.010,
+    n_samples: int = 10,
+    rng: np.random.Generator | None = None,
+) -> NDArray[np.bool_]:
+    """The paper's low-sensitivity region among the candidates, shape (n,).
+
+    Candidates with |β| ≤ ``half_width`` (the waist section around β = 0, β from
+    :func:`reference_direction` of ``rig``) whose sensitivity coefficient (the largest over
+    the rig's wires) is at most the median of that section. The paper: choose points where
+    β is small; l and z not too small (which the median cut keeps: S falls with l and z).
+    """
+    _, beta, _ = map_coordinates(candidates.tcp, reference_direction(rig))
+    s = rig_sensitivity(rig, candidates.tcp, radius=radius, n_samples=n_samples, rng=rng)
+    with np.errstate(invalid="ignore"):
+        s = np.max(s, axis=1)
+    section = (np.abs(beta) <= half_width) & np.isfinite(s)
+    if not section.any():
+        raise DataError(
+            f"no candidate lies within ±{np.rad2deg(half_width):.3g} deg of β = 0 "
+            f"(rig {rig.name!r}); draw more candidates"
+        )
+    return section & (s <= np.median(s[section]))
+
+
+def select_low_sensitivity(
+    candidates: Candidates,
+    rig: WireRig,
+    n: int,
+    rng: np.random.Generator | None = None,
+    *,
+    half_width: float = np.deg2rad(20.0),
+    radius: float = 0.010,
+    n_samples: int = 10,
+) -> Index:
+    """The paper's rule: N poses drawn at random from :func:`low_sensitivity_pool`."""
+    gen = np.random.default_rng() if rng is None else rng
+    pool = np.flatnonzero(
+        low_sensitivity_pool(
+            candidates, rig, half_width=half_width, radius=radius, n_samples=n_samples, rng=gen
+        )
+    )
+    if pool.size < n:
+        raise DataError(
+            f"only {pool.size} low-sensitivity candidates for {n} poses; draw more candidates"
+        )
+    return np.sort(gen.choice(pool, size=n, replace=False)).astype(np.intp)
