@@ -95,9 +95,9 @@ def simulate(
         write_measurements,
     )
     from wirecal.measurement import WireNoise, draw_rig_errors
+    from wirecal.planning import candidate_poses
     from wirecal.simulation import (
         draw_errors,
-        measurable_poses,
         paper_true_se4300,
         robot_with_errors,
         simulate_tracker_data,
@@ -144,14 +144,13 @@ def simulate(
         true_rig = draw_rig_errors(
             the_rig, offset_sigma=offset_error_mm * 1e-3, scale_sigma=scale_error, rng=rng
         )
-    rigs = [true_rig] if true_rig is not None else []
     if poses is not None:
         ds = read_measurements(poses, nominal, require_measurements=False)
         q_cal = ds.q[ds.split != "validation"]
         q_val = ds.q[ds.split == "validation"]
     else:
-        q_cal = measurable_poses(nominal, rigs, n, rng)
-        q_val = measurable_poses(nominal, rigs, n_validation, rng) if n_validation else None
+        q_cal = candidate_poses(nominal, true_rig, n, rng).q
+        q_val = candidate_poses(nominal, true_rig, n_validation, rng).q if n_validation else None
 
     if true_rig is not None:
         noise = WireNoise(

@@ -24,7 +24,7 @@ from numpy.typing import NDArray
 
 from wirecal._errors import DataError
 from wirecal.kinematics import RobotModel, tcp_positions
-from wirecal.measurement import WireRig, evaluate_wires
+from wirecal.measurement import WireRig, evaluate_wires, rig_measurable
 
 Array = NDArray[np.float64]
 
@@ -67,16 +67,13 @@ def measurable(
     limits : MeasurableLimits, optional
     """
     lim = MeasurableLimits() if limits is None else limits
+    # pulleys, sensor range and the declared side: the rig's own rule
+    ok = rig_measurable(rig, tcp_in_base, margin=0.0, min_height=lim.min_height)
     p = rig.to_rig(tcp_in_base)
     anchors, axes, radii, offsets, scales = rig.arrays()
     ev = evaluate_wires(p, anchors, axes, radii, offsets, scales)
-    lo, hi = rig.reading_range
-    ok = ~np.any(ev.inside, axis=1)
-    ok &= np.all((ev.reading >= lo) & (ev.reading <= hi), axis=1)
     ok &= np.all((ev.wrap >= lim.wrap_limits[0]) & (ev.wrap <= lim.wrap_limits[1]), axis=1)
     ok &= np.all(np.linalg.norm(p[:, None, :] - anchors[None], axis=-1) >= lim.min_distance, axis=1)
-    if rig.n_wires >= 3:
-        ok &= p[:, 2] * rig.side >= lim.min_height
     return ok
 
 

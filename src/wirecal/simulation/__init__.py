@@ -22,7 +22,7 @@ from wirecal.simulation._paper import (
     paper_rigs,
     paper_scenario,
 )
-from wirecal.simulation._poses import axis_ranges, measurable_poses, random_poses
+from wirecal.simulation._poses import axis_ranges, random_poses
 from wirecal.simulation._run import (
     SystemOutcome,
     evaluate_system,
@@ -56,7 +56,6 @@ __all__ = [
     "evaluate_system",
     "identify_system",
     "low_sensitivity_poses",
-    "measurable_poses",
     "paper_rigs",
     "paper_scenario",
     "paper_true_se4300",

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 from numpy.typing import NDArray
 
+from wirecal._errors import DataError
 from wirecal.kinematics import RobotModel, tcp_positions
 from wirecal.measurement import (
     WireNoise,
@@ -34,7 +35,7 @@ from wirecal.measurement import (
     rig_measurable,
     rig_multiplexed,
 )
-from wirecal.planning import sensitivity_coefficient
+from wirecal.planning import Candidates, low_sensitivity_pool
 from wirecal.simulation._poses import random_poses
 from wirecal.simulation._truth import paper_true_se4300
 
@@ -116,8 +117,10 @@ def low_sensitivity_poses(
     waist_half_width: float = np.deg2rad(20.0),
     n_candidates: int = 4000,
 ) -> Array:
-    """The paper's rule: poses in the waist section around β = 0 whose 1D sensitivity
-    coefficient is below the section's median, ``n`` of them drawn at random."""
+    """The paper's rule (:func:`wirecal.planning.low_sensitivity_pool` on the 1D rig):
+    poses in the waist section around β = 0 whose sensitivity coefficient is below the
+    section's median, ``n`` of them drawn at random from candidates that every rig of the
+    scenario can measure."""
     ranges = np.array(robot.limits, dtype=float)
     ranges[0] = (-waist_half_width, waist_half_width)
     lim = robot.limits
@@ -128,14 +131,13 @@ def low_sensitivity_poses(
     q = random_poses(robot, n_candidates, rng, ranges=ranges)
     tcp = tcp_positions(robot, q)
     keep = _measurable(rigs, tcp)
-    q, tcp = q[keep], tcp[keep]
-    one_d = rigs["paper-1d"]
-    s = sensitivity_coefficient(one_d.wires[0], one_d.to_rig(tcp), rng=rng)
-    low = s <= np.median(s)
-    pool = np.flatnonzero(low)
+    candidates = Candidates(q[keep], tcp[keep], n_candidates)
+    pool = np.flatnonzero(
+        low_sensitivity_pool(candidates, rigs["paper-1d"], half_width=waist_half_width, rng=rng)
+    )
     if pool.size < n:
-        raise ValueError(f"only {pool.size} low-sensitivity candidates for {n} poses")
-    return q[rng.choice(pool, size=n, replace=False)]
+        raise DataError(f"only {pool.size} low-sensitivity candidates for {n} poses")
+    return candidates.q[rng.choice(pool, size=n, replace=False)]
 
 
 def paper_scenario(

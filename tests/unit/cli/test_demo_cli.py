@@ -48,8 +48,9 @@ def test_demo_writes_data_calibrated_robots_results_and_report(demo_dir):
         if not path.stem.endswith("-straight"):
             assert stats["position_after"]["mean_mm"] < stats["position_before"]["mean_mm"]
     # ignoring the pulley wrap (the paper's eq. (7)) costs accuracy on the same data
-    assert mean_after["result-paper-1d-point-distance-straight"] > 3 * (
-        mean_after["result-paper-1d-point-distance"]
+    assert (
+        mean_after["result-paper-1d-point-distance-straight"]
+        > 3 * (mean_after["result-paper-1d-point-distance"])
     )
     for path in out.glob("calibrated-*.yaml"):
         assert load_robot(path).n_axes == 4

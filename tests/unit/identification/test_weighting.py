@@ -13,7 +13,8 @@ from wirecal.identification import DistanceModel, WireModel
 from wirecal.io import load_robot
 from wirecal.kinematics import tcp_positions
 from wirecal.measurement import points_in_sphere, rig_readings
-from wirecal.simulation import measurable_poses, paper_rigs
+from wirecal.planning import candidate_poses
+from wirecal.simulation import paper_rigs
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +36,7 @@ def _dense_distance_covariance(points, covs):
 
 def test_distance_whitening_inverts_the_dense_covariance(robot):
     rng = np.random.default_rng(0)
-    q = measurable_poses(robot, [], 8, rng)
+    q = candidate_poses(robot, None, 8, rng).q
     pts = tcp_positions(robot, q)
     a = rng.normal(size=(8, 3, 3)) * 1e-4
     covs = a @ np.swapaxes(a, 1, 2) + 1e-9 * np.eye(3)
@@ -50,7 +51,7 @@ def test_distance_whitening_inverts_the_dense_covariance(robot):
 
 
 def test_point_covariance_is_refused_for_all_pairs(robot):
-    q = measurable_poses(robot, [], 5, np.random.default_rng(1))
+    q = candidate_poses(robot, None, 5, np.random.default_rng(1)).q
     covs = np.tile(np.eye(3) * 1e-8, (5, 1, 1))
     with pytest.raises(DataError, match="consecutive pairs"):
         DistanceModel.build(robot, q, tcp_positions(robot, q), "all", point_covariance=covs)
@@ -60,7 +61,7 @@ def test_whitened_wire_residuals_of_one_visit_are_uncorrelated(robot):
     """3-wire rig read on one visit: a common TCP displacement correlates the three readings;
     after whitening their covariance is the identity (× the mean variance), by Monte-Carlo."""
     rig = paper_rigs()["paper-3wire"]
-    q = measurable_poses(robot, [rig], 1, np.random.default_rng(2))
+    q = candidate_poses(robot, rig, 1, np.random.default_rng(2)).q
     tcp = tcp_positions(robot, q)
     sigma, rho = 0.05e-3, 1e-3
     rng = np.random.default_rng(3)
@@ -86,7 +87,7 @@ def test_whitened_wire_residuals_of_one_visit_are_uncorrelated(robot):
 
 def test_negative_reading_sigma_is_a_data_error(robot):
     rig = paper_rigs()["paper-3wire"]
-    q = measurable_poses(robot, [rig], 3, np.random.default_rng(4))
+    q = candidate_poses(robot, rig, 3, np.random.default_rng(4)).q
     readings = rig_readings(rig, tcp_positions(robot, q))
     with pytest.raises(DataError, match="reading_sigma"):
         WireModel.build(robot, q, readings, rig, reading_sigma=-1.0)

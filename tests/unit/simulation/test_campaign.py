@@ -9,6 +9,7 @@ from wirecal._errors import DataError
 from wirecal.io import load_robot
 from wirecal.kinematics import tcp_positions
 from wirecal.measurement import WireNoise, rig_readings
+from wirecal.planning import candidate_poses
 from wirecal.simulation import (
     average_rows,
     paper_rigs,
@@ -26,9 +27,7 @@ def robot():
 @pytest.fixture(scope="module")
 def poses(robot):
     rigs = paper_rigs()
-    from wirecal.simulation import measurable_poses
-
-    return measurable_poses(robot, [rigs["paper-3wire"]], 30, np.random.default_rng(1))
+    return candidate_poses(robot, rigs["paper-3wire"], 30, np.random.default_rng(1)).q
 
 
 def test_noise_free_wire_data_are_the_rig_readings_at_the_true_tcp(robot, poses):
