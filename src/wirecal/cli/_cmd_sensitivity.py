@@ -125,7 +125,7 @@ def sensitivity(
         console.print(f"map written to {csv_out}")
     if output is not None:
         from wirecal.io import atomic_open
-        from wirecal.report._sensitivity_figure import sensitivity_figure
+        from wirecal.report import sensitivity_figure
 
         fig = sensitivity_figure(smap)
         with atomic_open(output, "wb") as fh:

@@ -18,6 +18,7 @@ from wirecal.report._figures import (
     validation_figure,
 )
 from wirecal.report._report import render_report, write_report
+from wirecal.report._sensitivity_figure import sensitivity_figure
 from wirecal.report._setup import (
     SetupGeometry,
     drawn_pose_indices,
@@ -33,6 +34,7 @@ __all__ = [
     "render_report",
     "residual_histogram_figure",
     "rig_anchors_in_base",
+    "sensitivity_figure",
     "setup_figure",
     "setup_geometry",
     "validation_figure",
