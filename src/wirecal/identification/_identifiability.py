@@ -188,11 +188,14 @@ def analyse_identifiability(
         c, *_ = np.linalg.lstsq(jb, js[:, k], rcond=None)
         # back to physical units: x_B[i] absorbs c_i · (unit_B/unit_k)⁻¹ … per unit of x_k
         c_phys = c * units[cols[basis]] / units[cols[k]]
-        order = np.argsort(-np.abs(c_phys))
+        # partners ordered by how much of the fixed column each carries, |c_i|·‖J_i‖, so a
+        # rotation column (m per rad) and a length column (1) compare fairly
+        weight = np.abs(c) * norms[basis]
+        order = np.argsort(-weight)
         combo = {
             layout.names[cols[basis[i]]]: float(c_phys[i])
             for i in order
-            if abs(c_phys[i]) > 1e-6 * max(1.0, np.abs(c_phys).max())
+            if weight[i] > 1e-6 * max(weight.max(), 1e-300)
         }
         fixed.append(FixedParameter(layout.names[cols[k]], combo))
     cond = float(sv[0] / sv[rank - 1]) if rank > 0 else np.inf

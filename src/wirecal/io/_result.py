@@ -58,9 +58,17 @@ def identification_block(result: CalibrationResult) -> dict[str, Any]:
         if np.isfinite(s):
             _, f = _unit_of(name)
             std[name] = float(s * f)
+    n_robot = result.model.n_robot
+    instrument = {}
+    for name, value in zip(result.layout.names[n_robot:], result.x[n_robot:], strict=True):
+        _, f = _unit_of(name)
+        instrument[name] = float(value * f)
     return _clean(
         {
             "method": f"{result.model.name} ({result.method}, loss {result.loss})",
+            # the identified measurement frame and instrument (mm, deg): the base frame of
+            # the calibrated robot is tied to them where j1.d/j1.theta trade with rig.z/rz
+            "instrument": instrument,
             "identified": result.identified_names,
             "std": std,
             "std_units": "mm for lengths, deg for angles",
