@@ -83,12 +83,14 @@ def _chain(robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> _Chain:
     rots[:, 0] = matrix_from_euler_zyx(p.base[3], p.base[4], p.base[5])
     origins[:, 0] = p.base[:3]
     mdh = robot.convention == "mdh"
+    consts = rot_x(p.alpha) @ rot_y(p.beta)  # K_i = Rx(α_i) Ry(β_i) of every joint at once
+    cos_t, sin_t = np.cos(theta), np.sin(theta)
     for i in range(nj):
         r_prev, o_prev = rots[:, i], origins[:, i]
-        c, s = np.cos(theta[:, i]), np.sin(theta[:, i])
+        c, s = cos_t[:, i], sin_t[:, i]
+        k = consts[i]
         if not mdh:
             # Rz(θ) Rx(α) Ry(β): constant K = Rx(α) Ry(β) rotated by Rz(θ) row-wise.
-            k = rot_x(p.alpha[i]) @ rot_y(p.beta[i])
             local = np.empty((n_poses, 3, 3))
             local[:, 0] = c[:, None] * k[0] - s[:, None] * k[1]
             local[:, 1] = s[:, None] * k[0] + c[:, None] * k[1]
@@ -101,7 +103,6 @@ def _chain(robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> _Chain:
             aux_origin[:, i] = o_new
         else:
             # Rx(α) Ry(β) Rz(θ): constant K = Rx(α) Ry(β) times Rz(θ) column-wise.
-            k = rot_x(p.alpha[i]) @ rot_y(p.beta[i])
             local = np.empty((n_poses, 3, 3))
             local[:, :, 0] = c[:, None] * k[:, 0] + s[:, None] * k[:, 1]
             local[:, :, 1] = -s[:, None] * k[:, 0] + c[:, None] * k[:, 1]
@@ -131,8 +132,27 @@ def joint_frames(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = Non
     return out
 
 
+#: Poses evaluated per block by the pose-only functions: one block's joint frames stay in
+#: cache (4096 measured best on a 2-core Xeon: 10⁶ poses 4–5× faster than one pass, which
+#: streams ~0.5 GB of joint frames through memory per joint).
+BLOCK = 4096
+
+
+def _blocked(fn, robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> Array:
+    qa = robot.check_axes(q)
+    if qa.shape[0] <= BLOCK:
+        return fn(robot, qa, params)
+    return np.concatenate(
+        [fn(robot, qa[k : k + BLOCK], params) for k in range(0, qa.shape[0], BLOCK)]
+    )
+
+
 def flange_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
     """``flange2world`` per pose, shape (n_poses, 4, 4) [m]."""
+    return _blocked(_flange_poses, robot, q, params)
+
+
+def _flange_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
     ch = _chain(robot, q, params)
     out = np.zeros((ch.tcp.shape[0], 4, 4))
     out[:, :3, :3] = ch.rotations[:, -1]
@@ -143,6 +163,10 @@ def flange_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = Non
 
 def tcp_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
     """``tool2world`` per pose (flange orientation at the TCP), shape (n_poses, 4, 4) [m]."""
+    return _blocked(_tcp_poses, robot, q, params)
+
+
+def _tcp_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
     ch = _chain(robot, q, params)
     out = np.zeros((ch.tcp.shape[0], 4, 4))
     out[:, :3, :3] = ch.rotations[:, -1]
@@ -153,7 +177,7 @@ def tcp_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) 
 
 def tcp_positions(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
     """TCP positions in the world frame, shape (n_poses, 3) [m]."""
-    return _chain(robot, q, params).tcp
+    return _blocked(lambda r, qq, pp: _chain(r, qq, pp).tcp, robot, q, params)
 
 
 def _joint_columns(robot: RobotModel, ch: _Chain) -> tuple[Array, Array]:
