@@ -20,19 +20,28 @@ from wirecal.simulation import paper_scenario, random_poses, robot_with_values
 # Table 2 columns (mm, deg): a1..a5, d1..d5, alpha1..alpha5, theta1..theta5
 TABLE2 = {
     "true (simulated error model)": (
-        [392, 1218, 1303, 220, 0], [0, 0, 0, 0, -158], [-90, 0, 0, 90, 0], [0, -90, 138, -48, 0]
+        [392, 1218, 1303, 220, 0],
+        [0, 0, 0, 0, -158],
+        [-90, 0, 0, 90, 0],
+        [0, -90, 138, -48, 0],
     ),
     "1D identified": (
-        [393.3, 1218.5, 1303.2, 221.7, -1.3], [0.8, 0, 0, 0, -155.1],
-        [-90, 0, 0, 89.9, 0.1], [0, -90, 137.3, -47.3, 0.2],
+        [393.3, 1218.5, 1303.2, 221.7, -1.3],
+        [0.8, 0, 0, 0, -155.1],
+        [-90, 0, 0, 89.9, 0.1],
+        [0, -90, 137.3, -47.3, 0.2],
     ),
     "multiplexed identified": (
-        [388.6, 1218, 1303, 223.8, -0.5], [0.6, -0.9, -0.9, -0.8, -158.7],
-        [-90, 0, 0, 91.2, 0], [0, -90, 138.1, -48, 0],
+        [388.6, 1218, 1303, 223.8, -0.5],
+        [0.6, -0.9, -0.9, -0.8, -158.7],
+        [-90, 0, 0, 91.2, 0],
+        [0, -90, 138.1, -48, 0],
     ),
     "3-wire identified": (
-        [388.5, 1218, 1303, 223.5, 0], [1, 0.1, 0.1, 0.1, -159],
-        [-90, 0, 0, 89.9, 0], [0, -90, 138, -48, 0.1],
+        [388.5, 1218, 1303, 223.5, 0],
+        [1, 0.1, 0.1, 0.1, -159],
+        [-90, 0, 0, 89.9, 0],
+        [0, -90, 138, -48, 0.1],
     ),
 }
 # Table 1 of the paper: (distance max, position max, distance mean, position mean,
@@ -58,8 +67,10 @@ def table2_robot(nominal, columns):
 
 def stats_row(model, truth, q, register):
     p_model, p_true = tcp_positions(model, q), tcp_positions(truth, q)
-    pos = fit_rigid_transform(p_true, p_model).residuals if register else position_errors(
-        p_model, p_true
+    pos = (
+        fit_rigid_transform(p_true, p_model).residuals
+        if register
+        else position_errors(p_model, p_true)
     )
     dist = np.abs(distance_errors(p_model, p_true))
     s_d, s_p = error_stats(dist), error_stats(pos)
