@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
@@ -118,6 +119,12 @@ class ResidualModel:
 
     def jacobian(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def noise_map(self, x: ArrayLike):
+        """``None``: the residuals are independent measurement errors. A model whose
+        residuals share errors returns the (sparse) map D with ``r ≈ D ε``, ε iid; the
+        covariance is then the sandwich form (see :func:`wirecal.identification.calibrate`)."""
+        return None
 
     def structural_jacobian(self, x: ArrayLike) -> Array:
         """The Jacobian with the measurements replaced by the model's own predictions.
@@ -317,12 +324,32 @@ class DistanceModel(ResidualModel):
 
     def jacobian(self, x: ArrayLike) -> Array:
         diff, length = self._predicted(x)
-        u = diff / length[:, None]
         jp = parameter_jacobian(self.robot, self.q, self.robot_part(x))
-        # d|Pj − Pi| = uᵀ (Jj − Ji); residual is measured − model, hence the sign.
-        ji = np.einsum("mk,mkp->mp", u, jp[self.pairs[:, 0]])
-        jj = np.einsum("mk,mkp->mp", u, jp[self.pairs[:, 1]])
-        return self._whiten(ji - jj)
+        # d|Pj − Pi| = uᵀ (Jj − Ji) = D · vec(J) with the sparse pair map D; the residual is
+        # measured − model, hence the sign. D avoids copying J once per pair (all pairs).
+        d = _pair_map(self.pairs, diff / length[:, None], self.n_poses)
+        return -self._whiten(d @ jp.reshape(3 * self.n_poses, -1))
+
+    def noise_map(self, x: ArrayLike) -> scipy.sparse.csr_array | None:
+        """How point noise reaches the residuals: ``r ≈ D ε`` with ε the measured points'
+        coordinate errors (iid, m × 3n sparse). ``None`` when the residuals are whitened
+        (they are then independent by construction)."""
+        if self.chol_banded is not None:
+            return None
+        diff, length = self._predicted(x)
+        return _pair_map(self.pairs, diff / length[:, None], self.n_poses)
+
+
+def _pair_map(pairs: NDArray[np.intp], u: Array, n_poses: int) -> scipy.sparse.csr_array:
+    """Sparse (n_pairs, 3 n_poses) map of point displacements to pair distances:
+    row k holds +u_k at point j and −u_k at point i of pair k = (i, j)."""
+    m = pairs.shape[0]
+    rows = np.repeat(np.arange(m), 6)
+    cols = np.concatenate(
+        [3 * pairs[:, 1:2] + np.arange(3), 3 * pairs[:, 0:1] + np.arange(3)], axis=1
+    ).ravel()
+    vals = np.concatenate([u, -u], axis=1).ravel()
+    return scipy.sparse.csr_array((vals, (rows, cols)), shape=(m, 3 * n_poses))
 
 
 def _distance_cholesky(points: Array, pairs: NDArray[np.intp], cov: Array) -> tuple[Array, float]:

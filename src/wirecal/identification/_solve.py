@@ -276,9 +276,21 @@ def calibrate(
     sigma_hat = float(np.sqrt(ssr / dof)) if dof > 0 else np.nan
     # (JᵀJ)⁻¹ through the SVD of the scaled Jacobian for conditioning
     js = jb * units[cols]
-    _, s, vt = np.linalg.svd(js, full_matrices=False)
+    u_svd, s, vt = np.linalg.svd(js, full_matrices=False)
     inv_scaled = (vt.T / s**2) @ vt
     cov = sigma_hat**2 * inv_scaled * np.outer(units[cols], units[cols])
+    noise_dof = float(dof)
+    noise = model.noise_map(x)
+    if noise is not None and dof > 0:
+        # Residuals that share measurement errors (r ≈ D ε, ε iid with variance σ_ε²): the
+        # sandwich covariance (JᵀJ)⁻¹ Jᵀ D Dᵀ J (JᵀJ)⁻¹ σ_ε², with σ_ε² from
+        # E[SSR] = σ_ε² tr(P D Dᵀ), P the projector off the columns of J.
+        d_used = noise[np.flatnonzero(keep)]
+        dt_u = (d_used.T @ u_svd).T  # Uᵀ D, (r, q)
+        noise_dof = float(d_used.multiply(d_used).sum() - np.sum(dt_u**2))
+        sigma_eps2 = ssr / noise_dof
+        a_scaled = (vt.T / s) @ dt_u  # (JᵀJ)⁻¹ Jᵀ D in scaled parameters
+        cov = sigma_eps2 * (a_scaled @ a_scaled.T) * np.outer(units[cols], units[cols])
     std = np.full(x.shape, np.nan)
     std[cols] = np.sqrt(np.diag(cov))
     d = np.sqrt(np.diag(cov))
@@ -294,12 +306,14 @@ def calibrate(
     o1 = float(np.exp(np.mean(np.log(s))) / np.sqrt(m_used)) if s.size else np.nan
     chi2 = None
     if model.sigma and dof > 0:
+        # with shared errors the stated sigma is that of the underlying measurements (the
+        # point coordinates) and the expected SSR/σ² is tr(P D Dᵀ), the effective dof
         stat = ssr / model.sigma**2
         chi2 = {
             "statistic": float(stat),
-            "dof": int(dof),
-            "p_value": float(scipy.stats.chi2.sf(stat, dof)),
-            "ratio": float(stat / dof),
+            "dof": float(noise_dof) if noise is not None else int(dof),
+            "p_value": float(scipy.stats.chi2.sf(stat, noise_dof)),
+            "ratio": float(stat / noise_dof),
         }
     # per-pose RMS over every row (flagged poses show their large residuals); RMS and max
     # over the rows the final fit used
