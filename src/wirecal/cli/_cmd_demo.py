@@ -16,22 +16,7 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, fmt, table
-
-
-def dataset_of(data, robot):
-    """The io Dataset of simulated rows (for the standard CSV writer)."""
-    from wirecal.io import Dataset
-
-    return Dataset(
-        q=data.q,
-        points=data.points,
-        readings=data.readings,
-        wire_names=data.wire_names,
-        point_ids=data.point_ids,
-        split=data.split,
-        axis_names=robot.axis_names,
-    )
+from wirecal.cli._common import console, dataset_of, fmt, table
 
 
 def outcome_json(outcome, rig, csv_name: str) -> dict:

@@ -14,7 +14,7 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, out_path
+from wirecal.cli._common import console, dataset_of, out_path
 
 
 def parse_errors(spec: str) -> tuple[float, float]:
@@ -86,7 +86,6 @@ def simulate(
 ) -> None:
     """Simulate a calibration campaign: true robot + instrument + noise -> DATA.csv."""
     from wirecal.io import (
-        Dataset,
         load_rig,
         load_robot,
         read_measurements,
@@ -177,15 +176,7 @@ def simulate(
             repeats=repeats,
             rng=rng,
         )
-    dataset = Dataset(
-        q=data.q,
-        points=data.points,
-        readings=data.readings,
-        wire_names=data.wire_names,
-        point_ids=data.point_ids,
-        split=data.split,
-        axis_names=nominal.axis_names,
-    )
+    dataset = dataset_of(data, nominal)
     write_measurements(output, dataset, nominal)
     if truth_out is not None:
         save_robot(true_robot.replace(name=f"{nominal.name}-true"), truth_out)

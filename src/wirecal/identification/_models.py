@@ -47,6 +47,15 @@ def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
     return arr
 
 
+def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
+    pts = np.asarray(points, dtype=float)
+    if pts.shape != (n_poses, 3) or not np.all(np.isfinite(pts)):
+        raise DataError(
+            f"{kind} model: expected {n_poses} finite measured points (n, 3), got shape {pts.shape}"
+        )
+    return pts
+
+
 def _check_sigma(sigma: float | None) -> float | None:
     if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
         raise DataError(f"sigma (stated measurement noise) must be > 0 m, got {sigma}")
@@ -176,12 +185,7 @@ class PositionModel(ResidualModel):
         sigma: float | None = None,
     ) -> PositionModel:
         qa = _check_q(robot, q)
-        pts = np.asarray(points, dtype=float)
-        if pts.shape != (qa.shape[0], 3) or not np.all(np.isfinite(pts)):
-            raise DataError(
-                f"position model: expected {qa.shape[0]} finite measured points (n, 3), "
-                f"got shape {pts.shape}"
-            )
+        pts = _check_points(points, qa.shape[0], "position")
         frame0 = _check_frame(rig2base)
         sigma = _check_sigma(sigma)
         layout = robot_layout(robot) + ParameterLayout(FRAME_NAMES)
@@ -263,12 +267,7 @@ class DistanceModel(ResidualModel):
         point_covariance: ArrayLike | None = None,
     ) -> DistanceModel:
         qa = _check_q(robot, q)
-        pts = np.asarray(points, dtype=float)
-        if pts.shape != (qa.shape[0], 3) or not np.all(np.isfinite(pts)):
-            raise DataError(
-                f"distance model: expected {qa.shape[0]} finite measured points (n, 3), "
-                f"got shape {pts.shape}"
-            )
+        pts = _check_points(points, qa.shape[0], "distance")
         if qa.shape[0] < 2:
             raise DataError("distance model: needs at least 2 poses")
         sigma = _check_sigma(sigma)

@@ -80,6 +80,23 @@ def angle_factor(unit: str, where: str = "angle_unit") -> float:
         raise FileFormatError(f"{where}: expected 'deg' or 'rad', got {unit!r}") from None
 
 
+class _FlowListDumper(yaml.SafeDumper):
+    """Short lists of scalars (vectors, limits) on one line, everything else in blocks."""
+
+
+def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
+    flow = all(isinstance(v, int | float | str) for v in data) and len(data) <= 8
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_FlowListDumper.add_representer(list, _represent_list)
+
+
+def dump_yaml(data: Any) -> str:
+    """YAML text of a file mapping, keys in their order, vectors as flow lists."""
+    return yaml.dump(data, Dumper=_FlowListDumper, sort_keys=False, allow_unicode=True, width=100)
+
+
 def read_yaml(path: str | os.PathLike[str]) -> Any:
     """Parse a YAML file; a missing file or a syntax error is a one-line FileFormatError."""
     p = Path(path)

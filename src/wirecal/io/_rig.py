@@ -29,10 +29,17 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from wirecal._errors import FileFormatError, ModelError
-from wirecal.io._common import Fields, angle_factor, atomic_write_text, length_factor, read_yaml
+from wirecal.io._common import (
+    Fields,
+    angle_factor,
+    atomic_write_text,
+    dump_yaml,
+    from_si,
+    length_factor,
+    read_yaml,
+    to_si,
+)
 from wirecal.measurement import Wire, WireNoise, WireRig
 
 _TOP_KEYS = (
@@ -80,7 +87,7 @@ def load_rig(spec: str | os.PathLike[str]) -> WireRig:
     return rig_from_dict(read_yaml(path), str(path))
 
 
-def _noise(top: Fields, lf: float, n_wires: int) -> WireNoise | None:
+def _noise(top: Fields, lu: str, n_wires: int) -> WireNoise | None:
     if not top.has("noise"):
         return None
     nf = top.sub("noise")
@@ -92,10 +99,10 @@ def _noise(top: Fields, lf: float, n_wires: int) -> WireNoise | None:
             continue
         if isinstance(nf.get(key), list):
             vec = nf.vector(key, n_wires)
-            values[key] = tuple(v * lf for v in vec)
+            values[key] = tuple(to_si(v, lu) for v in vec)
         else:
-            values[key] = nf.number(key) * lf
-    values["resolution"] = nf.number("resolution", 0.0) * lf
+            values[key] = to_si(nf.number(key), lu)
+    values["resolution"] = to_si(nf.number("resolution", 0.0), lu)
     try:
         return WireNoise(**values)
     except ModelError as exc:
@@ -107,11 +114,13 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
     top = Fields(data, file)
     for key in top.unknown(_TOP_KEYS):
         raise top.error(key, f"unknown field; expected one of {', '.join(_TOP_KEYS)}")
-    lf = length_factor(top.require("length_unit", "'mm' or 'm'"), f"{file}: field 'length_unit'")
-    af = angle_factor(top.require("angle_unit", "'deg' or 'rad'"), f"{file}: field 'angle_unit'")
+    lu = top.require("length_unit", "'mm' or 'm'")
+    au = top.require("angle_unit", "'deg' or 'rad'")
+    length_factor(lu, f"{file}: field 'length_unit'")
+    angle_factor(au, f"{file}: field 'angle_unit'")
     name = top.string("name", Path(file).stem)
     p = top.vector("placement", 6, [0.0] * 6)
-    placement = (*(v * lf for v in p[:3]), *(v * af for v in p[3:]))
+    placement = (*(to_si(v, lu) for v in p[:3]), *(to_si(v, au) for v in p[3:]))
     side = top.choice("side", ("+z", "-z"), "+z")
     lo, hi = top.vector("range", 2, [0.0, math.inf]) if top.has("range") else (0.0, math.inf)
     if not lo < hi:
@@ -133,10 +142,10 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
         wires.append(
             Wire(
                 name=wname,
-                anchor=tuple(v * lf for v in wf.vector("anchor", 3)),  # type: ignore[arg-type]
+                anchor=tuple(to_si(v, lu) for v in wf.vector("anchor", 3)),  # type: ignore[arg-type]
                 axis=tuple(axis),  # type: ignore[arg-type]
-                radius=radius * lf,
-                offset=wf.number("offset", 0.0) * lf,
+                radius=to_si(radius, lu),
+                offset=to_si(wf.number("offset", 0.0), lu),
                 scale=scale,
                 sensor=wf.string("sensor", wname),
             )
@@ -152,8 +161,8 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
             wires=tuple(wires),
             rig2base=placement,
             side=side,  # type: ignore[arg-type]
-            reading_range=(lo * lf, hi * lf),
-            noise=_noise(top, lf, len(wires)),
+            reading_range=(to_si(lo, lu), to_si(hi, lu)),
+            noise=_noise(top, lu, len(wires)),
         )
     except ModelError as exc:
         raise FileFormatError(f"{file}: {exc}") from None
@@ -161,29 +170,36 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
 
 def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> dict[str, Any]:
     """The YAML mapping of ``rig`` in the given units (full float precision)."""
-    lf = 1.0 / length_factor(length_unit)
-    af = 1.0 / angle_factor(angle_unit)
+    length_factor(length_unit)
+    angle_factor(angle_unit)
+
+    def lf(v: float) -> float:
+        return float(from_si(v, length_unit))
+
+    def af(v: float) -> float:
+        return float(from_si(v, angle_unit))
+
     out: dict[str, Any] = {
         "name": rig.name,
         "length_unit": length_unit,
         "angle_unit": angle_unit,
         "placement": [
-            *(float(v * lf) for v in rig.rig2base[:3]),
-            *(float(v * af) for v in rig.rig2base[3:]),
+            *(lf(v) for v in rig.rig2base[:3]),
+            *(af(v) for v in rig.rig2base[3:]),
         ],
         "side": "+z" if rig.side > 0 else "-z",
     }
     lo, hi = rig.reading_range
     if lo != 0.0 or math.isfinite(hi):
-        out["range"] = [float(lo * lf), float(hi * lf)]
+        out["range"] = [lf(lo), lf(hi)]
     out["wires"] = [
         {
             "name": w.name,
             **({"sensor": w.sensor} if w.sensor != w.name else {}),
-            "anchor": [float(v * lf) for v in w.anchor],
+            "anchor": [lf(v) for v in w.anchor],
             "axis": [float(v) for v in w.axis],
-            "pulley_radius": float(w.radius * lf),
-            "offset": float(w.offset * lf),
+            "pulley_radius": lf(w.radius),
+            "offset": lf(w.offset),
             "scale": float(w.scale),
         }
         for w in rig.wires
@@ -191,37 +207,19 @@ def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") 
     if rig.noise is not None:
 
         def conv(v: float | tuple[float, ...]) -> float | list[float]:
-            return [float(x * lf) for x in v] if isinstance(v, tuple) else float(v * lf)
+            return [lf(x) for x in v] if isinstance(v, tuple) else lf(v)
 
         out["noise"] = {
             "sigma": conv(rig.noise.sigma),
             "linearity": conv(rig.noise.linearity),
-            "resolution": float(rig.noise.resolution * lf),
+            "resolution": lf(rig.noise.resolution),
         }
     return out
 
 
-class _FlowListDumper(yaml.SafeDumper):
-    pass
-
-
-def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
-    flow = all(isinstance(v, int | float | str) for v in data) and len(data) <= 8
-    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
-
-
-_FlowListDumper.add_representer(list, _represent_list)
-
-
 def dump_rig(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> str:
     """YAML text of ``rig``."""
-    return yaml.dump(
-        rig_to_dict(rig, length_unit, angle_unit),
-        Dumper=_FlowListDumper,
-        sort_keys=False,
-        allow_unicode=True,
-        width=100,
-    )
+    return dump_yaml(rig_to_dict(rig, length_unit, angle_unit))
 
 
 def save_rig(

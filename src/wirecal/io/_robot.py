@@ -28,13 +28,12 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from wirecal._errors import FileFormatError, ModelError
 from wirecal.io._common import (
     Fields,
     angle_factor,
     atomic_write_text,
+    dump_yaml,
     from_si,
     length_factor,
     read_yaml,
@@ -243,27 +242,9 @@ def robot_to_dict(
     return out
 
 
-class _FlowListDumper(yaml.SafeDumper):
-    pass
-
-
-def _represent_list(dumper: yaml.SafeDumper, data: list) -> yaml.Node:
-    flow = all(isinstance(v, int | float | str) for v in data) and len(data) <= 8
-    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
-
-
-_FlowListDumper.add_representer(list, _represent_list)
-
-
 def dump_robot(robot: RobotModel, length_unit: str = "mm", angle_unit: str = "deg") -> str:
     """YAML text of ``robot`` (values written with full float precision)."""
-    return yaml.dump(
-        robot_to_dict(robot, length_unit, angle_unit),
-        Dumper=_FlowListDumper,
-        sort_keys=False,
-        allow_unicode=True,
-        width=100,
-    )
+    return dump_yaml(robot_to_dict(robot, length_unit, angle_unit))
 
 
 def save_robot(

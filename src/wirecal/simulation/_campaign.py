@@ -49,12 +49,17 @@ class SimulatedData:
         return self.split == split
 
 
-def _layout(q_cal: Array, q_val: Array, repeats: int):
-    q_all = np.vstack([q_cal, q_val])
-    n = q_all.shape[0]
-    ids = np.tile(np.arange(n), repeats)
-    split = np.where(ids < q_cal.shape[0], "calibration", "validation")
-    return q_all, ids, split
+def _layout(robot: RobotModel, q_cal: ArrayLike, q_val: ArrayLike | None, repeats: int):
+    """All poses (calibration first), the point id and split of every row (repeat-major),
+    and the true TCP per pose."""
+    if repeats < 1:
+        raise DataError(f"repeats must be >= 1, got {repeats}")
+    qc = robot.check_axes(q_cal)
+    qv = np.zeros((0, qc.shape[1])) if q_val is None else robot.check_axes(q_val)
+    q_all = np.vstack([qc, qv])
+    ids = np.tile(np.arange(q_all.shape[0]), repeats)
+    split = np.where(ids < qc.shape[0], "calibration", "validation")
+    return q_all, ids, split, tcp_positions(robot, q_all)
 
 
 def simulate_wire_data(
@@ -73,12 +78,7 @@ def simulate_wire_data(
     Row order: repeat-major (all poses once, then again …), calibration poses first.
     """
     gen = np.random.default_rng() if rng is None else rng
-    if repeats < 1:
-        raise DataError(f"repeats must be >= 1, got {repeats}")
-    qc = true_robot.check_axes(q_cal)
-    qv = np.zeros((0, qc.shape[1])) if q_val is None else true_robot.check_axes(q_val)
-    q_all, ids, split = _layout(qc, qv, repeats)
-    tcp = tcp_positions(true_robot, q_all)
+    q_all, ids, split, tcp = _layout(true_robot, q_cal, q_val, repeats)
     blocks = [
         simulate_readings(
             true_rig, tcp, noise=noise, repeatability=repeatability, n_repeats=1, rng=gen
@@ -109,12 +109,7 @@ def simulate_tracker_data(
 ) -> SimulatedData:
     """Laser-tracker points (tracker frame) of the attained TCP, ``repeats`` rows per pose."""
     gen = np.random.default_rng() if rng is None else rng
-    if repeats < 1:
-        raise DataError(f"repeats must be >= 1, got {repeats}")
-    qc = true_robot.check_axes(q_cal)
-    qv = np.zeros((0, qc.shape[1])) if q_val is None else true_robot.check_axes(q_val)
-    q_all, ids, split = _layout(qc, qv, repeats)
-    tcp = tcp_positions(true_robot, q_all)
+    q_all, ids, split, tcp = _layout(true_robot, q_cal, q_val, repeats)
     attained = points_in_sphere(tcp, repeatability, repeats, gen)  # (n, repeats, 3)
     attained = np.swapaxes(attained, 0, 1).reshape(-1, 3)  # repeat-major like ids
     t = transform_from_pose(tracker2base)
