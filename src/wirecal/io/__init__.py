@@ -20,9 +20,8 @@ from wirecal.io._measurements import (
     load_column_mapping,
     parse_column_mapping,
     read_measurements,
-    write_measurements,
-    write_points,
 )
+from wirecal.io._measurements_write import write_measurements, write_points
 from wirecal.io._result import (
     calibrated_robot,
     identification_block,
