@@ -21,7 +21,10 @@ Registration of the measured points into the base frame (``--registration``):
   models (the nominal one most); use it only when no registration is available;
 * ``axis`` — the axis-measurement method (paper ref. [12]) from ``--sweeps``: a CSV with the
   axis columns, ``x, y, z`` in the frame of DATA and ``sweep`` = 1 (axis 1 moves alone) or
-  2 (axis 2 moves alone); each model is registered through its own axis lines.
+  2 (axis 2 moves alone); each model is registered through its own axis lines;
+* ``identified`` — the measurement frame identified with the calibrated robot (``rig.*`` or
+  ``tracker.*`` in the ``identification.instrument`` block of the ``--robot-after`` file),
+  applied to the points for both models: for calibrations that identified the frame.
 """
 
 from __future__ import annotations
@@ -48,7 +51,7 @@ from wirecal.cli._common import (
     table,
 )
 
-REGISTRATIONS = ("none", "best-fit", "axis")
+REGISTRATIONS = ("none", "best-fit", "axis", "identified")
 MM = 1e3
 
 
@@ -150,6 +153,9 @@ def _evaluate_model(robot, q, measured, rows, n_cycles, registration, sweeps, st
         meas2base = reg.meas2base
         info["axis_distance_mm"] = reg.axis_distance * MM
         info["axis_angle_deg"] = float(np.degrees(reg.axis_angle))
+    elif registration == "identified":
+        meas2base = sweeps  # the identified frame, passed in its place (one for both models)
+        info["source"] = "identification.instrument of --robot-after"
     else:
         meas2base = np.eye(4)
     attained = measured @ meas2base[:3, :3].T + meas2base[:3, 3]
@@ -164,6 +170,24 @@ def _evaluate_model(robot, q, measured, rows, n_cycles, registration, sweeps, st
         "meas2base": meas2base,
         "registration": info,
     }
+
+
+def _identified_frame(after, robot_after) -> np.ndarray:
+    """meas2base from the ``identification.instrument`` block of a calibrated robot file."""
+    from wirecal.geometry import transform_from_pose
+
+    if after is None:
+        raise DataError("--registration identified needs --robot-after CALIBRATED.yaml")
+    block = (after.metadata.get("identification") or {}).get("instrument") or {}
+    for prefix in ("rig", "tracker"):
+        names = [f"{prefix}.{k}" for k in ("x", "y", "z", "rx", "ry", "rz")]
+        if all(n in block for n in names):
+            v = [float(block[n]) for n in names]
+            return transform_from_pose([*(x * 1e-3 for x in v[:3]), *np.radians(v[3:])])
+    raise DataError(
+        f"{robot_after}: field 'identification.instrument': no identified frame "
+        "(rig.x … rig.rz); calibrate with the frame free, or use another --registration"
+    )
 
 
 def _pose_mm_deg(transform: np.ndarray) -> list[float]:
@@ -182,7 +206,9 @@ def evaluate(
     ),
     rig: str | None = typer.Option(None, "--rig", help="rig YAML or built-in name (readings)"),
     registration: str = typer.Option(
-        "none", "--registration", help="none | best-fit | axis (how points reach the base)"
+        "none",
+        "--registration",
+        help="none | best-fit | axis | identified (how points reach the base)",
     ),
     sweeps: Path | None = typer.Option(
         None, "--sweeps", help="CSV of the axis-1 and axis-2 sweeps (for --registration axis)"
@@ -254,6 +280,8 @@ def evaluate(
     )
     still_tol = float(np.radians(sweep_tol_deg))
     sw = _sweeps(sweeps, before, opts, still_tol) if sweeps is not None else None
+    if registration == "identified":
+        sw = _identified_frame(after, robot_after)
     models = {"before": before} if after is None else {"before": before, "after": after}
     res = {
         k: _evaluate_model(m, ds.q, measured, rows, n_cycles, registration, sw, still_tol)
