@@ -27,6 +27,7 @@ from wirecal.identification._solve import (
     CalibrationResult,
     ResidualStats,
     calibrate,
+    free_mask,
 )
 from wirecal.identification._wire_models import WireModel, point_distance_model
 
@@ -48,6 +49,7 @@ __all__ = [
     "build_model",
     "calibrate",
     "distance_pairs",
+    "free_mask",
     "parameter_units",
     "point_distance_model",
 ]

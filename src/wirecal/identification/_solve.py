@@ -127,7 +127,13 @@ class CalibrationResult:
         return np.sqrt(np.maximum(var, 0.0))
 
 
-def _free_mask(model: ResidualModel, free, fix) -> NDArray[np.bool_]:
+def free_mask(
+    model: ResidualModel,
+    free: str | Iterable[str] | None = None,
+    fix: str | Iterable[str] | None = None,
+) -> NDArray[np.bool_]:
+    """The free parameters of ``model``: its default set (less its default fix) or ``free``,
+    less ``fix``; glob patterns. Raises DataError when nothing is left free."""
     if free is None:
         mask = model.layout.mask(free=model.default_free)
         if model.default_fix:
@@ -136,6 +142,8 @@ def _free_mask(model: ResidualModel, free, fix) -> NDArray[np.bool_]:
         mask = model.layout.mask(free=free)
     if fix is not None:
         mask &= ~model.layout.select(fix)
+    if not mask.any():
+        raise DataError(f"{model.name} model: no free parameters (check --free/--fix)")
     return mask
 
 
@@ -187,9 +195,7 @@ def calibrate(
         raise DataError(f"max_nfev must be >= 1, got {max_nfev}")
     if not (outlier_k > 0 and tol > 0 and rtol > 0):
         raise DataError("outlier_k, tol and rtol must be > 0")
-    mask = _free_mask(model, free, fix)
-    if not mask.any():
-        raise DataError(f"{model.name} model: no free parameters (check --free/--fix)")
+    mask = free_mask(model, free, fix)
     x0 = model.x0.copy()
     j0 = model.structural_jacobian(x0)
     ident = analyse_identifiability(j0, model.layout, mask, rtol=rtol)

@@ -18,7 +18,6 @@ from wirecal.planning._design import (
     DesignJacobian,
     assess_design,
     design_jacobian,
-    free_mask,
     simulated_model,
 )
 from wirecal.planning._observability import (
@@ -68,7 +67,6 @@ __all__ = [
     "candidate_poses",
     "design_jacobian",
     "draw_ranges",
-    "free_mask",
     "indices_from_eigenvalues",
     "low_sensitivity_pool",
     "map_coordinates",

@@ -25,6 +25,7 @@ from wirecal.identification import (
     ResidualModel,
     analyse_identifiability,
     build_model,
+    free_mask,
     parameter_units,
 )
 from wirecal.kinematics import RobotModel, parameter_jacobian, tcp_positions
@@ -53,23 +54,6 @@ def simulated_model(
     if rig is None:
         raise DataError(f"model {kind!r} needs a wire rig (--rig)")
     return build_model(kind, robot, qa, readings=rig_readings(rig, tcp), rig=rig)
-
-
-def free_mask(model: ResidualModel, free: Patterns = None, fix: Patterns = None) -> NDArray:
-    """The free mask calibrate uses: the model's default (less its default fix) or ``free``,
-    less ``fix``."""
-    layout = model.layout
-    if free is None:
-        mask = layout.mask(free=model.default_free)
-        if model.default_fix:
-            mask &= ~layout.select(model.default_fix)
-    else:
-        mask = layout.mask(free=free)
-    if fix is not None:
-        mask &= ~layout.select(fix)
-    if not mask.any():
-        raise DataError(f"{model.name} model: no free parameters (check free/fix)")
-    return mask
 
 
 @dataclass(frozen=True)
