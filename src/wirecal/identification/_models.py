@@ -129,6 +129,19 @@ class ResidualModel:
     def jacobian(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    def row_poses(self) -> NDArray[np.intp]:
+        """The poses each residual row depends on, shape (m, k) (k = 2 for distances)."""
+        return self.row_pose[:, None]
+
+    def raw_residuals(self, x: ArrayLike) -> Array:
+        """Residuals before any whitening, row by row as in :meth:`residuals` (for outlier
+        flags: a whitened row mixes several measurements)."""
+        return self.residuals(x)
+
+    def without_poses(self, drop: ArrayLike) -> ResidualModel:  # pragma: no cover - abstract
+        """The same model built without the poses where ``drop`` is true."""
+        raise NotImplementedError
+
     def noise_map(self, x: ArrayLike):
         """``None``: the residuals are independent measurement errors. A model whose
         residuals share errors returns the (sparse) map D with ``r ≈ D ε``, ε iid; the
@@ -203,6 +216,12 @@ class PositionModel(ResidualModel):
             points=pts,
         )
 
+    def without_poses(self, drop: ArrayLike) -> PositionModel:
+        keep = ~np.asarray(drop, dtype=bool)
+        return PositionModel.build(
+            self.robot, self.q[keep], self.points[keep], self.x0[self.n_robot :], self.sigma
+        )
+
     def residuals(self, x: ArrayLike) -> Array:
         xv = np.asarray(x, dtype=float)
         meas, _ = _frame_apply(xv[self.n_robot :], self.points)
@@ -255,6 +274,8 @@ class DistanceModel(ResidualModel):
     pairs: NDArray[np.intp] = field(default_factory=lambda: np.zeros((0, 2), dtype=np.intp))
     measured: Array = field(default_factory=lambda: np.zeros(0))
     chol_banded: Array | None = None  # lower Cholesky factor of Cov(L)/mean var, banded (2, m)
+    point_covariance: Array | None = None  # (n_poses, 3, 3) [m²], for the GLS weights
+    stated_sigma: float | None = None  # the sigma the user gave (None: derived)
 
     @classmethod
     def build(
@@ -270,7 +291,7 @@ class DistanceModel(ResidualModel):
         pts = _check_points(points, qa.shape[0], "distance")
         if qa.shape[0] < 2:
             raise DataError("distance model: needs at least 2 poses")
-        sigma = _check_sigma(sigma)
+        sigma = stated_sigma = _check_sigma(sigma)
         pr = distance_pairs(qa.shape[0], pairs)
         measured = np.linalg.norm(pts[pr[:, 1]] - pts[pr[:, 0]], axis=1)
         if np.any(measured < 1e-9):
@@ -306,6 +327,26 @@ class DistanceModel(ResidualModel):
             pairs=pr,
             measured=measured,
             chol_banded=chol,
+            point_covariance=None if point_covariance is None else cov,
+            stated_sigma=stated_sigma,
+        )
+
+    def row_poses(self) -> NDArray[np.intp]:
+        return self.pairs
+
+    def raw_residuals(self, x: ArrayLike) -> Array:
+        return self.measured - self._predicted(x)[1]
+
+    def without_poses(self, drop: ArrayLike) -> DistanceModel:
+        keep = ~np.asarray(drop, dtype=bool)
+        cov = None if self.point_covariance is None else self.point_covariance[keep]
+        return DistanceModel.build(
+            self.robot,
+            self.q[keep],
+            self.points[keep],
+            "consecutive" if self.name == "distance" else "all",
+            sigma=self.stated_sigma,
+            point_covariance=cov,
         )
 
     def _whiten(self, a: Array) -> Array:

@@ -127,6 +127,34 @@ class CalibrationResult:
         return np.sqrt(np.maximum(var, 0.0))
 
 
+def flag_outlier_poses(model: ResidualModel, x: ArrayLike, k: float) -> NDArray[np.intp]:
+    """Poses whose residuals exceed ``k`` robust σ, found one at a time (0-based, sorted).
+
+    σ is 1.4826 × the median absolute deviation of the model's raw (unwhitened) residuals.
+    The worst pose — by the RMS of every residual row that involves it (a distance involves
+    two poses) — is flagged and its rows set aside, then the next, until none exceeds k σ:
+    a bad point raises the pairs of its partners too, and must not take them along.
+    """
+    r = np.asarray(model.raw_residuals(x), dtype=float)
+    involved = model.row_poses()
+    sig = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-15)
+    alive = np.ones(r.size, dtype=bool)
+    flagged: list[int] = []
+    while alive.any() and len(flagged) < model.n_poses:
+        sq = np.zeros(model.n_poses)
+        cnt = np.zeros(model.n_poses)
+        for col in involved.T:
+            np.add.at(sq, col[alive], r[alive] ** 2)
+            np.add.at(cnt, col[alive], 1.0)
+        stat = np.sqrt(np.divide(sq, cnt, out=np.zeros_like(sq), where=cnt > 0))
+        worst = int(np.argmax(stat))
+        if stat[worst] <= k * sig:
+            break
+        flagged.append(worst)
+        alive &= ~np.any(involved == worst, axis=1)
+    return np.array(sorted(flagged), dtype=np.intp)
+
+
 def free_mask(
     model: ResidualModel,
     free: str | Iterable[str] | None = None,
@@ -171,8 +199,10 @@ def calibrate(
     method : {'trf', 'lm'}
         Trust-region reflective (bounds allowed) or Levenberg–Marquardt.
     loss : {'linear', 'soft_l1', 'huber', 'cauchy'}
-        A robust loss runs a robust fit first (trf), flags poses whose residual RMS exceeds
-        ``outlier_k`` robust σ, then refits them out with the linear loss.
+        A robust loss runs a robust fit first (trf), flags poses whose residuals exceed
+        ``outlier_k`` robust σ (:func:`flag_outlier_poses`), then fits the linear loss on
+        the model rebuilt without those poses (``model.without_poses``), i.e. as if they
+        had never been measured.
     f_scale : float, optional
         Soft margin of the robust loss [m]; default 3 × the stated noise, else 1 mm.
     bounds : (lower, upper), optional
@@ -229,16 +259,16 @@ def calibrate(
             )
         lb, ub = lo[cols], hi[cols]
 
-    def run(keep: NDArray[np.bool_], loss_: str, meth: str, start: Array):
+    def run(mdl: ResidualModel, loss_: str, meth: str, start: Array):
         def fun(z: Array) -> Array:
             x = x0.copy()
             x[cols] = z
-            return model.residuals(x)[keep]
+            return mdl.residuals(x)
 
         def jac(z: Array) -> Array:
             x = x0.copy()
             x[cols] = z
-            return model.jacobian(x)[np.ix_(keep, cols)]
+            return mdl.jacobian(x)[:, cols]
 
         kw = {}
         if loss_ != "linear":
@@ -258,25 +288,34 @@ def calibrate(
             **kw,
         )
 
-    keep = np.ones(m, dtype=bool)
+    fit_model = model
     outliers = np.zeros(0, dtype=np.intp)
     start = x0[cols]
     if loss != "linear":
         scale = f_scale if f_scale is not None else 3 * (model.sigma or 1e-3 / 3)
-        robust = run(keep, loss, "trf", start)
-        r = robust.fun
-        sig = 1.4826 * np.median(np.abs(r - np.median(r)))
-        per_pose = ResidualStats.of(r, model.row_pose, model.n_poses).per_pose_rms
-        outliers = np.flatnonzero(per_pose > outlier_k * max(sig, 1e-15))
-        keep = ~np.isin(model.row_pose, outliers)
+        robust = run(model, loss, "trf", start)
+        x_robust = x0.copy()
+        x_robust[cols] = robust.x
+        outliers = flag_outlier_poses(model, x_robust, outlier_k)
+        if outliers.size:
+            # the final fit is on the data as if those poses had never been measured
+            drop = np.zeros(model.n_poses, dtype=bool)
+            drop[outliers] = True
+            fit_model = model.without_poses(drop)
+            if fit_model.n_residuals <= cols.size:
+                raise DataError(
+                    f"{model.name} model: {outliers.size} of {model.n_poses} poses flagged as "
+                    f"outliers leave {fit_model.n_residuals} residuals for {cols.size} "
+                    "identifiable parameters; raise outlier_k or measure more poses"
+                )
         start = robust.x
-    sol = run(keep, "linear", method, start)
+    sol = run(fit_model, "linear", method, start)
     x = x0.copy()
     x[cols] = sol.x
-    r_all = model.residuals(x)
-    r = r_all[keep]
-    jb = model.jacobian(x)[np.ix_(keep, cols)]
-    m_used = int(keep.sum())
+    r_all = model.residuals(x)  # every pose, outliers included, for the report
+    r = fit_model.residuals(x)
+    jb = fit_model.jacobian(x)[:, cols]
+    m_used = r.size
     dof = m_used - cols.size
     ssr = float(r @ r)
     sigma_hat = float(np.sqrt(ssr / dof)) if dof > 0 else np.nan
@@ -286,12 +325,12 @@ def calibrate(
     inv_scaled = (vt.T / s**2) @ vt
     cov = sigma_hat**2 * inv_scaled * np.outer(units[cols], units[cols])
     noise_dof = float(dof)
-    noise = model.noise_map(x)
+    noise = fit_model.noise_map(x)
     if noise is not None and dof > 0:
         # Residuals that share measurement errors (r ≈ D ε, ε iid with variance σ_ε²): the
         # sandwich covariance (JᵀJ)⁻¹ Jᵀ D Dᵀ J (JᵀJ)⁻¹ σ_ε², with σ_ε² from
         # E[SSR] = σ_ε² tr(P D Dᵀ), P the projector off the columns of J.
-        d_used = noise[np.flatnonzero(keep)]
+        d_used = noise
         dt_u = (d_used.T @ u_svd).T  # Uᵀ D, (r, q)
         noise_dof = float(d_used.multiply(d_used).sum() - np.sum(dt_u**2))
         sigma_eps2 = ssr / noise_dof

@@ -51,6 +51,8 @@ class WireModel(ResidualModel):
     readings: Array = field(default_factory=lambda: np.zeros((0, 0)))
     valid: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
     whiteners: Array | None = None  # (n_poses, k, k), zero rows/columns for missing readings
+    # how the model was built, to rebuild it without some poses
+    build_options: dict = field(default_factory=dict, compare=False)
 
     @classmethod
     def build(
@@ -74,7 +76,7 @@ class WireModel(ResidualModel):
                 f"{name} model: expected readings with shape ({qa.shape[0]}, {rig.n_wires}) "
                 f"(poses × wires of rig {rig.name!r}), got {rd.shape}"
             )
-        sigma = _check_sigma(sigma)
+        sigma = stated_sigma = _check_sigma(sigma)
         valid = np.isfinite(rd)
         if not valid.any():
             raise DataError(f"{name} model: no readings")
@@ -107,6 +109,14 @@ class WireModel(ResidualModel):
             readings=rd,
             valid=valid,
             whiteners=whiteners,
+            build_options={
+                "sigma": stated_sigma,
+                "default_free": default_free,
+                "default_fix": tuple(default_fix),
+                "name": name,
+                "reading_sigma": reading_sigma,
+                "point_variance": point_variance,
+            },
         )
 
     def rig_at(self, x: ArrayLike) -> WireRig:
@@ -117,6 +127,19 @@ class WireModel(ResidualModel):
         """Predicted readings, shape (n_poses, n_wires) [m]."""
         tcp = tcp_positions(self.robot, self.q, self.robot_part(x))
         return rig_readings(self.rig_at(x), tcp)
+
+    def raw_residuals(self, x: ArrayLike) -> Array:
+        return (self.readings - self.predicted(x))[self.valid]
+
+    def without_poses(self, drop: ArrayLike) -> WireModel:
+        keep = ~np.asarray(drop, dtype=bool)
+        return WireModel.build(
+            self.robot,
+            self.q[keep],
+            self.readings[keep],
+            self.rig_at(self.x0),
+            **self.build_options,
+        )
 
     def residuals(self, x: ArrayLike) -> Array:
         r = np.where(self.valid, self.readings - self.predicted(x), 0.0)
