@@ -311,6 +311,12 @@ class DistanceModel(ResidualModel):
                 raise DataError(
                     f"distance model: point_covariance must have shape ({qa.shape[0]}, 3, 3)"
                 )
+            eig = np.linalg.eigvalsh(0.5 * (cov + np.swapaxes(cov, 1, 2)))
+            if np.any(eig[:, 0] <= 0):
+                k = int(np.flatnonzero(eig[:, 0] <= 0)[0])
+                raise DataError(
+                    f"distance model: point_covariance of pose {k + 1} is not positive definite"
+                )
             chol, mean_var = _distance_cholesky(pts, pr, cov)
             # the whitened residuals have this standard deviation if the covariances hold
             sigma = float(np.sqrt(mean_var)) if sigma is None else sigma

@@ -251,6 +251,12 @@ def calibrate(
                     f"parameter of the {model.name} model), got shape {b.shape}"
                 )
         lo, hi = np.broadcast_to(lo, x0.shape), np.broadcast_to(hi, x0.shape)
+        bad = np.flatnonzero(mask & ~(lo < hi))  # also catches NaN
+        if bad.size:
+            raise DataError(
+                f"bounds: {model.layout.names[bad[0]]} needs lower < upper, got "
+                f"[{lo[bad[0]]}, {hi[bad[0]]}]"
+            )
         outside = np.flatnonzero(mask & ((x0 < lo) | (x0 > hi)))
         if outside.size:
             raise DataError(

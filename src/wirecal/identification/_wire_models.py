@@ -167,9 +167,22 @@ def _pose_whiteners(
     """Per-pose inverse Cholesky factors of the reading covariance scaled to its mean
     variance (class docstring), and that mean variance [m²]."""
     k = rig.n_wires
-    s = np.broadcast_to(np.asarray(sigma, dtype=float), (k,))
-    if not (np.all(np.isfinite(s)) and np.all(s >= 0)) or not point_variance >= 0:
+    s = np.asarray(sigma, dtype=float)
+    if s.shape not in ((), (k,)):
+        raise DataError(
+            f"reading_sigma: expected one value or {k} (one per wire of rig {rig.name!r}), "
+            f"got {s.size}"
+        )
+    s = np.broadcast_to(s, (k,))
+    try:
+        v = float(point_variance)
+    except (TypeError, ValueError):
+        raise DataError(
+            f"point_variance: expected a number >= 0 [m²], got {point_variance!r}"
+        ) from None
+    if not (np.all(np.isfinite(s)) and np.all(s >= 0)) or not (np.isfinite(v) and v >= 0):
         raise DataError("reading_sigma and point_variance must be finite and >= 0")
+    point_variance = v
     _, g, _ = rig_jacobians(rig, tcp_positions(robot, q))  # (n, k, 3), nominal geometry
     same = np.equal.outer(rig.occasions, rig.occasions)
     cov = np.einsum("nia,nja->nij", g, g) * point_variance * same + np.diag(s**2)

@@ -46,11 +46,11 @@ def from_si(value: float, unit: str) -> float:
     in ``unit`` maps back to (about 2 % of arbitrary doubles in mm), the nearest is written
     and the round trip is within one unit in the last place.
     """
+    if unit not in ("mm", "deg", "m", "rad", "1"):
+        raise FileFormatError(f"unknown unit {unit!r}")
     if unit in ("m", "rad", "1") or not math.isfinite(value):
         return float(value)
     guess = value * 1000.0 if unit == "mm" else value * (180.0 / math.pi)
-    if unit not in ("mm", "deg"):
-        raise FileFormatError(f"unknown unit {unit!r}")
     candidate = guess
     for _ in range(4):
         if to_si(candidate, unit) == value:

@@ -99,6 +99,8 @@ def ik_se4300(
         Sign of θ3; +1 is the configuration of Table 3 (θ3,offset = 138°).
     """
     _check_se4300(robot)
+    if elbow not in (1, -1):
+        raise DataError(f"elbow: expected +1 or -1, got {elbow!r}")
     p = np.atleast_2d(np.asarray(positions, dtype=float))
     if p.ndim != 2 or p.shape[1] != 3:
         raise DataError(f"expected target positions with shape (n, 3), got {np.shape(positions)}")
@@ -122,7 +124,7 @@ def ik_se4300(
             theta1 = np.arctan2(p[:, 1], p[:, 0]) - np.arctan2(ty, rho + tx)
         psi = theta1 + th5o
     else:
-        psi = np.broadcast_to(np.asarray(flange_yaw, dtype=float), (n,))
+        psi = _per_target(flange_yaw, n, "flange_yaw")
         f_xy = p[:, :2] - np.stack(
             [
                 np.cos(psi) * tool[0] - np.sin(psi) * tool[1],
@@ -151,6 +153,8 @@ def ik_se4300(
 def _finish(robot: RobotModel, q: Array, target: Array, reach: NDArray[np.bool_]) -> IKResult:
     safe = np.where(np.isfinite(q), q, 0.0)
     err = np.linalg.norm(tcp_poses(robot, safe)[:, :3, 3] - target, axis=1)
+    # the closed form is exact where it applies; anything else is not a solution
+    reach = reach & (err <= 1e-9 * max(1.0, float(np.max(np.abs(target)))))
     status = np.where(reach, "ok", "unreachable").astype("<U14")
     status[reach & ~robot.within_limits(safe)] = "joint_limits"
     err = np.where(reach, err, np.nan)
@@ -186,6 +190,19 @@ def wrap_turns(robot: RobotModel, q: Array, reference: ArrayLike) -> Array:
     ref = np.broadcast_to(np.asarray(reference, dtype=float), q.shape)
     wrapped = ref + (q - ref + np.pi) % (2 * np.pi) - np.pi
     return np.where(turnable, wrapped, q)
+
+
+def _per_target(value: ArrayLike, n: int, what: str, shape: tuple[int, ...] = ()) -> Array:
+    """``value`` as one entry per target (a single entry is repeated); a clear error else."""
+    v = np.asarray(value, dtype=float)
+    if v.shape == shape:
+        v = np.broadcast_to(v, (n, *shape))
+    if v.shape != (n, *shape) or not np.all(np.isfinite(v)):
+        raise DataError(
+            f"{what}: expected finite values of shape {(n, *shape)} (one per target), "
+            f"got shape {np.shape(value)}"
+        )
+    return v
 
 
 def _yaw(rot: Array) -> Array:
@@ -247,10 +264,10 @@ def ik_numeric(
                 f"robot {robot.name!r} has {robot.n_axes} axes: a full orientation target "
                 "needs at least 6; give a flange yaw instead"
             )
-        r_target = np.asarray(rotations, dtype=float).reshape(n, 3, 3)
+        r_target = _per_target(rotations, n, "rotations", (3, 3))
         mode = "rotation"
     elif yaw is not None:
-        yaw_target = np.broadcast_to(np.asarray(yaw, dtype=float), (n,))
+        yaw_target = _per_target(yaw, n, "yaw")
         mode = "yaw"
     if q0 is None:
         lim = robot.limits
@@ -258,6 +275,8 @@ def ik_numeric(
         q = np.tile(centre, (n, 1))
     else:
         q = robot.check_axes(q0).copy()
+        if not np.all(np.isfinite(q)):
+            raise DataError("q0: start values must be finite")
         if q.shape[0] == 1 and n > 1:
             q = np.tile(q, (n, 1))
         if q.shape[0] != n:

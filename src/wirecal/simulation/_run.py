@@ -99,8 +99,10 @@ def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array 
     if not np.any(sigma > 0) and ball == 0:
         return None  # noise-free: nothing to weight by
     if len(set(rig.occasions)) == 1:
-        cov = point_covariance(rig, points_in_base, sigma / np.sqrt(k))
-        return cov + (ball / k) * np.eye(3)
+        common = (ball / k) * np.eye(3)
+        if not np.all(sigma > 0):  # a perfect sensor: only the common displacement
+            return np.broadcast_to(common, (len(points_in_base), 3, 3)).copy()
+        return point_covariance(rig, points_in_base, sigma / np.sqrt(k)) + common
     return point_covariance(rig, points_in_base, np.sqrt((sigma**2 + ball) / k))
 
 
@@ -140,7 +142,9 @@ def identify_system(
             model,
             scn.nominal,
             q[cal][ok],
-            points=loc.points_in_rig[ok],
+            # distances are frame-free: the base-frame points match the covariance's frame
+            # (the position model takes rig-frame points and identifies rig2base)
+            points=loc.points[ok] if model != "position" else loc.points_in_rig[ok],
             rig=rig,
             point_covariance=cov,
         )
