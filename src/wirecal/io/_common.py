@@ -12,6 +12,7 @@ import os
 import tempfile
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
+from importlib import resources
 from pathlib import Path
 from typing import IO, Any
 
@@ -95,6 +96,31 @@ _FlowListDumper.add_representer(list, _represent_list)
 def dump_yaml(data: Any) -> str:
     """YAML text of a file mapping, keys in their order, vectors as flow lists."""
     return yaml.dump(data, Dumper=_FlowListDumper, sort_keys=False, allow_unicode=True, width=100)
+
+
+def builtin_names(kind: str) -> list[str]:
+    """Names of the ``<kind>-*.yaml`` files shipped in ``wirecal/library`` (robot, rig)."""
+    lib = resources.files("wirecal.library")
+    prefix = f"{kind}-"
+    return sorted(
+        p.name[len(prefix) : -len(".yaml")]
+        for p in lib.iterdir()
+        if p.name.startswith(prefix) and p.name.endswith(".yaml")
+    )
+
+
+def resolve_builtin(spec: str | os.PathLike[str], kind: str) -> Path:
+    """A file path, or the path of the built-in ``kind`` (robot, rig) named ``spec``."""
+    p = Path(spec)
+    if p.suffix in (".yaml", ".yml") or p.exists():
+        return p
+    names = builtin_names(kind)
+    if str(spec) in names:
+        return Path(str(resources.files("wirecal.library") / f"{kind}-{spec}.yaml"))
+    raise FileFormatError(
+        f"{spec}: no such {kind} file and no built-in {kind} of that name "
+        f"(built-in: {', '.join(names)})"
+    )
 
 
 def read_yaml(path: str | os.PathLike[str]) -> Any:

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import os
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -34,10 +33,12 @@ from wirecal.io._common import (
     Fields,
     angle_factor,
     atomic_write_text,
+    builtin_names,
     dump_yaml,
     from_si,
     length_factor,
     read_yaml,
+    resolve_builtin,
     to_si,
 )
 from wirecal.measurement import Wire, WireNoise, WireRig
@@ -60,25 +61,12 @@ _NOISE_KEYS = ("sigma", "linearity", "resolution")
 
 def builtin_rig_names() -> list[str]:
     """Names of the rigs shipped in ``wirecal/library`` (``rig-*.yaml``)."""
-    lib = resources.files("wirecal.library")
-    return sorted(
-        p.name[len("rig-") : -len(".yaml")]
-        for p in lib.iterdir()
-        if p.name.startswith("rig-") and p.name.endswith(".yaml")
-    )
+    return builtin_names("rig")
 
 
 def resolve_rig(spec: str | os.PathLike[str]) -> Path:
     """A file path, or the path of the built-in rig named ``spec``."""
-    p = Path(spec)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        return p
-    if str(spec) in builtin_rig_names():
-        return Path(str(resources.files("wirecal.library") / f"rig-{spec}.yaml"))
-    raise FileFormatError(
-        f"{spec}: no such rig file and no built-in rig of that name "
-        f"(built-in: {', '.join(builtin_rig_names())})"
-    )
+    return resolve_builtin(spec, "rig")
 
 
 def load_rig(spec: str | os.PathLike[str]) -> WireRig:

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import math
 import os
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -33,10 +32,12 @@ from wirecal.io._common import (
     Fields,
     angle_factor,
     atomic_write_text,
+    builtin_names,
     dump_yaml,
     from_si,
     length_factor,
     read_yaml,
+    resolve_builtin,
     to_si,
 )
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
@@ -61,29 +62,12 @@ _LENGTH_FIELDS = {"a", "d"}
 
 def builtin_robot_names() -> list[str]:
     """Names of the robots shipped in ``wirecal/library`` (``robot-*.yaml``)."""
-    lib = resources.files("wirecal.library")
-    return sorted(
-        p.name[len("robot-") : -len(".yaml")]
-        for p in lib.iterdir()
-        if p.name.startswith("robot-") and p.name.endswith(".yaml")
-    )
-
-
-def _builtin_path(name: str) -> Path:
-    return Path(str(resources.files("wirecal.library") / f"robot-{name}.yaml"))
+    return builtin_names("robot")
 
 
 def resolve_robot(spec: str | os.PathLike[str]) -> Path:
     """A file path, or the path of a built-in robot named ``spec``."""
-    p = Path(spec)
-    if p.suffix in (".yaml", ".yml") or p.exists():
-        return p
-    if str(spec) in builtin_robot_names():
-        return _builtin_path(str(spec))
-    raise FileFormatError(
-        f"{spec}: no such robot file and no built-in robot of that name "
-        f"(built-in: {', '.join(builtin_robot_names())})"
-    )
+    return resolve_builtin(spec, "robot")
 
 
 def load_robot(spec: str | os.PathLike[str]) -> RobotModel:
