@@ -7,6 +7,7 @@ Units: files declare ``length_unit`` (``mm`` or ``m``) and ``angle_unit`` (``deg
 
 from __future__ import annotations
 
+import difflib
 import math
 import os
 import tempfile
@@ -19,6 +20,7 @@ from typing import IO, Any
 import yaml
 
 from wirecal._errors import FileFormatError
+from wirecal.io._parse import Marks, read_yaml_marked
 
 LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
 ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
@@ -81,6 +83,40 @@ def angle_factor(unit: str, where: str = "angle_unit") -> float:
         raise FileFormatError(f"{where}: expected 'deg' or 'rad', got {unit!r}") from None
 
 
+_UNIT_SYNONYMS = {
+    "millimeter": "mm",
+    "millimeters": "mm",
+    "millimetre": "mm",
+    "millimetres": "mm",
+    "meter": "m",
+    "meters": "m",
+    "metre": "m",
+    "metres": "m",
+    "degree": "deg",
+    "degrees": "deg",
+    "radian": "rad",
+    "radians": "rad",
+}
+
+
+def declared_unit(fields: Fields, key: str, options: tuple[str, ...]) -> str:
+    """The unit a file declares in ``key`` (required), one of ``options``, with a hint for a
+    near miss (``MM``, ``millimetres``, ``inch``)."""
+    value = fields.require(key, " or ".join(repr(o) for o in options))
+    if isinstance(value, str) and value in options:
+        return value
+    hint = ""
+    if isinstance(value, str):
+        guess = _UNIT_SYNONYMS.get(value.strip().lower(), value.strip().lower())
+        if guess in options:
+            hint = f" (write {guess!r})"
+        else:
+            hint = f"; wirecal reads no other unit here: convert the file's values to {options[0]}"
+    raise fields.error(
+        key, f"expected {' or '.join(repr(o) for o in options)}, got {value!r}{hint}"
+    )
+
+
 class _FlowListDumper(yaml.SafeDumper):
     """Short lists of scalars (vectors, limits) on one line, everything else in blocks."""
 
@@ -124,45 +160,72 @@ def resolve_builtin(spec: str | os.PathLike[str], kind: str) -> Path:
 
 
 def read_yaml(path: str | os.PathLike[str]) -> Any:
-    """Parse a YAML file; a missing file or a syntax error is a one-line FileFormatError."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FileFormatError(f"{p}: file not found") from None
-    except OSError as exc:
-        raise FileFormatError(f"{p}: cannot read ({exc.strerror})") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or "invalid YAML"
-        raise FileFormatError(f"{p}: invalid YAML{where}: {problem}") from None
+    """Parse a YAML file within the limits of :mod:`wirecal.io._parse` (size, depth, alias
+    expansion, duplicate keys, number range); any problem is a one-line FileFormatError
+    naming file, line and column."""
+    return read_yaml_marked(path)[0]
+
+
+def _suggest(key: Any, allowed: tuple[str, ...]) -> str:
+    close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 class Fields:
-    """Typed access to one mapping of a file, with errors that name file and field path.
+    """Typed access to one mapping of a file, with errors that name the file, the position
+    (line, column, when the file was parsed with :func:`read_yaml_marked`) and the field path.
 
     >>> f = Fields({"a": 1}, "robot.yaml")  # doctest: +SKIP
     >>> f.number("a")                      # doctest: +SKIP
     """
 
-    def __init__(self, data: Any, file: str, path: str = "") -> None:
+    def __init__(
+        self,
+        data: Any,
+        file: str,
+        at: tuple[str | int, ...] = (),
+        marks: Marks | None = None,
+    ) -> None:
         self.file = str(file)
-        self.path = path
+        self.at = tuple(at)
+        self.marks: Marks = marks or {}
+        self.path = _dotted(self.at)
         if not isinstance(data, Mapping):
+            what = (
+                "the file is empty"
+                if data is None and not self.at
+                else (f"got {type(data).__name__}")
+            )
             raise FileFormatError(
-                f"{self.file}: {self._name('') or 'top level'}: expected a mapping, "
-                f"got {type(data).__name__}"
+                f"{self.file}:{self._where(())} {self.path or 'top level'}: expected a mapping, "
+                f"{what}"
             )
         self.data = data
 
-    def _name(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path and key else (self.path or key)
+    def _where(self, sub: tuple[str | int, ...], *, key: bool = False) -> str:
+        """`` line L, column C:`` of ``self.at + sub`` (or its nearest marked parent)."""
+        path = (*self.at, *sub)
+        while True:
+            mark = self.marks.get(tuple(k if isinstance(k, int) else str(k) for k in path))
+            if mark is not None:
+                line, col = (mark[0], mark[1]) if key else (mark[2], mark[3])
+                return f" line {line}, column {col}:"
+            if not path:
+                return ""
+            path = path[:-1]
 
-    def error(self, key: str, message: str) -> FileFormatError:
-        return FileFormatError(f"{self.file}: field '{self._name(key)}': {message}")
+    def _name(self, key: str | int | tuple[str | int, ...]) -> str:
+        sub = key if isinstance(key, tuple) else ((key,) if key != "" else ())
+        return _dotted((*self.at, *sub))
+
+    def error(
+        self, key: str | int | tuple[str | int, ...], message: str, *, at_key: bool = False
+    ) -> FileFormatError:
+        """A FileFormatError at field ``key`` (a key, or a path below this mapping)."""
+        sub = key if isinstance(key, tuple) else ((key,) if key != "" else ())
+        return FileFormatError(
+            f"{self.file}:{self._where(sub, key=at_key)} field '{self._name(key)}': {message}"
+        )
 
     def has(self, key: str) -> bool:
         return key in self.data and self.data[key] is not None
@@ -185,10 +248,21 @@ class Fields:
             raise self.error(key, f"expected a string, got {value!r}")
         return str(value)
 
+    def flag(self, key: str, default: bool) -> bool:
+        if not self.has(key):
+            return default
+        value = self.data[key]
+        if not isinstance(value, bool):
+            raise self.error(key, f"expected true or false, got {value!r}")
+        return value
+
     def choice(self, key: str, options: tuple[str, ...], default: str | None = None) -> str:
         value = self.string(key, default)
         if value not in options:
-            raise self.error(key, f"expected one of {', '.join(options)}, got {value!r}")
+            raise self.error(
+                key,
+                f"expected one of {', '.join(options)}, got {value!r}{_suggest(value, options)}",
+            )
         return value
 
     def number(self, key: str, default: float | None = None) -> float:
@@ -196,16 +270,20 @@ class Fields:
             if default is not None:
                 return float(default)
             raise self.error(key, "missing; expected a number")
-        return self._to_number(self.data[key], key)
+        return self._to_number(self.data[key], (key,))
 
-    def _to_number(self, value: Any, key: str, allow_inf: bool = False) -> float:
+    def _to_number(self, value: Any, sub: tuple[str | int, ...], allow_inf: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(key, f"expected a number, got {value!r}")
-        if allow_inf and math.isinf(value):
-            return float(value)
-        if not math.isfinite(value):
-            raise self.error(key, f"expected a finite number, got {value!r}")
-        return float(value)
+            raise self.error(sub, f"expected a number, got {value!r}")
+        try:
+            number = float(value)
+        except OverflowError:
+            raise self.error(sub, "number too large") from None
+        if allow_inf and math.isinf(number):
+            return number
+        if not math.isfinite(number):
+            raise self.error(sub, f"expected a finite number, got {value!r}")
+        return number
 
     def vector(
         self,
@@ -224,7 +302,7 @@ class Fields:
             raise self.error(key, f"expected a list of {length} numbers, got {value!r}")
         if len(value) != length:
             raise self.error(key, f"expected {length} numbers, got {len(value)}: {value!r}")
-        return [self._to_number(v, f"{key}[{k}]", allow_inf) for k, v in enumerate(value)]
+        return [self._to_number(v, (key, k), allow_inf) for k, v in enumerate(value)]
 
     def items(self, key: str, required: bool = True) -> list[Fields]:
         if not self.has(key):
@@ -234,13 +312,31 @@ class Fields:
         value = self.data[key]
         if not isinstance(value, list):
             raise self.error(key, f"expected a list, got {type(value).__name__}")
-        return [Fields(v, self.file, f"{self._name(key)}[{k}]") for k, v in enumerate(value)]
+        return [Fields(v, self.file, (*self.at, key, k), self.marks) for k, v in enumerate(value)]
 
     def sub(self, key: str) -> Fields:
-        return Fields(self.require(key, "a mapping"), self.file, self._name(key))
+        return Fields(self.require(key, "a mapping"), self.file, (*self.at, key), self.marks)
 
     def unknown(self, allowed: tuple[str, ...]) -> list[str]:
         return [k for k in self.data if k not in allowed]
+
+    def check_keys(self, allowed: tuple[str, ...], what: str = "field") -> None:
+        """Refuse the first key not in ``allowed``, suggesting the closest allowed one."""
+        for key in self.data:
+            if key not in allowed:
+                raise self.error(
+                    key,
+                    f"unknown {what} {key!r}{_suggest(key, allowed)}; "
+                    f"expected one of {', '.join(allowed)}",
+                    at_key=True,
+                )
+
+
+def _dotted(path: tuple[str | int, ...]) -> str:
+    out = ""
+    for k in path:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out
 
 
 @contextmanager

@@ -34,19 +34,21 @@ from wirecal.io._common import (
     angle_factor,
     atomic_write_text,
     builtin_names,
+    declared_unit,
     dump_yaml,
     from_si,
     length_factor,
-    read_yaml,
     resolve_builtin,
     to_si,
 )
+from wirecal.io._parse import Marks, read_yaml_marked
 from wirecal.measurement import Wire, WireNoise, WireRig
 
 _TOP_KEYS = (
     "name",
     "length_unit",
     "angle_unit",
+    "check_units",
     "placement",
     "side",
     "range",
@@ -72,15 +74,15 @@ def resolve_rig(spec: str | os.PathLike[str]) -> Path:
 def load_rig(spec: str | os.PathLike[str]) -> WireRig:
     """Load a rig from a YAML path or a built-in name (``paper-3wire``, …)."""
     path = resolve_rig(spec)
-    return rig_from_dict(read_yaml(path), str(path))
+    data, marks = read_yaml_marked(path)
+    return rig_from_dict(data, str(path), marks=marks)
 
 
 def _noise(top: Fields, lu: str, n_wires: int) -> WireNoise | None:
     if not top.has("noise"):
         return None
     nf = top.sub("noise")
-    for key in nf.unknown(_NOISE_KEYS):
-        raise nf.error(key, f"unknown noise field; expected one of {', '.join(_NOISE_KEYS)}")
+    nf.check_keys(_NOISE_KEYS, "noise field")
     values: dict[str, Any] = {}
     for key in ("sigma", "linearity"):
         if not nf.has(key):
@@ -97,15 +99,16 @@ def _noise(top: Fields, lu: str, n_wires: int) -> WireNoise | None:
         raise top.error("noise", str(exc)) from None
 
 
-def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
-    """Build a :class:`WireRig` from the parsed YAML mapping (units converted to SI)."""
-    top = Fields(data, file)
-    for key in top.unknown(_TOP_KEYS):
-        raise top.error(key, f"unknown field; expected one of {', '.join(_TOP_KEYS)}")
-    lu = top.require("length_unit", "'mm' or 'm'")
-    au = top.require("angle_unit", "'deg' or 'rad'")
-    length_factor(lu, f"{file}: field 'length_unit'")
-    angle_factor(au, f"{file}: field 'angle_unit'")
+def rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None) -> WireRig:
+    """Build a :class:`WireRig` from the parsed YAML mapping (units converted to SI).
+
+    Every key is checked at every level; values implausible for the declared units are
+    refused (:func:`rig_unit_problem`); ``marks`` add line and column to the errors.
+    """
+    top = Fields(data, file, marks=marks)
+    top.check_keys(_TOP_KEYS)
+    lu = declared_unit(top, "length_unit", ("mm", "m"))
+    au = declared_unit(top, "angle_unit", ("deg", "rad"))
     name = top.string("name", Path(file).stem)
     p = top.vector("placement", 6, [0.0] * 6)
     placement = (*(to_si(v, lu) for v in p[:3]), *(to_si(v, au) for v in p[3:]))
@@ -115,8 +118,7 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
         raise top.error("range", f"expected [min, max] with min < max, got [{lo}, {hi}]")
     wires = []
     for wf in top.items("wires"):
-        for key in wf.unknown(_WIRE_KEYS):
-            raise wf.error(key, f"unknown wire field; expected one of {', '.join(_WIRE_KEYS)}")
+        wf.check_keys(_WIRE_KEYS, "wire field")
         wname = wf.string("name", f"w{len(wires) + 1}")
         axis = wf.vector("axis", 3)
         if math.sqrt(sum(v * v for v in axis)) < 1e-12:
@@ -143,6 +145,11 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
     names = [w.name for w in wires]
     if len(set(names)) != len(names):
         raise top.error("wires", f"wire names must be unique, got {names}")
+    noise = _noise(top, lu, len(wires))
+    if top.flag("check_units", True):
+        problem = rig_unit_problem(wires, placement, (to_si(lo, lu), to_si(hi, lu)), lu, au)
+        if problem is not None:
+            raise top.error(*problem)
     try:
         return WireRig(
             name=name,
@@ -150,10 +157,50 @@ def rig_from_dict(data: Any, file: str = "<rig>") -> WireRig:
             rig2base=placement,
             side=side,  # type: ignore[arg-type]
             reading_range=(to_si(lo, lu), to_si(hi, lu)),
-            noise=_noise(top, lu, len(wires)),
+            noise=noise,
         )
     except ModelError as exc:
         raise FileFormatError(f"{file}: {exc}") from None
+
+
+_OVERRIDE = "if they are meant, add 'check_units: false' to the file"
+
+
+def rig_unit_problem(
+    wires: list[Wire] | tuple[Wire, ...],
+    placement: tuple[float, ...],
+    reading_range: tuple[float, float],
+    lu: str,
+    au: str,
+) -> tuple[str, str] | None:
+    """(field, reason) when the rig's values (SI) are implausible in the declared units:
+    metres under ``mm`` (every anchor coordinate, placement, radius and the range below 5),
+    millimetres under ``m`` (one above 100), degrees under ``rad`` (a placement angle
+    beyond 2π); else None."""
+    per = length_factor(lu)
+    lengths = [abs(v) / per for w in wires for v in (*w.anchor, w.radius)]
+    lengths += [abs(v) / per for v in (*placement[:3], *reading_range) if math.isfinite(v)]
+    largest = max(lengths, default=0.0)
+    if lu == "mm" and 0.0 < largest < 5.0:
+        return (
+            "wires",
+            f"the lengths look like metres (largest anchor, placement, radius or range value "
+            f"is {largest:g}), but the file declares length_unit: mm; {_OVERRIDE}",
+        )
+    if lu == "m" and largest > 100.0:
+        return (
+            "wires",
+            f"the lengths look like millimetres (largest anchor, placement, radius or range "
+            f"value is {largest:g}), but the file declares length_unit: m; {_OVERRIDE}",
+        )
+    turns = max((abs(v) for v in placement[3:]), default=0.0) / angle_factor(au)
+    if au == "rad" and turns > 2 * math.pi + 0.01:
+        return (
+            "placement",
+            f"the placement angles look like degrees (largest is {turns:g}), but the file "
+            f"declares angle_unit: rad; {_OVERRIDE}",
+        )
+    return None
 
 
 def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> dict[str, Any]:
@@ -177,6 +224,8 @@ def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") 
         ],
         "side": "+z" if rig.side > 0 else "-z",
     }
+    if rig_unit_problem(rig.wires, rig.rig2base, rig.reading_range, length_unit, angle_unit):
+        out["check_units"] = False  # written from a model: the units are right as declared
     lo, hi = rig.reading_range
     if lo != 0.0 or math.isfinite(hi):
         out["range"] = [lf(lo), lf(hi)]

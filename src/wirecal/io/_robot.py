@@ -33,13 +33,14 @@ from wirecal.io._common import (
     angle_factor,
     atomic_write_text,
     builtin_names,
+    declared_unit,
     dump_yaml,
     from_si,
     length_factor,
-    read_yaml,
     resolve_builtin,
     to_si,
 )
+from wirecal.io._parse import Marks, read_yaml_marked
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
 
 _TOP_KEYS = (
@@ -47,6 +48,7 @@ _TOP_KEYS = (
     "convention",
     "length_unit",
     "angle_unit",
+    "check_units",
     "joints",
     "axes",
     "coupling",
@@ -73,26 +75,27 @@ def resolve_robot(spec: str | os.PathLike[str]) -> Path:
 def load_robot(spec: str | os.PathLike[str]) -> RobotModel:
     """Load a robot from a YAML path or a built-in name (``se4300``, ``ur5``, …)."""
     path = resolve_robot(spec)
-    return robot_from_dict(read_yaml(path), str(path))
+    data, marks = read_yaml_marked(path)
+    return robot_from_dict(data, str(path), marks=marks)
 
 
-def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
-    """Build a :class:`RobotModel` from the parsed YAML mapping (units converted to SI)."""
-    top = Fields(data, file)
-    for key in top.unknown(_TOP_KEYS):
-        raise top.error(key, f"unknown field; expected one of {', '.join(_TOP_KEYS)}")
-    lu = top.require("length_unit", "'mm' or 'm'")
-    au = top.require("angle_unit", "'deg' or 'rad'")
-    length_factor(lu, f"{file}: field 'length_unit'")
-    angle_factor(au, f"{file}: field 'angle_unit'")
+def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = None) -> RobotModel:
+    """Build a :class:`RobotModel` from the parsed YAML mapping (units converted to SI).
+
+    Every key is checked at every level (free-form only under ``notes``, ``identification``,
+    ``assumed``); values implausible for the declared units are refused (see
+    :func:`check_robot_units`). ``marks`` (from :func:`read_yaml_marked`) add line and
+    column to the errors.
+    """
+    top = Fields(data, file, marks=marks)
+    top.check_keys(_TOP_KEYS)
+    lu = declared_unit(top, "length_unit", ("mm", "m"))
+    au = declared_unit(top, "angle_unit", ("deg", "rad"))
     convention = top.choice("convention", ("dh", "mdh"))
     name = top.string("name", Path(file).stem)
     joints = []
     for jf in top.items("joints"):
-        for key in jf.unknown((*JOINT_FIELDS, "name", "kind")):
-            raise jf.error(
-                key, f"unknown joint field; expected {', '.join(JOINT_FIELDS)}, name, kind"
-            )
+        jf.check_keys(("name", *JOINT_FIELDS, "kind"), "joint field")
         values = {
             f: to_si(jf.number(f, 0.0 if f == "beta" else None), lu if f in _LENGTH_FIELDS else au)
             for f in JOINT_FIELDS
@@ -104,6 +107,7 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
 
     axes = []
     for k, af_ in enumerate(top.items("axes", required=False)):
+        af_.check_keys(("name", "limits"), "axis field")
         aname = af_.string("name", f"q{k + 1}")
         limits = (-math.inf, math.inf)
         if af_.has("limits"):
@@ -126,7 +130,8 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
             raise top.error("coupling", f"expected one row per joint ({len(joints)}), got {got}")
         mapping = []
         for i, row in enumerate(rows):
-            rf = Fields(row or {}, file, f"coupling[{i}]")
+            rf = Fields(row or {}, file, ("coupling", i), marks)
+            rf.check_keys(tuple(axis_names), "axis")
             mapping.append({str(ax): rf.number(str(ax)) for ax in rf.data})
         try:
             coupling = coupling_from_mapping([j.name for j in joints], axis_names, mapping)
@@ -141,6 +146,10 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
     b = top.vector("base", 6, [0.0] * 6)
     base = [*(to_si(v, lu) for v in b[:3]), *(to_si(v, au) for v in b[3:])]
     meta = {k: top.get(k) for k in ("notes", "identification", "assumed") if top.has(k)}
+    if top.flag("check_units", True):
+        problem = unit_problem(joints, axes, _axis_kinds(joints, coupling, len(axes)), lu, au)
+        if problem is not None:
+            raise top.error(*problem)
     try:
         return RobotModel(
             name=name,
@@ -155,6 +164,77 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
         )
     except ModelError as exc:
         raise FileFormatError(f"{file}: {exc}") from None
+
+
+_OVERRIDE = "if they are meant, add 'check_units: false' to the file"
+
+
+def unit_problem(
+    joints: list[Joint] | tuple[Joint, ...],
+    axes: list[tuple[str, tuple[float, float]]],
+    kinds: list[str],
+    lu: str,
+    au: str,
+) -> tuple[str, str] | None:
+    """(field, reason) when the values are implausible for the declared units, else None.
+
+    Metres under ``mm`` (every |a|, |d| below 5), millimetres under ``m`` (some above 50),
+    radians under ``deg`` (alphas of ±1.5708 or 3.1416 and none larger; revolute limits
+    all within ±2π), degrees under ``rad`` (an angle beyond 2π, a limit beyond 4π).
+    ``axes`` are (name, limits) in file units, ``joints`` in SI.
+    """
+    lengths = [abs(v) / length_factor(lu) for j in joints for v in (j.a, j.d)]
+    largest = max(lengths, default=0.0)
+    if lu == "mm" and 0.0 < largest < 5.0:
+        return (
+            "joints",
+            f"the link lengths look like metres (largest |a|, |d| is {largest:g}), but the "
+            f"file declares length_unit: mm; {_OVERRIDE}",
+        )
+    if lu == "m" and largest > 50.0:
+        return (
+            "joints",
+            f"the link lengths look like millimetres (largest |a|, |d| is {largest:g}), but "
+            f"the file declares length_unit: m; {_OVERRIDE}",
+        )
+    to_file = angle_factor(au)
+    alphas = [abs(j.alpha) / to_file for j in joints]
+    angles = [abs(getattr(j, f)) / to_file for j in joints for f in ("alpha", "theta", "beta")]
+    limits = [
+        abs(v)
+        for (_, lim), kind in zip(axes, kinds, strict=True)
+        if kind == "revolute"
+        for v in lim
+        if math.isfinite(v)
+    ]
+    if au == "deg":
+        quarter = [abs(a - math.pi / 2) < 0.01 or abs(a - math.pi) < 0.01 for a in alphas]
+        if max(alphas, default=0.0) <= 3.2 and any(quarter):
+            return (
+                "joints",
+                "the alpha values look like radians (1.5708 is pi/2), but the file declares "
+                f"angle_unit: deg; {_OVERRIDE}",
+            )
+        if limits and 1.5 <= max(limits) <= 2 * math.pi + 0.01:
+            return (
+                "axes",
+                f"the axis limits look like radians (largest |limit| is {max(limits):g}), but "
+                f"the file declares angle_unit: deg; {_OVERRIDE}",
+            )
+    if au == "rad":
+        if max(angles, default=0.0) > 2 * math.pi + 0.01:
+            return (
+                "joints",
+                f"the joint angles look like degrees (largest |alpha|, |theta|, |beta| is "
+                f"{max(angles):g}), but the file declares angle_unit: rad; {_OVERRIDE}",
+            )
+        if limits and max(limits) > 4 * math.pi + 0.01:
+            return (
+                "axes",
+                f"the axis limits look like degrees (largest |limit| is {max(limits):g}), but "
+                f"the file declares angle_unit: rad; {_OVERRIDE}",
+            )
+    return None
 
 
 def _axis_kinds(joints: list[Joint], coupling: tuple, n_axes: int) -> list[str]:
@@ -210,10 +290,14 @@ def robot_to_dict(
     out: dict[str, Any] = {"name": robot.name}
     if robot.source:
         out["source"] = robot.source
+    out.update(convention=robot.convention, length_unit=length_unit, angle_unit=angle_unit)
+    file_axes = [
+        (ax.name, tuple(from_si(v, lu if kind == "prismatic" else au) for v in ax.limits))
+        for ax, kind in zip(robot.axes, kinds, strict=True)
+    ]
+    if unit_problem(robot.joints, file_axes, kinds, lu, au) is not None:
+        out["check_units"] = False  # written from a model: the units are right as declared
     out.update(
-        convention=robot.convention,
-        length_unit=length_unit,
-        angle_unit=angle_unit,
         joints=joints,
         axes=axes,
         coupling=coupling,

@@ -92,7 +92,9 @@ def test_limits_with_three_numbers_are_a_wrong_row_length(tmp_path: Path) -> Non
 
 
 def test_coupling_to_an_unknown_axis_is_named(tmp_path: Path) -> None:
-    _loads_with(tmp_path, "  - {q2: 1}\n", "  - {q7: 1}\n", r"field 'coupling'.*unknown axis 'q7'")
+    _loads_with(
+        tmp_path, "  - {q2: 1}\n", "  - {q7: 1}\n", r"field 'coupling\[1\]\.q7'.*unknown axis 'q7'"
+    )
 
 
 def test_coupling_with_a_row_missing_is_named(tmp_path: Path) -> None:
@@ -195,5 +197,7 @@ def test_unknown_robot_name_lists_the_built_in_robots() -> None:
 
 def test_invalid_yaml_names_file_and_line(tmp_path: Path) -> None:
     path = _write(tmp_path, GOOD.replace("tool: [0, 0, 50]", "tool: [0, 0, 50"))
-    with pytest.raises(FileFormatError, match=re.escape(str(path)) + r": invalid YAML at line \d+"):
+    with pytest.raises(
+        FileFormatError, match=re.escape(str(path)) + r": line \d+, column \d+: invalid YAML"
+    ):
         load_robot(path)
