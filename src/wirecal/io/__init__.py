@@ -1,5 +1,9 @@
 """File edge: YAML robot/rig files, CSV datasets, result files, and unit conversion.
 
+Every YAML and JSON file is parsed within bounds (size, depth, alias expansion, duplicate
+keys, number range; :mod:`wirecal.io._parse`), and robot and rig files refuse unknown keys
+at every level and values implausible for their declared units.
+
 mm and degrees exist here and in :mod:`wirecal.cli` / :mod:`wirecal.report` only; every
 loader returns SI models and arrays. Writers are atomic (temporary file, then rename).
 """
@@ -22,6 +26,7 @@ from wirecal.io._measurements import (
     read_measurements,
 )
 from wirecal.io._measurements_write import write_measurements, write_points
+from wirecal.io._parse import read_json, read_yaml_marked
 from wirecal.io._result import (
     calibrated_robot,
     identification_block,
@@ -67,8 +72,10 @@ __all__ = [
     "load_rig",
     "load_robot",
     "parse_column_mapping",
+    "read_json",
     "read_measurements",
     "read_yaml",
+    "read_yaml_marked",
     "resolve_rig",
     "resolve_robot",
     "result_to_dict",

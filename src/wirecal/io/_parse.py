@@ -193,7 +193,7 @@ class _Loader(yaml.SafeLoader):
     def construct_mapping(self, node: MappingNode, deep: bool = False) -> dict[Any, Any]:
         if isinstance(node, MappingNode):
             seen: dict[Any, Any] = {}
-            for key_node, _ in node.value:
+            for key_node, value_node in node.value:
                 if key_node.tag == f"{_T}merge":
                     continue
                 key = self.construct_object(key_node, deep=True)
@@ -202,12 +202,16 @@ class _Loader(yaml.SafeLoader):
                 except TypeError:
                     continue  # unhashable: the base class says so
                 if first is not None:
+                    mark, earlier = first
+                    values = ""
+                    if isinstance(value_node, ScalarNode) and isinstance(earlier, ScalarNode):
+                        values = f"{value_node.value} here, {earlier.value} "
                     raise _Refused(
-                        f"duplicate key {key!r} (first at line {first.line + 1}, column "
-                        f"{first.column + 1}); each key may appear once in a mapping",
+                        f"duplicate key {key!r} ({values}first at line {mark.line + 1}, "
+                        f"column {mark.column + 1}); each key may appear once in a mapping",
                         key_node.start_mark,
                     )
-                seen[key] = key_node.start_mark
+                seen[key] = (key_node.start_mark, value_node)
         return super().construct_mapping(node, deep=deep)
 
     def construct_yaml_int(self, node: ScalarNode) -> int:
@@ -302,7 +306,7 @@ def _yaml_message(p: Path, exc: yaml.YAMLError) -> str:
 
 
 def read_yaml_marked(
-    path: str | os.PathLike[str], *, max_bytes: int = MAX_YAML_BYTES
+    path: str | os.PathLike[str], *, max_bytes: int | None = None
 ) -> tuple[Any, Marks]:
     """Parse a YAML file within the limits of this module.
 
@@ -310,7 +314,7 @@ def read_yaml_marked(
     objects) and the position of every value (:data:`Marks`). Any problem is a one-line
     :class:`FileFormatError` naming file, line and column.
     """
-    p, text = _read_text(path, max_bytes, "YAML")
+    p, text = _read_text(path, MAX_YAML_BYTES if max_bytes is None else max_bytes, "YAML")
     loader = _Loader(text)
     try:
         return loader.get_marked_data()
@@ -375,9 +379,9 @@ def _json_depth(data: Any) -> int:
     return depth
 
 
-def read_json(path: str | os.PathLike[str], *, max_bytes: int = MAX_JSON_BYTES) -> Any:
+def read_json(path: str | os.PathLike[str], *, max_bytes: int | None = None) -> Any:
     """Parse a JSON file within the limits of this module (one-line FileFormatError)."""
-    p, text = _read_text(path, max_bytes, "JSON")
+    p, text = _read_text(path, MAX_JSON_BYTES if max_bytes is None else max_bytes, "JSON")
     try:
         data = json.loads(
             text,

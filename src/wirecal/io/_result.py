@@ -18,6 +18,7 @@ import numpy as np
 from wirecal._errors import FileFormatError
 from wirecal.identification import CalibrationResult
 from wirecal.io._common import atomic_write_text
+from wirecal.io._parse import read_json
 from wirecal.io._robot import robot_to_dict
 from wirecal.kinematics import ANGLE_FIELDS, RobotModel
 
@@ -201,14 +202,9 @@ def save_result_json(path: str | os.PathLike[str], data: dict[str, Any]) -> None
 
 
 def load_result_json(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Read a result JSON written by :func:`save_result_json`."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: file not found") from None
-    except json.JSONDecodeError as exc:
-        raise FileFormatError(f"{path}: invalid JSON at line {exc.lineno}: {exc.msg}") from None
+    """Read a result JSON written by :func:`save_result_json` (size, depth, number and
+    duplicate-key limits of :func:`wirecal.io._parse.read_json`)."""
+    data = read_json(path)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise FileFormatError(f"{path}: field 'format': expected {FORMAT!r}")
     return data

@@ -149,7 +149,7 @@ def rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None)
     if top.flag("check_units", True):
         problem = rig_unit_problem(wires, placement, (to_si(lo, lu), to_si(hi, lu)), lu, au)
         if problem is not None:
-            raise top.error(*problem)
+            raise top.error(*problem, at_key=True)
     try:
         return WireRig(
             name=name,
@@ -174,14 +174,14 @@ def rig_unit_problem(
     au: str,
 ) -> tuple[str, str] | None:
     """(field, reason) when the rig's values (SI) are implausible in the declared units:
-    metres under ``mm`` (every anchor coordinate, placement, radius and the range below 5),
+    metres under ``mm`` (every anchor coordinate, placement, radius and the range below 20),
     millimetres under ``m`` (one above 100), degrees under ``rad`` (a placement angle
     beyond 2π); else None."""
     per = length_factor(lu)
     lengths = [abs(v) / per for w in wires for v in (*w.anchor, w.radius)]
     lengths += [abs(v) / per for v in (*placement[:3], *reading_range) if math.isfinite(v)]
     largest = max(lengths, default=0.0)
-    if lu == "mm" and 0.0 < largest < 5.0:
+    if lu == "mm" and 0.0 < largest < 20.0:
         return (
             "wires",
             f"the lengths look like metres (largest anchor, placement, radius or range value "

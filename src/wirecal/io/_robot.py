@@ -149,7 +149,7 @@ def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = N
     if top.flag("check_units", True):
         problem = unit_problem(joints, axes, _axis_kinds(joints, coupling, len(axes)), lu, au)
         if problem is not None:
-            raise top.error(*problem)
+            raise top.error(*problem, at_key=True)
     try:
         return RobotModel(
             name=name,

@@ -45,7 +45,7 @@ def test_report_of_invalid_json_is_a_one_line_error_with_exit_code_2(tmp_path, c
     out = tmp_path / "report.html"
     assert main(["report", str(bad), "-o", str(out)]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"error: {bad}: invalid JSON at line 1") and err.count("\n") == 1
+    assert err.startswith(f"error: {bad}: line 1, column 31: invalid JSON") and err.count("\n") == 1
     assert not out.exists()
 
 

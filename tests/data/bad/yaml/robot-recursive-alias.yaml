@@ -1,0 +1,22 @@
+# an alias inside the list it refers to
+name: ur5-test
+convention: dh
+length_unit: mm
+angle_unit: deg
+notes: &loop [1, *loop]
+joints:
+  - {name: base, a: 0, d: 89.159, alpha: 90, theta: 0}
+  - {name: shoulder, a: -425.0, d: 0, alpha: 0, theta: 0}
+  - {name: elbow, a: -392.25, d: 0, alpha: 0, theta: 0}
+  - {name: wrist1, a: 0, d: 109.15, alpha: 90, theta: 0}
+  - {name: wrist2, a: 0, d: 94.65, alpha: -90, theta: 0}
+  - {name: wrist3, a: 0, d: 82.3, alpha: 0, theta: 0}
+axes:
+  - {name: q1, limits: [-360, 360]}
+  - {name: q2, limits: [-360, 360]}
+  - {name: q3, limits: [-360, 360]}
+  - {name: q4, limits: [-360, 360]}
+  - {name: q5, limits: [-360, 360]}
+  - {name: q6, limits: [-360, 360]}
+tool: [0, 0, 0]
+base: [0, 0, 0, 0, 0, 0]
