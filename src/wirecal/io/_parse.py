@@ -254,7 +254,8 @@ class _Loader(yaml.SafeLoader):
         if node is None:
             return None, {}
         data = self.construct_document(node)
-        marks: dict[tuple[Any, ...], tuple[int, int, int, int]] = {}
+        root = node.start_mark
+        marks = {(): (root.line + 1, root.column + 1, root.line + 1, root.column + 1)}
         _collect_marks(node, (), marks, set())
         return data, marks
 

@@ -19,6 +19,10 @@ A file::
 ``anchor`` is the lower tangent point of wire and pulley, ``axis`` the direction the wire
 travels along the swivel axis, ``offset`` the reading with the wire end at the anchor.
 Wires sharing a ``sensor`` are routings of one sensor, read one at a time (S3).
+
+Every key is checked at every level (``notes`` is free-form); values implausible for the
+declared units (:func:`rig_unit_problem`) are refused unless the file says
+``check_units: false`` (written by wirecal when it saves such a rig).
 """
 
 from __future__ import annotations

@@ -18,6 +18,17 @@ A file::
       - {q1: 1}
     tool: [0, 0, 0]           # TCP in the flange frame
     base: [0, 0, 0, 0, 0, 0]  # base2world [x, y, z, rx, ry, rz] = Trans·Rz·Ry·Rx
+
+Every key is checked, at every level: an unknown key (a typo such as ``limts``) is an error
+that names it and suggests the closest allowed one; ``notes``, ``assumed`` and
+``identification`` (with its ``plausibility`` block in a calibrated robot) are free-form.
+The file is read within the limits of :mod:`wirecal.io._parse` (duplicate keys, size,
+depth, alias expansion, number range).
+
+Values implausible for the declared units are refused (:func:`unit_problem`: link lengths
+that look like metres under ``mm`` or millimetres under ``m``, angles that look like radians
+under ``deg`` or degrees under ``rad``). A file whose values really are that way says
+``check_units: false``; wirecal writes it itself when it saves such a model.
 """
 
 from __future__ import annotations

@@ -179,7 +179,8 @@ def test_joints_that_are_not_a_list_are_named(tmp_path: Path) -> None:
 def test_a_file_that_is_not_a_mapping_is_named(tmp_path: Path) -> None:
     path = _write(tmp_path, "- just\n- a list\n")
     with pytest.raises(
-        FileFormatError, match=re.escape(str(path)) + r": top level: expected a mapping"
+        FileFormatError,
+        match=re.escape(str(path)) + r": line 1, column 1: top level: expected a mapping",
     ):
         load_robot(path)
 
