@@ -245,7 +245,7 @@ GOOD = (
     [
         ("length_unit: mm\n", "", "field 'length_unit': missing; expected 'mm' or 'm'"),
         ("tool: [0, 0, 0]", "tool: [0, 0]", "field 'tool': expected 3 numbers, got 2"),
-        ("{q1: 1}", "{q9: 1}", "field 'coupling': coupling of joint 'j1' refers to unknown axis"),
+        ("{q1: 1}", "{q9: 1}", "field 'coupling[0].q9': unknown axis 'q9'"),
         ("a: 300", "a: three", "field 'joints[0].a': expected a number, got 'three'"),
         ("[-90, 90]", "[90, -90]", "field 'axes[0].limits': expected [lo, hi] with lo <= hi"),
     ],
