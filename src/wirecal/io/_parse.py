@@ -35,8 +35,9 @@ from wirecal._errors import FileFormatError
 MAX_YAML_BYTES = 1 << 20  # robot, rig and mapping files are a few kB
 MAX_JSON_BYTES = 64 << 20  # result files with per-pose details
 MAX_DEPTH = 32
-MAX_NODES = 100_000
+MAX_NODES = 20_000  # a calibrated robot file has a few hundred
 MAX_INT_DIGITS = 20
+FAST = True  # use libyaml's parser when available (False: PyYAML's pure-Python one)
 
 Marks = Mapping[tuple[Any, ...], tuple[int, int, int, int]]
 """Path in the document (keys and list indices) → (key line, key column, value line, value
@@ -269,6 +270,33 @@ for _first in "-+0123456789.":  # floats before ints, as in SafeLoader
     _rules.insert(0, _rules.pop())
 
 
+try:  # libyaml scans and parses in C when PyYAML was built with it; same limits either way
+    from yaml._yaml import CParser as _CParser
+except ImportError:  # pragma: no cover - depends on the PyYAML build
+    _CParser = None
+
+
+class _FastLoader(_Loader):
+    """:class:`_Loader` with the events from libyaml's parser (about 10x faster)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._events = _CParser(stream)
+
+    def check_event(self, *choices: Any) -> bool:
+        return self._events.check_event(*choices)
+
+    def peek_event(self) -> Any:
+        return self._events.peek_event()
+
+    def get_event(self) -> Any:
+        return self._events.get_event()
+
+    def dispose(self) -> None:
+        self._events.dispose()
+        super().dispose()
+
+
 def _collect_marks(
     node: Node,
     path: tuple[Any, ...],
@@ -316,7 +344,7 @@ def read_yaml_marked(
     :class:`FileFormatError` naming file, line and column.
     """
     p, text = _read_text(path, MAX_YAML_BYTES if max_bytes is None else max_bytes, "YAML")
-    loader = _Loader(text)
+    loader = (_Loader if _CParser is None or not FAST else _FastLoader)(text)
     try:
         return loader.get_marked_data()
     except yaml.YAMLError as exc:

@@ -54,8 +54,8 @@ CASES: dict[str, tuple[str, int, bool, str]] = {
     "rig-mm-under-m.yaml": ("wires", 0, True, r"look like millimetres.*5000"),
     "columns-duplicate-key.yaml": ("q1", -1, True, r"duplicate key 'q1'"),
     # 13.3: hostile or huge
-    "robot-billion-laughs.yaml": ("l4:", 0, False, r"expands to more than 100000 values"),
-    "rig-billion-laughs.yaml": ("l4:", 0, False, r"expands to more than 100000 values"),
+    "robot-billion-laughs.yaml": ("l4:", 0, False, r"expands to more than 20000 values"),
+    "rig-billion-laughs.yaml": ("l4:", 0, False, r"expands to more than 20000 values"),
     "robot-recursive-alias.yaml": ("*loop", 0, True, r"alias \*loop refers to a list"),
     "robot-deep-nesting.yaml": ("[" * 69 + "]", 0, True, r"nesting deeper than 32 levels"),
     "robot-huge-integer.yaml": ("-4444", 0, True, r"integer of 400 digits"),

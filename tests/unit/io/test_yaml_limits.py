@@ -33,6 +33,15 @@ axes:
 """
 
 
+@pytest.fixture(autouse=True, params=["libyaml", "python"])
+def parser(request, monkeypatch):
+    """Every test runs with libyaml's parser (when PyYAML has it) and the pure-Python one."""
+    if request.param == "libyaml" and _parse._CParser is None:
+        pytest.skip("PyYAML built without libyaml")
+    monkeypatch.setattr(_parse, "FAST", request.param == "libyaml")
+    return request.param
+
+
 def _write(tmp_path: Path, text: str | bytes, name: str = "f.yaml") -> Path:
     path = tmp_path / name
     if isinstance(text, bytes):
@@ -241,6 +250,16 @@ def test_billion_laughs_in_calibrate_exits_2_under_a_memory_limit(tmp_path):
     assert proc.stderr.startswith(f"error: {robot}: line ") and proc.stderr.count("\n") == 1
     assert "expands to more than" in proc.stderr
     assert time.perf_counter() - start < 60
+
+
+def test_a_mebibyte_of_values_is_refused_at_the_node_budget_in_bounded_time(tmp_path):
+    """1 MiB of one-number list items is 262 144 values; reading stops at the item one over
+    the budget (item n, on line n, is the n-th value counted; the list counts when it ends)."""
+    path = _write(tmp_path, "- 1\n" * (1 << 18))
+    assert path.stat().st_size == 1 << 20
+    start = time.perf_counter()
+    _refused(path, rf"line {_parse.MAX_NODES + 1}, column 3: the document expands to more than")
+    assert time.perf_counter() - start < 30.0
 
 
 def test_recursive_alias_is_refused(tmp_path):
