@@ -35,6 +35,7 @@ from typing import Any
 from wirecal._errors import FileFormatError, ModelError
 from wirecal.io._common import (
     Fields,
+    Marks,
     angle_factor,
     atomic_write_text,
     builtin_names,
@@ -42,10 +43,10 @@ from wirecal.io._common import (
     dump_yaml,
     from_si,
     length_factor,
+    read_yaml_marked,
     resolve_builtin,
     to_si,
 )
-from wirecal.io._parse import Marks, read_yaml_marked
 from wirecal.measurement import Wire, WireNoise, WireRig
 
 _TOP_KEYS = (

@@ -41,6 +41,7 @@ from typing import Any
 from wirecal._errors import FileFormatError, ModelError
 from wirecal.io._common import (
     Fields,
+    Marks,
     angle_factor,
     atomic_write_text,
     builtin_names,
@@ -48,10 +49,10 @@ from wirecal.io._common import (
     dump_yaml,
     from_si,
     length_factor,
+    read_yaml_marked,
     resolve_builtin,
     to_si,
 )
-from wirecal.io._parse import Marks, read_yaml_marked
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
 
 _TOP_KEYS = (
