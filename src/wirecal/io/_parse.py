@@ -33,7 +33,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from wirecal._errors import FileFormatError
 
 MAX_YAML_BYTES = 1 << 20  # robot, rig and mapping files are a few kB
-MAX_JSON_BYTES = 64 << 20  # result files with per-pose details
+MAX_JSON_BYTES = 128 << 20  # result files with per-pose details (200 000 rows: ~55 MB)
 MAX_DEPTH = 32
 MAX_NODES = 20_000  # a calibrated robot file has a few hundred
 MAX_INT_DIGITS = 20
