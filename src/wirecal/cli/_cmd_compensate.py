@@ -18,16 +18,30 @@ Targets file (CSV, ``,`` or ``;``; leading ``#`` lines are comments and may decl
 
 Output (written atomically, mm and deg): ``row`` (line of the target in its file),
 ``point`` (if given), the corrected axis values, the filtered target ``x, y, z`` (and
-``rx, ry, rz`` or ``yaw``) = nominal FK of the corrected axes, ``status`` and
-``residual_mm`` (remaining position error of the calibrated model) and ``shift_mm``
-(|filtered − target|, the size of the correction).
+``rx, ry, rz`` or ``yaw``) = nominal FK of the corrected axes, ``status``,
+``residual_mm`` (remaining position error of the calibrated model), ``shift_mm``
+(|filtered − target|, the size of the correction) and, where the orientation is matched,
+``shift_deg`` (the orientation correction).
 
-Rows that cannot be compensated (status ``unreachable``, ``joint_limits``,
-``not_converged``) are written with empty axis and target cells: a calibration engineer
-gets the whole table back, sees which rows failed and why, and cannot send a half-solved
-row to the robot by mistake. The command warns on stderr with their count; the exit code
-is 0 unless ``--strict`` is given, then 1 if any row failed (the file is written either
-way). Bad input (missing columns, non-numeric cells) exits 2 naming the file, row and
+Limits (library: :func:`wirecal.evaluation.compensate`): a correction larger than
+``--max-correction`` (10 mm) or ``--max-angle-correction`` (1 deg), or corrected axis
+values outside the robot's axis limits, mean a calibrated model that must not drive the
+robot (a frame or tool absorbed into the robot, bad data). Such rows are *refused*: the
+command exits 2 with one line naming the file, line, target and reason, and writes
+nothing. Larger corrections are allowed deliberately with a larger ``--max-correction``
+(``inf`` turns the check off), axis values outside the limits with
+``--allow-out-of-limits``; ``--skip-refused`` writes the file anyway with the refused rows
+emptied and their status (``correction_too_large``, ``joint_limits``).
+
+Rows the solver could not compensate (status ``unreachable``, ``not_converged``) are
+written with empty axis and target cells: a calibration engineer gets the whole table
+back, sees which rows failed and why, and cannot send a half-solved row to the robot by
+mistake. The command warns on stderr with their count; the exit code is 0 unless
+``--strict`` is given, then 1 if any row failed (the file is written either way).
+
+A calibrated robot file whose ``identification.plausibility`` block says ``ok: false``
+(written by ``wirecal calibrate``) is flagged on stderr and in a comment line of the
+output. Bad input (missing columns, non-numeric cells) exits 2 naming the file, line and
 column, and writes nothing.
 """
 
@@ -174,11 +188,12 @@ def _cells(values: np.ndarray, ok: np.ndarray) -> list[list[str]]:
     ]
 
 
-def _write(path: Path, robot, targets: _Targets, comp, sep: str) -> None:
+def _write(path: Path, robot, targets: _Targets, comp, sep: str, notes: list[str]) -> None:
     from wirecal.geometry import pose_from_transform, transform_from_rotation_translation
     from wirecal.io import atomic_write_text
 
     ok = comp.ok
+    solved = ok | comp.refused  # the solve converged: the correction size is known
     n = len(targets.rows)
     header = ["row"]
     columns: list[list[str]] = [[str(r) for r in targets.rows]]
@@ -204,14 +219,49 @@ def _write(path: Path, robot, targets: _Targets, comp, sep: str) -> None:
     header.append("residual_mm")
     columns += _cells(comp.position_error[:, None] * 1e3, np.isfinite(comp.position_error))
     header.append("shift_mm")
-    columns += _cells(np.linalg.norm(comp.shift, axis=1)[:, None] * 1e3, ok)
+    columns += _cells(comp.correction[:, None] * 1e3, solved)
+    if comp.orientation != "position":
+        header.append("shift_deg")
+        columns += _cells(np.degrees(comp.angle_correction)[:, None], solved)
 
     def quote(cell: str) -> str:
         return '"' + cell.replace('"', '""') + '"' if any(c in cell for c in sep + '"\n') else cell
 
-    lines = ["# length_unit: mm, angle_unit: deg", sep.join(header)]
+    lines = ["# length_unit: mm, angle_unit: deg", *(f"# {note}" for note in notes)]
+    lines.append(sep.join(header))
     lines += [sep.join(quote(c) for c in row) for row in zip(*columns, strict=True)]
     atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def _plausibility_note(comp, calibrated: str) -> str | None:
+    """One line for a calibrated robot that failed its plausibility check, else None."""
+    if not comp.plausibility_failed:
+        return None
+    summary = " ".join(str(comp.plausibility.get("summary") or "").split())
+    flags = comp.plausibility.get("flags")
+    names = (
+        [str(f.get("name")) for f in flags if isinstance(f, dict)]
+        if isinstance(flags, list)
+        else []
+    )
+    listed = f" ({', '.join(names[:6])}{', …' if len(names) > 6 else ''})" if names else ""
+    return f"warning: calibrated robot {calibrated} failed its plausibility check{listed}" + (
+        f": {summary}" if summary else ""
+    )
+
+
+def _refusal_hint(comp) -> str:
+    kinds = set(comp.status[comp.refused].tolist())
+    hints = []
+    if "correction_too_large" in kinds:
+        hints.append("allow larger corrections with --max-correction MM (inf: any)")
+    if "joint_limits" in kinds:
+        hints.append("axis values outside the limits with --allow-out-of-limits")
+    return (
+        "; check the calibration, or deliberately "
+        + " and ".join(hints)
+        + ", or write the other rows with --skip-refused"
+    )
 
 
 @app.command()
@@ -220,6 +270,27 @@ def compensate(
     nominal: str = typer.Option(..., "--nominal", help="nominal robot YAML or built-in name"),
     calibrated: str = typer.Option(..., "--calibrated", help="calibrated robot YAML"),
     output: Path = typer.Option(..., "-o", "--output", help="corrected targets CSV to write"),
+    max_correction_mm: float = typer.Option(
+        10.0,
+        "--max-correction",
+        help="largest position correction |filtered − target| accepted [mm]; larger ones are "
+        "refused (exit 2); inf accepts any",
+    ),
+    max_angle_correction_deg: float = typer.Option(
+        1.0,
+        "--max-angle-correction",
+        help="largest orientation correction accepted [deg]; inf accepts any",
+    ),
+    allow_out_of_limits: bool = typer.Option(
+        False,
+        "--allow-out-of-limits",
+        help="accept corrected axis values outside the robot's axis limits",
+    ),
+    skip_refused: bool = typer.Option(
+        False,
+        "--skip-refused",
+        help="write the file even if rows are refused: their cells empty, the status says why",
+    ),
     strict: bool = typer.Option(
         False, "--strict", help="exit with code 1 if any target could not be compensated"
     ),
@@ -228,8 +299,10 @@ def compensate(
 ) -> None:
     """Corrected axis values (calibrated IK) and filtered Cartesian targets (nominal FK).
 
-    Every row is written, with a status; rows that failed have empty cells. Exit code 0,
-    or 1 with --strict when a row failed; 2 on bad input (nothing written).
+    Corrections over --max-correction / --max-angle-correction and corrected axis values
+    outside the axis limits are refused: exit 2, nothing written (unless --skip-refused).
+    Rows the solver failed are written with a status and empty cells: exit code 0, or 1
+    with --strict; 2 on bad input (nothing written).
     """
     from wirecal.evaluation import compensate as compensate_targets
     from wirecal.geometry import matrix_from_euler_zyx
@@ -239,6 +312,12 @@ def compensate(
     if decimal == "," and sep in (None, ","):
         sep = ";"
     out_path(output, "-o")
+    if not max_correction_mm > 0:
+        raise DataError(f"--max-correction: expected a length > 0 mm, got {max_correction_mm}")
+    if not max_angle_correction_deg > 0:
+        raise DataError(
+            f"--max-angle-correction: expected an angle > 0 deg, got {max_angle_correction_deg}"
+        )
     nom = load_robot(nominal)
     cal = load_robot(calibrated)
     t = _read_targets(targets, nom, sep, decimal)
@@ -252,10 +331,24 @@ def compensate(
         rotations = matrix_from_euler_zyx(t.rotations[:, 0], t.rotations[:, 1], t.rotations[:, 2])
     if t.yaw is not None and nom.n_axes < 4:
         raise DataError(f"{targets}: column 'yaw': robot {nom.name!r} has fewer than 4 axes")
-    comp = compensate_targets(nom, cal, t.positions, rotations=rotations, yaw=t.yaw, q0=t.q0)
-    _write(output, nom, t, comp, ",")
+    comp = compensate_targets(
+        nom,
+        cal,
+        t.positions,
+        rotations=rotations,
+        yaw=t.yaw,
+        q0=t.q0,
+        max_correction=max_correction_mm * 1e-3,
+        max_angle_correction=float(np.radians(max_angle_correction_deg)),
+        allow_out_of_limits=allow_out_of_limits,
+    )
+    refusal = comp.refusal_message(source=str(targets), lines=t.rows, labels=t.point, robot=cal)
+    if refusal is not None and not skip_refused:
+        raise DataError(refusal + _refusal_hint(comp))
+    note = _plausibility_note(comp, calibrated)
+    _write(output, nom, t, comp, ",", [note[len("warning: ") :]] if note else [])
     ok = comp.ok
-    shift = np.linalg.norm(comp.shift[ok], axis=1) * 1e3
+    shift = comp.correction[ok] * 1e3
     orient = {
         "rotation": "orientation",
         "yaw": "flange yaw",
@@ -265,16 +358,24 @@ def compensate(
     console.print(
         f"{int(ok.sum())} of {ok.size} targets compensated ({orient}{kept}); correction "
         f"|filtered − target| max {fmt(shift.max() if shift.size else None, 3)} mm, "
-        f"mean {fmt(shift.mean() if shift.size else None, 3)} mm"
+        f"mean {fmt(shift.mean() if shift.size else None, 3)} mm "
+        f"(limit {fmt(max_correction_mm, 3)} mm)"
     )
+    if allow_out_of_limits and not np.all(comp.within_limits[ok]):
+        console.print(
+            f"{int((ok & ~comp.within_limits).sum())} rows keep axis values outside the "
+            "axis limits (--allow-out-of-limits)"
+        )
     console.print(f"wrote {output}")
+    if note is not None:
+        typer.echo(note, err=True)
     if not ok.all():
         bad = np.flatnonzero(~ok)
         listed = ", ".join(f"{t.rows[k]} ({comp.status[k]})" for k in bad[:5])
         more = f" and {bad.size - 5} more" if bad.size > 5 else ""
         typer.echo(
             f"warning: {bad.size} of {ok.size} targets could not be compensated "
-            f"(rows {listed}{more}); their cells are empty",
+            f"(lines {listed}{more}); their cells are empty",
             err=True,
         )
         if strict:

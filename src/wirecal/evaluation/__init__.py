@@ -3,7 +3,14 @@ registration by the axis-measurement method, and compensation of targets."""
 
 from __future__ import annotations
 
-from wirecal.evaluation._compensate import Compensation, compensate, nominal_solution
+from wirecal.evaluation._compensate import (
+    DEFAULT_MAX_ANGLE_CORRECTION,
+    DEFAULT_MAX_CORRECTION,
+    Compensation,
+    calibration_plausibility,
+    compensate,
+    nominal_solution,
+)
 from wirecal.evaluation._iso9283 import (
     DistanceCharacteristics,
     PoseAccuracy,
@@ -38,6 +45,8 @@ from wirecal.evaluation._test_poses import (
 from wirecal.evaluation._validate import Validation, predicted_rms_error, validate
 
 __all__ = [
+    "DEFAULT_MAX_ANGLE_CORRECTION",
+    "DEFAULT_MAX_CORRECTION",
     "POSE_NAMES",
     "AxisRegistration",
     "Compensation",
@@ -48,6 +57,7 @@ __all__ = [
     "PoseAccuracy",
     "PoseRepeatability",
     "Validation",
+    "calibration_plausibility",
     "check_cycles",
     "check_single_axis_sweep",
     "compensate",

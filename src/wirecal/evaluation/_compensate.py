@@ -19,13 +19,25 @@ nominal solution (rotation for ≥ 6 axes, flange yaw for a robot with ≥ 4 axe
 flange z is vertical at every start pose), so that only the position is corrected; other
 robots are solved for position alone, nearest the start values.
 
-Failure is per row, never an exception: ``status`` is that of the calibrated solve
-(``ok``, ``unreachable``, ``joint_limits``, ``not_converged``), see
-:class:`wirecal.kinematics.IKResult`.
+**Limits.** A calibration corrects a robot by millimetres and tenths of a degree; a
+correction of centimetres means the calibrated model is wrong (a frame or tool absorbed
+into the robot, bad data), and sending it to a robot is dangerous. So each row's
+correction — ``|filtered − target|`` in position and, where the orientation is matched,
+the rotation angle between the filtered and the target orientation — is compared with
+``max_correction`` (default 10 mm) and ``max_angle_correction`` (default 1°), and the
+corrected axis values with the robot's axis limits. Rows over a limit are *refused*.
+
+Failure is per row, never an exception: ``status`` is ``ok``; one of the solver's
+(``unreachable``, ``not_converged``, see :class:`wirecal.kinematics.IKResult`); or a refusal,
+``joint_limits`` (the corrected axis values lie outside the axis limits) or
+``correction_too_large``. :meth:`Compensation.check` turns refusals into a
+:class:`~wirecal._errors.DataError` for callers that must not go on.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -33,6 +45,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
+from wirecal.evaluation._checks import (
+    as_axes,
+    as_count,
+    as_flag,
+    as_float_array,
+    as_positive,
+    as_robot,
+)
 from wirecal.kinematics import RobotModel, ik_numeric, ik_se4300, tcp_poses
 
 Array = NDArray[np.float64]
@@ -40,6 +60,12 @@ Orientation = Literal["position", "rotation", "yaw"]
 
 #: |z_flange · z_base| above this counts as a vertical flange (yaw targets make sense).
 _VERTICAL = 1.0 - 1e-9
+#: Default largest position correction |filtered − target| [m].
+DEFAULT_MAX_CORRECTION = 0.010
+#: Default largest orientation correction [rad] (1°).
+DEFAULT_MAX_ANGLE_CORRECTION = math.radians(1.0)
+#: Statuses of rows refused by a limit (the solve itself converged).
+REFUSED = ("joint_limits", "correction_too_large")
 
 
 @dataclass(frozen=True)
@@ -66,11 +92,27 @@ class Compensation:
     orientation_given : bool
         Whether the orientation came with the targets (else it is the nominal solution's).
     status : ndarray of str, shape (n_targets,)
-        ``ok``, ``unreachable``, ``joint_limits`` or ``not_converged``.
+        ``ok``, ``unreachable``, ``not_converged`` (the solve failed), ``joint_limits``
+        (corrected axis values outside the limits) or ``correction_too_large``.
     position_error : ndarray, shape (n_targets,)
         Remaining TCP position error of the calibrated model at ``q`` [m].
     orientation_error : ndarray, shape (n_targets,)
         Remaining orientation error [rad] (0 for position-only solves).
+    ik_status : ndarray of str, shape (n_targets,)
+        Status of the calibrated solve alone (``ok``, ``joint_limits``, ``unreachable``,
+        ``not_converged``), before the correction limits.
+    correction : ndarray, shape (n_targets,)
+        Position correction ``|filtered − target|`` [m].
+    angle_correction : ndarray, shape (n_targets,)
+        Orientation correction: rotation angle from the target orientation (given or the
+        nominal solution's) to the filtered one, or the yaw difference [rad]; 0 for
+        position-only solves.
+    within_limits : ndarray of bool, shape (n_targets,)
+        Corrected axis values within the robot's axis limits.
+    max_correction, max_angle_correction : float
+        The limits applied [m], [rad] (``inf``: no limit).
+    plausibility : dict or None
+        The calibrated robot's ``identification.plausibility`` block, if it has one.
     """
 
     q: Array
@@ -84,6 +126,13 @@ class Compensation:
     status: NDArray[np.str_]
     position_error: Array
     orientation_error: Array
+    ik_status: NDArray[np.str_]
+    correction: Array
+    angle_correction: Array
+    within_limits: NDArray[np.bool_]
+    max_correction: float = DEFAULT_MAX_CORRECTION
+    max_angle_correction: float = DEFAULT_MAX_ANGLE_CORRECTION
+    plausibility: dict | None = None
 
     @property
     def ok(self) -> NDArray[np.bool_]:
@@ -91,37 +140,150 @@ class Compensation:
         return self.status == "ok"
 
     @property
+    def refused(self) -> NDArray[np.bool_]:
+        """True where a limit refused the row (axis limits, correction size)."""
+        return np.isin(self.status, REFUSED)
+
+    @property
     def shift(self) -> Array:
         """``filtered_positions − targets``: the Cartesian correction, shape (n, 3) [m]."""
         return self.filtered_positions - self.targets
+
+    @property
+    def plausibility_failed(self) -> bool:
+        """The calibrated robot carries a plausibility block whose ``ok`` is false."""
+        return self.plausibility is not None and self.plausibility.get("ok") is False
+
+    def reason(self, k: int, robot: RobotModel | None = None) -> str:
+        """Why row ``k`` has its status, as a phrase (``"ok"`` for good rows); ``robot``
+        names the axis and its limits for ``joint_limits`` rows."""
+        st = str(self.status[k])
+        if st == "correction_too_large":
+            c_mm, lim_mm = self.correction[k] * 1e3, self.max_correction * 1e3
+            if self.correction[k] > self.max_correction:
+                return f"correction {c_mm:.4g} mm exceeds the limit of {lim_mm:g} mm"
+            a, lim = np.degrees(self.angle_correction[k]), np.degrees(self.max_angle_correction)
+            return f"orientation correction {a:.3g} deg exceeds the limit of {lim:g} deg"
+        if st == "joint_limits":
+            if robot is not None:
+                return _limit_reason(robot, self.q[k])
+            return "corrected axis values outside the axis limits"
+        if st == "unreachable":
+            return "the calibrated model cannot reach the target"
+        if st == "not_converged":
+            return "the inverse kinematics did not converge"
+        return st
+
+    def refusal_message(
+        self,
+        *,
+        source: str | None = None,
+        lines: Sequence[int] | None = None,
+        labels: Sequence[str] | None = None,
+        robot: RobotModel | None = None,
+    ) -> str | None:
+        """One line naming the first refused row and the count, or None if none is refused.
+
+        ``source`` (the targets file), ``lines`` (its line of each target) and ``labels``
+        (e.g. point ids) name the rows; without them rows are named by index. ``robot``
+        gives axis names and limits for the axis-limit reason.
+        """
+        bad = np.flatnonzero(self.refused)
+        if bad.size == 0:
+            return None
+
+        def name(j: int) -> str:
+            return str(lines[j]) if lines is not None else f"targets[{j}]"
+
+        k = int(bad[0])
+        target = labels[k] if labels is not None and labels[k] else None
+        if target is None:
+            target = "x, y, z = " + ", ".join(f"{v * 1e3:.6g}" for v in self.targets[k]) + " mm"
+        mixed = len(set(self.status[bad].tolist())) > 1
+        items = [name(j) + (f" ({self.status[j]})" if mixed else "") for j in bad[:6]]
+        more = f", and {bad.size - 6} more" if bad.size > 6 else ""
+        listed = ("lines " if lines is not None else "") + ", ".join(items) + more
+        where = f"line {lines[k]}" if lines is not None else f"targets[{k}]"
+        head = f"{source}: " if source else ""
+        msg = (
+            f"{head}{where} (target {target}): {self.reason(k, robot)}; {bad.size} of "
+            f"{self.status.size} targets refused ({listed})"
+        )
+        if self.plausibility_failed:
+            summary = " ".join(str(self.plausibility.get("summary") or "").split())  # type: ignore[union-attr]
+            msg += "; the calibrated robot failed its plausibility check" + (
+                f": {summary}" if summary else ""
+            )
+        return msg
+
+    def check(
+        self,
+        *,
+        source: str | None = None,
+        lines: Sequence[int] | None = None,
+        labels: Sequence[str] | None = None,
+        robot: RobotModel | None = None,
+    ) -> None:
+        """Raise :class:`DataError` (:meth:`refusal_message`) if any row was refused."""
+        msg = self.refusal_message(source=source, lines=lines, labels=labels, robot=robot)
+        if msg is not None:
+            raise DataError(msg)
+
+
+def _limit_reason(robot: RobotModel, q: Array) -> str:
+    """Axis-limit reason in the units of the edge (deg for revolute axes, mm otherwise)."""
+    lim = robot.limits
+    out = np.flatnonzero((q < lim[:, 0] - 1e-9) | (q > lim[:, 1] + 1e-9))
+    if out.size == 0:
+        return "corrected axis values outside the axis limits"
+    a = int(out[0])
+    f, unit = (180.0 / np.pi, "deg") if robot.revolute_axes[a] else (1e3, "mm")
+    return (
+        f"corrected axis {robot.axis_names[a]} = {q[a] * f:.6g} {unit} is outside its limits "
+        f"[{lim[a, 0] * f:.6g}, {lim[a, 1] * f:.6g}] {unit}"
+    )
+
+
+def calibration_plausibility(robot: RobotModel) -> dict | None:
+    """The ``identification.plausibility`` block of a calibrated robot file, if present."""
+    ident = robot.metadata.get("identification")
+    block = ident.get("plausibility") if isinstance(ident, dict) else None
+    return block if isinstance(block, dict) else None
 
 
 def _yaw(rot: Array) -> Array:
     return np.arctan2(rot[:, 1, 0], rot[:, 0, 0])
 
 
-def _check_pair(nominal: RobotModel, calibrated: RobotModel) -> None:
-    if nominal.axis_names != calibrated.axis_names:
+def _angle(a: Array, b: Array) -> Array:
+    """Rotation angle from each ``a`` to ``b``, both (n, 3, 3) [rad] (robust near 0 and π)."""
+    r = np.swapaxes(a, 1, 2) @ b
+    cos = (np.trace(r, axis1=1, axis2=2) - 1.0) / 2.0
+    vee = np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], 1)
+    return np.arctan2(np.linalg.norm(vee, axis=1) / 2.0, cos)
+
+
+def _check_pair(nominal: object, calibrated: object) -> tuple[RobotModel, RobotModel]:
+    nom = as_robot(nominal, "nominal")
+    cal = as_robot(calibrated, "calibrated")
+    if nom.axis_names != cal.axis_names:
         raise ModelError(
-            f"nominal robot {nominal.name!r} has axes {list(nominal.axis_names)} but calibrated "
-            f"robot {calibrated.name!r} has {list(calibrated.axis_names)}; compensation needs "
+            f"nominal robot {nom.name!r} has axes {list(nom.axis_names)} but calibrated "
+            f"robot {cal.name!r} has {list(cal.axis_names)}; compensation needs "
             "the calibrated model of the same robot"
         )
+    return nom, cal
 
 
 def _check_targets(
     robot: RobotModel, positions: ArrayLike, rotations: ArrayLike | None, yaw: ArrayLike | None
 ) -> tuple[Array, Array | None, Array | None]:
-    p = np.asarray(positions, dtype=float)
+    p = as_float_array(positions, "targets")
     if p.ndim == 1:
         p = p[None, :]
-    if p.ndim != 2 or p.shape[1] != 3:
+    if p.ndim != 2 or p.shape[1] != 3 or p.shape[0] == 0:
         raise DataError(f"targets: expected shape (n_targets, 3), got {np.shape(positions)}")
     n = p.shape[0]
-    bad = ~np.all(np.isfinite(p), axis=1)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise DataError(f"targets: row {k}: position is not finite: {p[k].tolist()}")
     if rotations is not None and yaw is not None:
         raise DataError("targets: give either rotations or yaw, not both")
     r = y = None
@@ -131,32 +293,39 @@ def _check_targets(
                 f"robot {robot.name!r} has {robot.n_axes} axes: a full orientation target "
                 "needs at least 6; give a flange yaw instead"
             )
-        r = np.asarray(rotations, dtype=float)
+        r = as_float_array(rotations, "rotations")
         if r.shape != (n, 3, 3):
             raise DataError(f"rotations: expected shape ({n}, 3, 3), got {r.shape}")
         dev = np.abs(r @ np.swapaxes(r, 1, 2) - np.eye(3)).max(axis=(1, 2))
-        bad = ~(dev < 1e-6)
+        bad = ~(dev < 1e-6) | (np.linalg.det(r) < 0)
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
-            raise DataError(f"rotations: row {k} is not a rotation matrix (|RRᵀ − I| = {dev[k]})")
+            raise DataError(
+                f"rotations[{k}] is not a rotation matrix (|RRᵀ − I| = {dev[k]:.3g}, "
+                f"det {np.linalg.det(r[k]):.3g})"
+            )
     if yaw is not None:
         if robot.n_axes < 4:
             raise DataError(
                 f"robot {robot.name!r} has {robot.n_axes} axes: a yaw target needs at least 4"
             )
-        y = np.broadcast_to(np.asarray(yaw, dtype=float), (n,)).copy()
-        if not np.all(np.isfinite(y)):
-            k = int(np.flatnonzero(~np.isfinite(y))[0])
-            raise DataError(f"yaw: row {k} is not finite: {y[k]}")
+        y0 = as_float_array(yaw, "yaw")
+        if y0.ndim > 1 or y0.size not in (1, n):
+            raise DataError(f"yaw: expected one value or shape ({n},), got shape {y0.shape}")
+        y = np.broadcast_to(y0.ravel(), (n,)).copy()
     return p, r, y
+
+
+def _check_solver(tol: object, max_iter: object) -> tuple[float, int]:
+    return as_positive(tol, "tol"), as_count(max_iter, "max_iter", 1)
 
 
 def nominal_solution(
     nominal: RobotModel,
-    positions: Array,
+    positions: ArrayLike,
     *,
-    rotations: Array | None = None,
-    yaw: Array | None = None,
+    rotations: ArrayLike | None = None,
+    yaw: ArrayLike | None = None,
     q0: ArrayLike | None = None,
     tol: float = 1e-10,
     max_iter: int = 200,
@@ -172,7 +341,28 @@ def nominal_solution(
     Returns
     -------
     ndarray, shape (n_targets, n_axes) [rad or m]
+
+    Raises
+    ------
+    DataError
+        Not a robot, targets/rotations/yaw/q0 of the wrong type or shape or not finite.
     """
+    nom = as_robot(nominal, "nominal")
+    p, r, y = _check_targets(nom, positions, rotations, yaw)
+    q0_rows = None if q0 is None else _rows_of(nom, q0, p.shape[0])
+    tol_, iters = _check_solver(tol, max_iter)
+    return _nominal_solution(nom, p, r, y, q0_rows, tol_, iters)
+
+
+def _nominal_solution(
+    nominal: RobotModel,
+    positions: Array,
+    rotations: Array | None,
+    yaw: Array | None,
+    q0: Array | None,
+    tol: float,
+    max_iter: int,
+) -> Array:
     q = None
     if q0 is None and rotations is None:
         try:
@@ -183,13 +373,12 @@ def nominal_solution(
         return q
     missing = np.ones(positions.shape[0], dtype=bool) if q is None else ~np.isfinite(q).all(1)
     sub = np.flatnonzero(missing)
-    q0_rows = None if q0 is None else _rows_of(nominal, q0, positions.shape[0])
     res = ik_numeric(
         nominal,
         positions[sub],
         rotations=None if rotations is None else rotations[sub],
         yaw=None if yaw is None else yaw[sub],
-        q0=None if q0_rows is None else q0_rows[sub],
+        q0=None if q0 is None else q0[sub],
         tol=tol,
         max_iter=max_iter,
     )
@@ -199,15 +388,31 @@ def nominal_solution(
 
 
 def _rows_of(robot: RobotModel, q0: ArrayLike, n: int) -> Array:
-    q = robot.check_axes(q0)
+    q = as_axes(robot, q0, "q0")
     if q.shape[0] == 1:
         q = np.tile(q, (n, 1))
     if q.shape[0] != n:
         raise DataError(f"q0: expected 1 or {n} rows (one per target), got {q.shape[0]}")
-    if not np.all(np.isfinite(q)):
-        k = int(np.flatnonzero(~np.isfinite(q).all(1))[0])
-        raise DataError(f"q0: row {k} is not finite: {q[k].tolist()}")
     return q
+
+
+def _status(
+    ik_status: NDArray[np.str_],
+    within: NDArray[np.bool_],
+    correction: Array,
+    angle: Array,
+    max_correction: float,
+    max_angle: float,
+    allow_out_of_limits: bool,
+) -> NDArray[np.str_]:
+    status = np.asarray(ik_status).astype("<U20")
+    converged = np.isin(status, ("ok", "joint_limits"))
+    status[converged] = "ok"
+    if not allow_out_of_limits:
+        status[converged & ~within] = "joint_limits"
+    too_large = converged & ((correction > max_correction) | (angle > max_angle))
+    status[too_large & (status == "ok")] = "correction_too_large"
+    return status
 
 
 def compensate(
@@ -218,6 +423,9 @@ def compensate(
     rotations: ArrayLike | None = None,
     yaw: ArrayLike | None = None,
     q0: ArrayLike | None = None,
+    max_correction: float = DEFAULT_MAX_CORRECTION,
+    max_angle_correction: float = DEFAULT_MAX_ANGLE_CORRECTION,
+    allow_out_of_limits: bool = False,
     tol: float = 1e-10,
     max_iter: int = 200,
 ) -> Compensation:
@@ -238,6 +446,14 @@ def compensate(
     q0 : array_like, shape (n_targets, n_axes) or (n_axes,), optional
         Start values for the nominal solve, e.g. the taught axis values of the program (they
         fix the configuration of a 6-axis arm).
+    max_correction : float
+        Largest position correction ``|filtered − target|`` accepted [m] (default 10 mm;
+        ``math.inf`` accepts any); larger ones get status ``correction_too_large``.
+    max_angle_correction : float
+        Largest orientation correction accepted [rad] (default 1°; ``math.inf`` accepts any).
+    allow_out_of_limits : bool
+        Accept corrected axis values outside the axis limits (status ``ok``, with
+        ``within_limits`` false) instead of refusing them (status ``joint_limits``).
     tol : float
         IK tolerance on the position [m] and orientation [rad] error.
     max_iter : int
@@ -246,38 +462,54 @@ def compensate(
     Returns
     -------
     Compensation
+        Call :meth:`Compensation.check` to refuse the whole set when any row was refused.
 
     Raises
     ------
     DataError
-        Targets of the wrong shape, non-finite targets, rotations that are not rotations,
-        orientation targets the robot cannot take.
+        Arguments of the wrong type, targets of the wrong shape, non-finite targets,
+        rotations that are not rotations, orientation targets the robot cannot take, limits
+        that are not positive numbers.
     ModelError
         The two models have different axes.
     """
-    _check_pair(nominal, calibrated)
-    p, r, y = _check_targets(nominal, positions, rotations, yaw)
-    if q0 is not None:
-        q0 = _rows_of(nominal, q0, p.shape[0])
-    q_start = nominal_solution(nominal, p, rotations=r, yaw=y, q0=q0, tol=tol, max_iter=max_iter)
+    nom, cal = _check_pair(nominal, calibrated)
+    p, r, y = _check_targets(nom, positions, rotations, yaw)
+    q0_rows = None if q0 is None else _rows_of(nom, q0, p.shape[0])
+    limit = as_positive(max_correction, "max_correction", allow_inf=True, unit="[m]")
+    limit_angle = as_positive(
+        max_angle_correction, "max_angle_correction", allow_inf=True, unit="[rad]"
+    )
+    allow = as_flag(allow_out_of_limits, "allow_out_of_limits")
+    tol_, iters = _check_solver(tol, max_iter)
+    q_start = _nominal_solution(nom, p, r, y, q0_rows, tol_, iters)
     given = r is not None or y is not None
     mode: Orientation = "rotation" if r is not None else ("yaw" if y is not None else "position")
     if not given:
-        start_rot = tcp_poses(nominal, q_start)[:, :3, :3]
-        if nominal.n_axes >= 6:
+        start_rot = tcp_poses(nom, q_start)[:, :3, :3]
+        if nom.n_axes >= 6:
             mode, r = "rotation", start_rot
-        elif nominal.n_axes >= 4 and np.all(np.abs(start_rot[:, 2, 2]) > _VERTICAL):
+        elif nom.n_axes >= 4 and np.all(np.abs(start_rot[:, 2, 2]) > _VERTICAL):
             mode, y = "yaw", _yaw(start_rot)
     res = ik_numeric(
-        calibrated,
+        cal,
         p,
         rotations=r if mode == "rotation" else None,
         yaw=y if mode == "yaw" else None,
         q0=q_start,
-        tol=tol,
-        max_iter=max_iter,
+        tol=tol_,
+        max_iter=iters,
     )
-    filtered = tcp_poses(nominal, res.q)
+    filtered = tcp_poses(nom, res.q)
+    correction = np.linalg.norm(filtered[:, :3, 3] - p, axis=1)
+    if mode == "rotation":
+        angle = _angle(r, filtered[:, :3, :3])  # type: ignore[arg-type]
+    elif mode == "yaw":
+        angle = np.abs(np.angle(np.exp(1j * (_yaw(filtered[:, :3, :3]) - y))))
+    else:
+        angle = np.zeros(p.shape[0])
+    within = cal.within_limits(res.q)
+    status = _status(res.status, within, correction, angle, limit, limit_angle, allow)
     return Compensation(
         q=res.q,
         q_start=q_start,
@@ -287,10 +519,25 @@ def compensate(
         filtered_yaw=_yaw(filtered[:, :3, :3]) if mode == "yaw" else None,
         orientation=mode,
         orientation_given=given,
-        status=res.status,
+        status=status,
         position_error=res.position_error,
         orientation_error=res.orientation_error,
+        ik_status=res.status,
+        correction=correction,
+        angle_correction=angle,
+        within_limits=within,
+        max_correction=limit,
+        max_angle_correction=limit_angle,
+        plausibility=calibration_plausibility(cal),
     )
 
 
-__all__ = ["Compensation", "compensate", "nominal_solution"]
+__all__ = [
+    "DEFAULT_MAX_ANGLE_CORRECTION",
+    "DEFAULT_MAX_CORRECTION",
+    "REFUSED",
+    "Compensation",
+    "calibration_plausibility",
+    "compensate",
+    "nominal_solution",
+]

@@ -12,14 +12,14 @@ from wirecal.cli._app import main
 from wirecal.io import load_robot, save_robot
 from wirecal.simulation import robot_with_errors
 
-DELTA_DEG = 0.3  # waist zero offset of the "calibrated" robot
+DELTA_DEG = 0.2  # waist zero offset of the "calibrated" robot (≤ 7.2 mm at the targets)
 
 
 @pytest.fixture()
 def calibrated(tmp_path):
-    # A calibrated SE4300 whose only change is θ1,offset + 0.3°: by hand the corrected q1 is
+    # A calibrated SE4300 whose only change is θ1,offset + 0.2°: by hand the corrected q1 is
     # atan2(y, x) − 0.3°, q2, q3, q4 as the nominal solution, and the filtered target is the
-    # target turned by −0.3° about the base z axis.
+    # target turned by −0.2° about the base z axis.
     path = tmp_path / "cal.yaml"
     save_robot(robot_with_errors(load_robot("se4300"), {"j1.theta": np.radians(DELTA_DEG)}), path)
     return str(path)
@@ -91,7 +91,7 @@ def test_unreachable_rows_are_written_with_status_and_warned_about(tmp_path, cal
     args = (targets, "--nominal", "se4300", "--calibrated", calibrated, "-o", out)
     rc, _, err = _run(capsys, *args)
     assert rc == 0
-    assert "warning: 1 of 2 targets could not be compensated (rows 3 (unreachable))" in err
+    assert "warning: 1 of 2 targets could not be compensated (lines 3 (unreachable))" in err
     rows = _rows(out)
     assert [r["status"] for r in rows] == ["ok", "unreachable"]
     assert rows[1]["q1"] == "" and rows[1]["x"] == "" and rows[1]["shift_mm"] == ""

@@ -22,7 +22,7 @@ def test_a_waist_zero_offset_is_undone_on_axis_1_alone():
     # other axes; the kept flange yaw (ψ = θ1 + θ5) then needs q4 unchanged too. The filtered
     # target is the nominal FK at q1 − δ: the target turned by −δ about the base z axis.
     nominal = load_robot("se4300")
-    delta = 0.3 * D2R
+    delta = 0.2 * D2R  # at most 2.06 m × 0.2° = 7.2 mm: within the 10 mm correction limit
     calibrated = robot_with_errors(nominal, {"j1.theta": delta})
     comp = compensate(nominal, calibrated, SE4300_TARGETS)
     assert comp.status.tolist() == ["ok"] * 3
@@ -103,17 +103,17 @@ def test_bad_targets_and_mismatched_models_are_rejected():
         compensate(se, ur, SE4300_TARGETS)
     with pytest.raises(DataError, match=r"targets: expected shape \(n_targets, 3\)"):
         compensate(se, se, np.zeros((2, 2)))
-    with pytest.raises(DataError, match="targets: row 1: position is not finite"):
+    with pytest.raises(DataError, match=r"targets\[1\] is not finite"):
         compensate(se, se, [[1.5, 0, 0.5], [np.nan, 0, 0]])
     with pytest.raises(DataError, match="has 4 axes: a full orientation target needs at least 6"):
         compensate(se, se, SE4300_TARGETS, rotations=np.tile(np.eye(3), (3, 1, 1)))
     with pytest.raises(DataError, match="give either rotations or yaw, not both"):
         compensate(ur, ur, SE4300_TARGETS, rotations=np.tile(np.eye(3), (3, 1, 1)), yaw=0.0)
-    with pytest.raises(DataError, match="rotations: row 0 is not a rotation matrix"):
+    with pytest.raises(DataError, match=r"rotations\[0\] is not a rotation matrix"):
         compensate(ur, ur, SE4300_TARGETS, rotations=np.tile(2 * np.eye(3), (3, 1, 1)))
     with pytest.raises(DataError, match=r"rotations: expected shape \(3, 3, 3\)"):
         compensate(ur, ur, SE4300_TARGETS, rotations=np.eye(3))
-    with pytest.raises(DataError, match="yaw: row 2 is not finite"):
+    with pytest.raises(DataError, match=r"yaw\[2\] is not finite"):
         compensate(se, se, SE4300_TARGETS, yaw=[0.0, 0.0, np.inf])
     with pytest.raises(DataError, match="q0: expected 1 or 3 rows"):
         compensate(se, se, SE4300_TARGETS, q0=np.zeros((2, 4)))
