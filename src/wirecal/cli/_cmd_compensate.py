@@ -273,26 +273,31 @@ def compensate(
     max_correction_mm: float = typer.Option(
         10.0,
         "--max-correction",
-        help="largest position correction |filtered − target| accepted [mm]; larger ones are "
-        "refused (exit 2); inf accepts any",
+        help="largest position correction |filtered − target| accepted, in mm; larger ones "
+        "are refused (exit 2); inf accepts any",
     ),
     max_angle_correction_deg: float = typer.Option(
         1.0,
         "--max-angle-correction",
-        help="largest orientation correction accepted [deg]; inf accepts any",
+        help="largest orientation correction accepted, in deg; inf accepts any",
     ),
     allow_out_of_limits: bool = typer.Option(
         False,
         "--allow-out-of-limits",
+        metavar="",
         help="accept corrected axis values outside the robot's axis limits",
     ),
     skip_refused: bool = typer.Option(
         False,
         "--skip-refused",
+        metavar="",
         help="write the file even if rows are refused: their cells empty, the status says why",
     ),
     strict: bool = typer.Option(
-        False, "--strict", help="exit with code 1 if any target could not be compensated"
+        False,
+        "--strict",
+        metavar="",
+        help="exit with code 1 if any target could not be compensated",
     ),
     sep: str | None = typer.Option(None, "--sep", help=SEP_HELP),
     decimal: str = typer.Option(".", "--decimal", help="decimal mark of TARGETS: '.' or ','"),
@@ -357,14 +362,13 @@ def compensate(
     kept = "" if comp.orientation_given or comp.orientation == "position" else " (nominal's)"
     console.print(
         f"{int(ok.sum())} of {ok.size} targets compensated ({orient}{kept}); correction "
-        f"|filtered − target| max {fmt(shift.max() if shift.size else None, 3)} mm, "
-        f"mean {fmt(shift.mean() if shift.size else None, 3)} mm "
-        f"(limit {fmt(max_correction_mm, 3)} mm)"
+        f"max {fmt(shift.max() if shift.size else None, 3)} mm, "
+        f"mean {fmt(shift.mean() if shift.size else None, 3)} mm, limit {max_correction_mm:g} mm"
     )
     if allow_out_of_limits and not np.all(comp.within_limits[ok]):
         console.print(
-            f"{int((ok & ~comp.within_limits).sum())} rows keep axis values outside the "
-            "axis limits (--allow-out-of-limits)"
+            f"{int((ok & ~comp.within_limits).sum())} of {ok.size} targets keep axis values "
+            "outside the axis limits (--allow-out-of-limits)"
         )
     console.print(f"wrote {output}")
     if note is not None:

@@ -173,3 +173,151 @@ def test_a_missing_output_folder_is_reported_before_any_work(tmp_path, capsys):
         tmp_path / "no/o.csv",
     )
     assert rc == 2 and "folder" in err and "does not exist" in err
+
+
+# --- correction limits (issue 12.3) ------------------------------------------------------
+
+UR5_TARGETS = "# length_unit: mm, angle_unit: deg\npoint,x,y,z\nA,300,-200,400\nB,400,100,300\n"
+
+
+def _ur5_calibrated(tmp_path, change_mm=400.0, plausibility=None):
+    """A 'calibrated' UR5 file whose j1.d is changed by ``change_mm`` (RobotModel API)."""
+    from wirecal.kinematics import robot_parameter_names
+
+    robot = load_robot("ur5")
+    vector = robot.parameter_vector().copy()
+    vector[robot_parameter_names(robot).index("j1.d")] += change_mm * 1e-3
+    changed = robot.with_parameter_vector(vector)
+    if plausibility is not None:
+        changed = changed.replace(metadata={"identification": {"plausibility": plausibility}})
+    path = tmp_path / "cal.yaml"
+    save_robot(changed, path)
+    return str(path)
+
+
+def test_a_400_mm_calibration_change_is_refused_with_exit_2_and_nothing_written(tmp_path, capsys):
+    # j1.d + 400 mm shifts every TCP by 400 mm along base z: the correction of every target
+    # is 400 mm (by hand), 40 × the 10 mm default limit.
+    cal = _ur5_calibrated(tmp_path)
+    targets = _write(tmp_path / "t.csv", UR5_TARGETS)
+    out = tmp_path / "out.csv"
+    rc, stdout, err = _run(capsys, targets, "--nominal", "ur5", "--calibrated", cal, "-o", out)
+    assert rc == 2 and not out.exists() and stdout == ""
+    assert err.count("\n") == 1
+    assert err.startswith(
+        "error: " + targets + ": line 3 (target A): correction 400 mm exceeds the limit of 10 mm"
+    )
+    assert "2 of 2 targets refused (lines 3, 4)" in err and "--max-correction" in err
+
+
+def test_a_larger_correction_is_allowed_deliberately_or_the_rows_written_as_refused(
+    tmp_path, capsys
+):
+    cal = _ur5_calibrated(tmp_path)
+    targets = _write(tmp_path / "t.csv", UR5_TARGETS)
+    out = tmp_path / "out.csv"
+    base = (targets, "--nominal", "ur5", "--calibrated", cal, "-o", out)
+    rc, stdout, err = _run(capsys, *base, "--max-correction", "500")
+    assert rc == 0, err
+    assert "correction max 400.000 mm, mean 400.000 mm, limit 500 mm" in stdout
+    rows = _rows(out)
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    np.testing.assert_allclose([float(r["shift_mm"]) for r in rows], 400.0, atol=1e-6)  # mm
+    np.testing.assert_allclose([float(r["z"]) for r in rows], [0.0, -100.0], atol=1e-6)  # mm
+    rc, _, err = _run(capsys, *base, "--skip-refused")
+    assert rc == 0 and "2 of 2 targets could not be compensated" in err
+    rows = _rows(out)
+    assert [r["status"] for r in rows] == ["correction_too_large"] * 2
+    assert rows[0]["q1"] == "" and rows[0]["x"] == ""  # nothing to send to the robot
+    np.testing.assert_allclose([float(r["shift_mm"]) for r in rows], 400.0, atol=1e-6)  # mm
+    rc, _, _ = _run(capsys, *base, "--skip-refused", "--strict")
+    assert rc == 1
+
+
+def test_a_small_calibration_change_passes_the_default_limit(tmp_path, capsys):
+    cal = _ur5_calibrated(tmp_path, change_mm=2.0)
+    targets = _write(tmp_path / "t.csv", UR5_TARGETS)
+    out = tmp_path / "out.csv"
+    rc, _, err = _run(capsys, targets, "--nominal", "ur5", "--calibrated", cal, "-o", out)
+    assert rc == 0 and err == ""
+    np.testing.assert_allclose([float(r["shift_mm"]) for r in _rows(out)], 2.0, atol=1e-6)  # mm
+    # and the same change refused under a 1.5 mm limit
+    rc, _, err = _run(
+        capsys,
+        targets,
+        "--nominal",
+        "ur5",
+        "--calibrated",
+        cal,
+        "-o",
+        out,
+        "--max-correction",
+        "1.5",
+    )
+    assert rc == 2 and "correction 2 mm exceeds the limit of 1.5 mm" in err
+
+
+def test_corrected_axis_values_outside_the_limits_are_refused_unless_allowed(tmp_path, capsys):
+    # (1800 cos 170°, 1800 sin 170°, 300) mm needs q1 = 170°, outside the waist's ±160°.
+    x, y = (float(1800 * f(np.radians(170))) for f in (np.cos, np.sin))
+    targets = _write(tmp_path / "t.csv", f"point,x,y,z\nP1,1500,300,500\nP2,{x!r},{y!r},300\n")
+    out = tmp_path / "out.csv"
+    base = (targets, "--nominal", "se4300", "--calibrated", "se4300", "-o", out)
+    rc, _, err = _run(capsys, *base)
+    assert rc == 2 and not out.exists() and err.count("\n") == 1
+    assert "t.csv: line 3 (target P2): corrected axis q1 = 170 deg is outside its limits" in err
+    assert "--allow-out-of-limits" in err
+    rc, stdout, err = _run(capsys, *base, "--allow-out-of-limits")
+    assert rc == 0, err
+    assert [r["status"] for r in _rows(out)] == ["ok", "ok"]
+    assert "1 of 2 targets keep axis values outside the axis limits" in stdout
+    np.testing.assert_allclose(float(_rows(out)[1]["q1"]), 170.0, atol=1e-6)  # deg
+
+
+def test_a_failing_plausibility_block_is_flagged_on_stderr_and_in_the_output(tmp_path, capsys):
+    block = {
+        "ok": False,
+        "flags": [{"name": "j1.d", "unit": "mm", "change": 2.0, "tolerance": 1.0}],
+        "summary": "j1.d changed 2 mm, over its 1 mm tolerance.",
+    }
+    cal = _ur5_calibrated(tmp_path, change_mm=2.0, plausibility=block)
+    targets = _write(tmp_path / "t.csv", UR5_TARGETS)
+    out = tmp_path / "out.csv"
+    rc, _, err = _run(capsys, targets, "--nominal", "ur5", "--calibrated", cal, "-o", out)
+    assert rc == 0
+    line = (
+        f"calibrated robot {cal} failed its plausibility check (j1.d): j1.d changed 2 mm, over "
+        "its 1 mm tolerance."
+    )
+    assert f"warning: {line}" in err
+    assert out.read_text().splitlines()[1] == f"# {line}"
+    assert [r["status"] for r in _rows(out)] == ["ok", "ok"]
+    # a passing block (or none) says nothing
+    cal = _ur5_calibrated(tmp_path, change_mm=2.0, plausibility={"ok": True, "flags": []})
+    rc, _, err = _run(capsys, targets, "--nominal", "ur5", "--calibrated", cal, "-o", out)
+    assert rc == 0 and err == "" and not out.read_text().splitlines()[1].startswith("#")
+
+
+@pytest.mark.parametrize(
+    ("flag", "value", "message"),
+    [
+        ("--max-correction", "0", "--max-correction: expected a length > 0 mm, got 0.0"),
+        ("--max-correction", "nan", "--max-correction: expected a length > 0 mm, got nan"),
+        ("--max-angle-correction", "-1", "--max-angle-correction: expected an angle > 0 deg"),
+    ],
+)
+def test_bad_limits_exit_2_with_one_line(tmp_path, capsys, flag, value, message):
+    targets = _write(tmp_path / "t.csv", "x,y,z\n1500,0,500\n")
+    out = tmp_path / "o.csv"
+    rc, _, err = _run(
+        capsys, targets, "--nominal", "se4300", "--calibrated", "se4300", "-o", out, flag, value
+    )
+    assert rc == 2 and message in err and err.count("\n") == 1 and not out.exists()
+
+
+def test_boolean_options_are_shown_as_flags(capsys):
+    assert main(["compensate", "--help"]) == 0
+    text = capsys.readouterr().out
+    for flag in ("--strict", "--skip-refused", "--allow-out-of-limits"):
+        (line,) = [ln for ln in text.splitlines() if flag + " " in ln]
+        assert "<bool>" not in line and "--no-" not in line, line

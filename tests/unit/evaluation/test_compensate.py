@@ -117,3 +117,147 @@ def test_bad_targets_and_mismatched_models_are_rejected():
         compensate(se, se, SE4300_TARGETS, yaw=[0.0, 0.0, np.inf])
     with pytest.raises(DataError, match="q0: expected 1 or 3 rows"):
         compensate(se, se, SE4300_TARGETS, q0=np.zeros((2, 4)))
+
+
+# --- correction limits (issue 12.3) ------------------------------------------------------
+
+UR5_Q = np.array([[0.3, -1.2, 1.4, -1.0, -1.5, 0.2], [-0.8, -0.7, -1.5, 0.4, 1.2, -0.6]])
+
+
+def _ur5_with(change: dict[str, float]):
+    nominal = load_robot("ur5")
+    return nominal, robot_with_errors(nominal, change)
+
+
+def test_a_400_mm_base_height_change_is_refused_as_correction_too_large():
+    # j1.d + 0.4 m lifts every TCP by 0.4 m along base z (d1 translates the whole chain):
+    # by hand the calibrated solution is the nominal one of the target 0.4 m lower, so
+    # the filtered target is target − (0, 0, 0.4) and the correction is 400 mm.
+    nominal, calibrated = _ur5_with({"j1.d": 0.4})
+    targets = tcp_positions(nominal, UR5_Q)
+    comp = compensate(nominal, calibrated, targets, q0=UR5_Q)
+    assert comp.status.tolist() == ["correction_too_large"] * 2
+    assert comp.ik_status.tolist() == ["ok", "ok"] and not comp.ok.any() and comp.refused.all()
+    np.testing.assert_allclose(comp.correction, 0.4, atol=1e-9)  # m
+    with pytest.raises(DataError) as err:
+        comp.check(source="t.csv", lines=[3, 4], labels=["A", "B"], robot=calibrated)
+    msg = str(err.value)
+    assert msg.startswith("t.csv: line 3 (target A): correction 400 mm exceeds the limit of 10 mm")
+    assert "2 of 2 targets refused (lines 3, 4)" in msg and "\n" not in msg
+    # allowed deliberately: the same solve, status ok, shift by hand
+    free = compensate(nominal, calibrated, targets, q0=UR5_Q, max_correction=np.inf)
+    assert free.status.tolist() == ["ok", "ok"]
+    np.testing.assert_allclose(free.shift, np.tile([0.0, 0.0, -0.4], (2, 1)), atol=1e-9)  # m
+    free.check()  # nothing refused: no error
+
+
+@pytest.mark.parametrize(("limit_mm", "status"), [(4.0, "correction_too_large"), (6.0, "ok")])
+def test_the_position_limit_is_compared_with_the_hand_computed_correction(limit_mm, status):
+    nominal, calibrated = _ur5_with({"j1.d": 0.005})  # 5 mm along base z, by hand
+    comp = compensate(
+        nominal, calibrated, tcp_positions(nominal, UR5_Q), q0=UR5_Q, max_correction=limit_mm / 1e3
+    )
+    np.testing.assert_allclose(comp.correction, 0.005, atol=1e-9)  # m
+    assert comp.status.tolist() == [status] * 2
+
+
+def test_an_orientation_correction_over_the_angle_limit_is_refused():
+    # UR5 with θ6 offset 2°: the TCP lies on the axis-6 line, so the position correction is
+    # 0 and the kept orientation needs q6 − 2°: a 2° orientation correction, by hand.
+    nominal, calibrated = _ur5_with({"j6.theta": 2 * D2R})
+    targets = tcp_positions(nominal, UR5_Q)
+    comp = compensate(nominal, calibrated, targets, q0=UR5_Q)
+    np.testing.assert_allclose(comp.correction, 0.0, atol=1e-9)  # m
+    np.testing.assert_allclose(comp.angle_correction, 2 * D2R, atol=1e-9)  # rad
+    assert comp.status.tolist() == ["correction_too_large"] * 2
+    assert "orientation correction 2 deg exceeds the limit of 1 deg" in comp.refusal_message()
+    wide = compensate(nominal, calibrated, targets, q0=UR5_Q, max_angle_correction=3 * D2R)
+    assert wide.status.tolist() == ["ok", "ok"]
+
+
+def test_a_flange_yaw_correction_is_measured_about_the_base_z_axis():
+    # SE4300 with θ5 offset −1.5°: position unchanged (tool at the flange centre), the
+    # kept yaw ψ = θ1 + θ5 needs q4 + 1.5°, so the filtered yaw is the target's + 1.5°.
+    nominal = load_robot("se4300")
+    calibrated = robot_with_errors(nominal, {"j5.theta": -1.5 * D2R})
+    comp = compensate(nominal, calibrated, SE4300_TARGETS, yaw=[0.5, 1.0, -0.7])
+    np.testing.assert_allclose(comp.angle_correction, 1.5 * D2R, atol=1e-9)  # rad
+    assert comp.status.tolist() == ["correction_too_large"] * 3
+    ok = compensate(
+        nominal, calibrated, SE4300_TARGETS, yaw=[0.5, 1.0, -0.7], max_angle_correction=2 * D2R
+    )
+    assert ok.ok.all()
+
+
+def test_axis_limits_refuse_unless_allowed_and_the_message_names_axis_and_limits():
+    nominal = load_robot("se4300")
+    at_170 = 1.8 * np.array([np.cos(170 * D2R), np.sin(170 * D2R), 0.0]) + [0, 0, 0.3]
+    targets = np.vstack([SE4300_TARGETS[0], at_170])
+    comp = compensate(nominal, nominal, targets)
+    assert comp.status.tolist() == ["ok", "joint_limits"] and comp.refused.tolist() == [0, 1]
+    msg = comp.refusal_message(lines=[7, 8], robot=nominal)
+    assert msg.startswith("line 8 (target x, y, z = ")
+    assert "corrected axis q1 = 170 deg is outside its limits [-160, 160] deg" in msg
+    allowed = compensate(nominal, nominal, targets, allow_out_of_limits=True)
+    assert allowed.status.tolist() == ["ok", "ok"]
+    assert allowed.within_limits.tolist() == [True, False]
+    np.testing.assert_allclose(np.degrees(allowed.q[1, 0]), 170.0, atol=1e-9)  # deg
+
+
+def test_a_failing_plausibility_block_of_the_calibrated_robot_is_carried_and_named():
+    nominal, calibrated = _ur5_with({"j1.d": 0.4})
+    block = {"ok": False, "flags": [{"name": "j1.d"}], "summary": "j1.d moved 400 mm."}
+    flagged = calibrated.replace(metadata={"identification": {"plausibility": block}})
+    targets = tcp_positions(nominal, UR5_Q)
+    comp = compensate(nominal, flagged, targets, q0=UR5_Q)
+    assert comp.plausibility == block and comp.plausibility_failed
+    assert comp.refusal_message().endswith(
+        "the calibrated robot failed its plausibility check: j1.d moved 400 mm."
+    )
+    good = calibrated.replace(metadata={"identification": {"plausibility": {"ok": True}}})
+    assert not compensate(nominal, good, targets, q0=UR5_Q).plausibility_failed
+    assert compensate(nominal, calibrated, targets, q0=UR5_Q).plausibility is None
+
+
+# --- argument checks (issue 13.10) --------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"nominal": "se4300"}, "nominal: expected a RobotModel, got str"),
+        ({"calibrated": None}, "calibrated: expected a RobotModel, got NoneType"),
+        ({"positions": "1.5, 0, 0.5"}, "targets: expected an array of numbers, got str"),
+        ({"positions": [[1.5, 0, 0.5], [1.5, 0]]}, "targets: expected an array of numbers"),
+        ({"positions": [["a", "b", "c"]]}, "targets: expected numbers, got text"),
+        ({"positions": [[1.5, None, 0.5]]}, "targets: expected numbers, got values of type"),
+        ({"positions": np.zeros((0, 3))}, r"targets: expected shape \(n_targets, 3\)"),
+        ({"positions": [[1.5, 0, np.inf]]}, r"targets\[0\] is not finite"),
+        ({"yaw": [0.0, np.nan, 0.0]}, r"yaw\[1\] is not finite"),
+        ({"yaw": [0.0, 0.0]}, r"yaw: expected one value or shape \(3,\)"),
+        ({"q0": np.full(4, np.nan)}, r"q0\[0\] is not finite"),
+        ({"q0": np.zeros(3)}, "q0: robot 'se4300' has 4 axes"),
+        ({"max_correction": 0.0}, r"max_correction: expected a positive number \(or inf\)"),
+        ({"max_correction": np.nan}, "max_correction: expected a positive number"),
+        ({"max_correction": "10"}, "max_correction: expected a number, got str"),
+        ({"max_angle_correction": -1.0}, "max_angle_correction: expected a positive number"),
+        ({"allow_out_of_limits": "yes"}, "allow_out_of_limits: expected True or False"),
+        ({"tol": 0.0}, "tol: expected a positive number"),
+        ({"max_iter": 2.5}, "max_iter: expected an integer, got float"),
+    ],
+)
+def test_bad_arguments_raise_a_data_error_naming_the_argument(kwargs, message):
+    se = load_robot("se4300")
+    args = {"nominal": se, "calibrated": se, "positions": SE4300_TARGETS, **kwargs}
+    with pytest.raises(DataError, match=message):
+        compensate(args.pop("nominal"), args.pop("calibrated"), args.pop("positions"), **args)
+
+
+def test_nominal_solution_checks_its_arguments_too():
+    se = load_robot("se4300")
+    with pytest.raises(DataError, match="nominal: expected a RobotModel"):
+        nominal_solution(object(), SE4300_TARGETS)
+    with pytest.raises(DataError, match=r"targets\[1\] is not finite"):
+        nominal_solution(se, [[1.5, 0, 0.5], [np.nan, 0, 0]])
+    with pytest.raises(DataError, match="rotations: expected numbers, got text"):
+        nominal_solution(load_robot("ur5"), SE4300_TARGETS, rotations=[["x"] * 3] * 3)
