@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import csv
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import typer
@@ -67,9 +68,23 @@ def _header(path: Path, sep: str | None) -> list[str]:
     raise FileFormatError(f"{path}: empty file; expected a header row")
 
 
-def _group_cycles(ds, axis_tol: np.ndarray, revolute: np.ndarray) -> tuple[list, np.ndarray, int]:
-    """Pose ids in order of first appearance, the row order (n_poses, n_cycles) and the
-    number of cycles; one-line errors for unequal cycles and inconsistent axis values."""
+class _Groups(NamedTuple):
+    """Rows of the cycles of each pose: ``rows`` sorted by pose, ``counts`` per pose."""
+
+    rows: np.ndarray
+    counts: np.ndarray
+
+    def of(self, sel: np.ndarray, size: int) -> np.ndarray:
+        """Row indices (len(sel), size) of the poses ``sel``, all with ``size`` cycles."""
+        starts = np.cumsum(self.counts) - self.counts
+        return self.rows[starts[sel][:, None] + np.arange(size)]
+
+
+def _group_cycles(
+    ds, axis_tol: np.ndarray, revolute: np.ndarray, equal: bool = True
+) -> tuple[list, _Groups]:
+    """Pose ids in order of first appearance and the rows of each pose's cycles; one-line
+    errors for unequal cycles (``equal``) and inconsistent axis values."""
     ids = ds.point_ids
     _, first, inverse = np.unique(ids, return_index=True, return_inverse=True)
     order = np.argsort(first)
@@ -77,26 +92,53 @@ def _group_cycles(ds, axis_tol: np.ndarray, revolute: np.ndarray) -> tuple[list,
     rank[order] = np.arange(order.size)
     group = rank[inverse.ravel()]
     counts = np.bincount(group)
-    if np.any(counts != counts[0]):
+    if equal and np.any(counts != counts[0]):
         k = int(np.flatnonzero(counts != counts[0])[0])
         rows = ds.rows[group == k].tolist()
         shown = ", ".join(map(str, rows[:6])) + (", …" if len(rows) > 6 else "")
         raise DataError(
-            f"{ds.file}: point {ids[first[order[k]]].item()!r} has {counts[k]} cycles (rows "
+            f"{ds.file}: point {ids[first[order[k]]].item()!r} has {counts[k]} cycles (lines "
             f"{shown}) but point {ids[first[order[0]]].item()!r} has {counts[0]}; ISO 9283 "
             "needs the same number of cycles at every pose"
         )
-    rows = np.argsort(group, kind="stable").reshape(counts.size, counts[0])
-    dq = np.abs(ds.q[rows] - ds.q[rows[:, :1]])  # (n_poses, n_cycles, n_axes)
+    ref = first[order][group]  # the first row of each row's pose
+    dq = np.abs(ds.q - ds.q[ref])  # (n_rows, n_axes)
     if np.any(dq > axis_tol):
-        k, j, a = (int(v) for v in np.argwhere(dq > axis_tol)[0])
-        diff, unit = (np.degrees(dq[k, j, a]), "deg") if revolute[a] else (dq[k, j, a] * MM, "mm")
+        j, a = (int(v) for v in np.argwhere(dq > axis_tol)[0])
+        diff, unit = (np.degrees(dq[j, a]), "deg") if revolute[a] else (dq[j, a] * MM, "mm")
         raise DataError(
-            f"{ds.file}: row {ds.rows[rows[k, j]]}, column {ds.axis_names[a]!r}: point "
-            f"{ids[rows[k, 0]].item()!r} is one commanded pose, but its axis value differs "
-            f"from row {ds.rows[rows[k, 0]]} by {diff:.3g} {unit} (more than --axis-tol)"
+            f"{ds.file}: line {ds.rows[j]}, column {ds.axis_names[a]!r}: point "
+            f"{ids[j].item()!r} is one commanded pose, but its axis value differs "
+            f"from line {ds.rows[ref[j]]} by {diff:.3g} {unit} (more than --axis-tol)"
         )
-    return [ids[first[o]].item() for o in order], rows, int(counts[0])
+    groups = _Groups(np.argsort(group, kind="stable"), counts)
+    return [ids[first[o]].item() for o in order], groups
+
+
+def _iso(commanded: np.ndarray, attained: np.ndarray, groups: _Groups):
+    """ISO 9283 AP and RP per pose; poses with equal cycle counts are computed together.
+    RP is NaN for a pose left with one cycle (None if no pose has two)."""
+    from wirecal.evaluation import (
+        PoseAccuracy,
+        PoseRepeatability,
+        pose_accuracy,
+        pose_repeatability,
+    )
+
+    sizes = groups.counts
+    n = sizes.size
+    mean, ap = np.full((n, 3), np.nan), np.full((4, n), np.nan)  # AP_x, AP_y, AP_z, AP_P
+    rp = np.full((3, n), np.nan)  # l̄, S_l, RP_l
+    for size in np.unique(sizes):
+        sel = np.flatnonzero(sizes == size)
+        idx = groups.of(sel, int(size))  # (m, size)
+        acc = pose_accuracy(commanded[idx].mean(axis=1), attained[idx])
+        mean[sel], ap[:, sel] = acc.mean_position, (acc.ap_x, acc.ap_y, acc.ap_z, acc.ap_p)
+        if size >= 2:
+            rep = pose_repeatability(attained[idx])
+            rp[:, sel] = rep.l_mean, rep.s_l, rep.rp
+    repeat = PoseRepeatability(*rp) if np.any(sizes >= 2) else None
+    return PoseAccuracy(mean, *ap), repeat
 
 
 def _sweeps(path: Path, robot, opts: dict, still_tol: float):
@@ -136,9 +178,9 @@ def _sweeps(path: Path, robot, opts: dict, still_tol: float):
     return out
 
 
-def _evaluate_model(robot, q, measured, rows, n_cycles, registration, sweeps, still_tol):
+def _evaluate_model(robot, q, measured, groups, registration, sweeps, still_tol):
     """Errors, ISO metrics and the registration of one model (SI)."""
-    from wirecal.evaluation import error_stats, pose_accuracy, pose_repeatability, register_by_axes
+    from wirecal.evaluation import error_stats, register_by_axes
     from wirecal.geometry import fit_rigid_transform
     from wirecal.kinematics import tcp_positions
 
@@ -160,8 +202,7 @@ def _evaluate_model(robot, q, measured, rows, n_cycles, registration, sweeps, st
         meas2base = np.eye(4)
     attained = measured @ meas2base[:3, :3].T + meas2base[:3, 3]
     errors = np.linalg.norm(attained - commanded, axis=1)
-    ap = pose_accuracy(commanded[rows].mean(axis=1), attained[rows])
-    rp = pose_repeatability(attained[rows]) if n_cycles >= 2 else None
+    ap, rp = _iso(commanded, attained, groups)
     return {
         "errors": errors,
         "stats": error_stats(errors) if errors.size >= 2 else None,
@@ -197,6 +238,37 @@ def _pose_mm_deg(transform: np.ndarray) -> list[float]:
     return [*(p[:3] * MM).tolist(), *np.degrees(p[3:]).tolist()]
 
 
+def _registration_text(method: str, points: str) -> str:
+    """How before and after were registered (the same way for both), in one phrase."""
+    return {
+        "none": (
+            "given frame: the rig file's placement"
+            if points == "located"
+            else "given frame: points taken as in the base frame"
+        ),
+        "best-fit": "best-fit rigid frame fitted with each robot on the validation points",
+        "axis": "axis-measurement frame built with each robot from the axis-1/axis-2 sweeps",
+        "identified": "frame identified with the calibrated robot, the same for both",
+    }[method]
+
+
+def _left_out(data, ds, loc, strict: bool) -> list[tuple[int, str]]:
+    """The rows whose readings were not located: (file line, status); one line on stderr,
+    or a one-line error with ``strict``."""
+    bad = np.flatnonzero(~loc.ok)
+    items = [(int(ds.rows[k]), str(loc.status[k])) for k in bad]
+    shown = ", ".join(f"{ln} ({st})" for ln, st in items[:10])
+    more = f" and {len(items) - 10} more" if len(items) > 10 else ""
+    what = f"{len(items)} of {ds.n_rows} rows whose wire readings could not be located"
+    if strict or len(items) == ds.n_rows:
+        raise DataError(
+            f"{data}: {what} (lines {shown}{more})"
+            + ("" if strict else "; no row is left to evaluate")
+        )
+    typer.echo(f"warning: {data}: left out {what}: lines {shown}{more}", err=True)
+    return items
+
+
 @app.command()
 def evaluate(
     robot: str = typer.Argument(..., help="robot YAML or built-in name (before calibration)"),
@@ -225,8 +297,19 @@ def evaluate(
     angle_unit: str | None = typer.Option(None, "--angle-unit", help=ANGLE_HELP),
     length_unit: str | None = typer.Option(None, "--length-unit", help=LENGTH_HELP),
     columns: str | None = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    strict: bool = typer.Option(
+        False,
+        "--strict",
+        metavar="",
+        help="refuse (exit 2) rows whose wire readings cannot be located, instead of leaving "
+        "them out",
+    ),
 ) -> None:
-    """Position error statistics and ISO 9283 AP/RP of ROBOT (and --robot-after) on DATA."""
+    """Position error statistics and ISO 9283 AP/RP of ROBOT (and --robot-after) on DATA.
+
+    Rows whose wire readings cannot be located are left out and listed (one line on
+    stderr, and in the JSON); --strict refuses them instead (exit 2).
+    """
     from wirecal.io import load_rig, load_robot, read_measurements, save_result_json
     from wirecal.measurement import locate
 
@@ -261,39 +344,52 @@ def evaluate(
     ds = read_measurements(data, before, the_rig.wire_names if the_rig else None, **opts)
     if np.any(ds.split == "validation"):
         ds = ds.validation()
+    revolute = before.revolute_axes
+    # --axis-tol is in deg for revolute axes and taken as mm for prismatic ones
+    axis_tol = np.where(revolute, np.radians(axis_tol_deg), axis_tol_deg * 1e-3)
+    ids, groups = _group_cycles(ds, axis_tol, revolute)  # the file's cycles, as read
+    left_out: list[tuple[int, str]] = []
     if ds.points is not None:
         measured = ds.points
     elif the_rig is not None:
         loc = locate(the_rig, ds.readings, rows=ds.rows.tolist(), source=str(data))
         if not np.all(loc.ok):
-            k = int(np.flatnonzero(~loc.ok)[0])
-            raise DataError(f"{data}: row {ds.rows[k]}: readings not located ({loc.status[k]})")
-        measured = (
-            the_rig.to_base(loc.points_in_rig) if registration == "none" else (loc.points_in_rig)
-        )
+            left_out = _left_out(data, ds, loc, strict)
+            ds, loc_points = ds.select(loc.ok), loc.points_in_rig[loc.ok]
+            ids, groups = _group_cycles(ds, axis_tol, revolute, equal=False)
+        else:
+            loc_points = loc.points_in_rig
+        measured = the_rig.to_base(loc_points) if registration == "none" else loc_points
     else:
         raise DataError(f"{data}: wire readings need the rig (--rig)")
-    revolute = before.revolute_axes
-    # --axis-tol is in deg for revolute axes and taken as mm for prismatic ones
-    ids, rows, n_cycles = _group_cycles(
-        ds, np.where(revolute, np.radians(axis_tol_deg), axis_tol_deg * 1e-3), revolute
-    )
     still_tol = float(np.radians(sweep_tol_deg))
     sw = _sweeps(sweeps, before, opts, still_tol) if sweeps is not None else None
     if registration == "identified":
         sw = _identified_frame(after, robot_after)
     models = {"before": before} if after is None else {"before": before, "after": after}
     res = {
-        k: _evaluate_model(m, ds.q, measured, rows, n_cycles, registration, sw, still_tol)
+        k: _evaluate_model(m, ds.q, measured, groups, registration, sw, still_tol)
         for k, m in models.items()
     }
-    block = _json(robot, robot_after, data, ds, ids, n_cycles, registration, models, res)
+    source = "measured" if the_rig is None or ds.points is not None else "located"
+    reg_text = _registration_text(registration, source)
+    block = _json(robot, robot_after, data, ds, ids, groups, registration, models, res)
+    block["validation"]["registration"] = reg_text  # the same for before and after
+    block["validation"]["points"] = (
+        "measured TCP points" if source == "measured" else "TCP points located from wire readings"
+    )
+    block["validation"]["left_out"] = [{"line": ln, "status": st} for ln, st in left_out]
     if json_out is not None:
         save_result_json(json_out, block)
-    _print(block, res, ids, n_cycles, json_out)
+    _print(block, res, ids, groups, json_out, len(left_out))
 
 
-def _json(robot, robot_after, data, ds, ids, n_cycles, registration, models, res) -> dict:
+def _cycles_text(groups) -> str:
+    sizes = sorted(set(groups.counts.tolist()))
+    return str(sizes[0]) if len(sizes) == 1 else f"{sizes[0]}–{sizes[-1]}"
+
+
+def _json(robot, robot_after, data, ds, ids, groups, registration, models, res) -> dict:
     stats, iso, reg = {}, {}, {}
     for k, r in res.items():
         if r["stats"] is not None:
@@ -309,10 +405,14 @@ def _json(robot, robot_after, data, ds, ids, n_cycles, registration, models, res
     rp = res["before"]["rp"]
     iso["rp_mm"] = None if rp is None else rp.rp * MM
     iso["poses"] = [str(i) for i in ids]
-    iso["n_cycles"] = n_cycles
+    sizes = groups.counts.tolist()
+    iso["n_cycles"] = max(sizes)
+    iso["cycles_per_pose"] = sizes
     validation = {
         "registration": registration,
-        "quantity": "position error per measured row (all cycles)",
+        "registration_method": registration,
+        "quantity": "position error",
+        "quantity_detail": "TCP position error |attained − commanded| of every row (all cycles)",
         "per_pose_before_mm": res["before"]["errors"] * MM,
         "stats": stats,
     }
@@ -338,7 +438,7 @@ def _json(robot, robot_after, data, ds, ids, n_cycles, registration, models, res
     }
 
 
-def _print(block, res, ids, n_cycles, json_out) -> None:
+def _print(block, res, ids, groups, json_out, n_left_out: int) -> None:
     rows = []
     for k, r in res.items():
         s = r["stats"]
@@ -350,14 +450,16 @@ def _print(block, res, ids, n_cycles, json_out) -> None:
                 *(fmt(getattr(s, f) * MM if s else None, 3) for f in ("max", "mean", "std")),
                 *(fmt(getattr(s, f) * MM if s else None, 3) for f in ("rms", "p95")),
                 fmt(float(r["ap"].ap_p.max()) * MM, 3),
-                fmt(float(rp.rp.max()) * MM if rp is not None else None, 3),
+                fmt(float(np.nanmax(rp.rp)) * MM if rp is not None else None, 3),
             ]
         )
     n = sum(len(r["errors"]) for r in list(res.values())[:1])
+    left = f" ({n_left_out} left out)" if n_left_out else ""
     console.print(
         table(
-            f"position error [mm], {len(ids)} poses × {n_cycles} cycles = {n} rows, "
-            f"registration {block['validation']['registration']}",
+            f"TCP position error (mm), {len(ids)} poses × {_cycles_text(groups)} cycles = "
+            f"{n} rows{left}; registration, before and after: "
+            f"{block['validation']['registration']}",
             ["", "max", "mean", "std", "RMS", "p95", "AP_P max", "RP max"],
             rows,
         )
@@ -369,13 +471,13 @@ def _print(block, res, ids, n_cycles, json_out) -> None:
             [
                 str(pid),
                 *(fmt(r["ap"].ap_p[p] * MM, 3) for r in res.values()),
-                fmt(rp.rp[p] * MM if rp is not None else None, 3),
+                fmt(rp.rp[p] * MM if rp is not None and np.isfinite(rp.rp[p]) else None, 3),
             ]
         )
     if len(ids) <= 30:
         console.print(
             table(
-                "ISO 9283 per pose [mm]",
+                "ISO 9283 per pose (mm)",
                 ["pose", *(f"AP_P {k}" if len(res) > 1 else "AP_P" for k in res), "RP"],
                 prow,
             )

@@ -139,7 +139,7 @@ def test_cycles_of_unequal_length_are_rejected_naming_the_pose_and_rows(tmp_path
     out = tmp_path / "ev.json"
     rc, _, err = _run(capsys, "se4300", path, "--json", out)
     assert rc == 2
-    assert "uneven.csv: point 'B' has 2 cycles (rows 4, 6) but point 'A' has 3" in err
+    assert "uneven.csv: point 'B' has 2 cycles (lines 4, 6) but point 'A' has 3" in err
     assert not out.exists()
 
 
@@ -153,8 +153,8 @@ def test_a_pose_whose_cycles_have_different_axis_values_is_rejected(tmp_path, ca
     rc, _, err = _run(capsys, "se4300", path)
     assert rc == 2
     # line 1 declares the units, line 2 is the header: the data rows are lines 3 and 4
-    assert "mixed.csv: row 4, column 'q2': point 'A' is one commanded pose" in err
-    assert "from row 3 by 0.1 deg" in err
+    assert "mixed.csv: line 4, column 'q2': point 'A' is one commanded pose" in err
+    assert "from line 3 by 0.1 deg" in err
 
 
 @pytest.mark.parametrize(
@@ -171,3 +171,111 @@ def test_bad_options_exit_2_with_one_line(tmp_path, capsys, args, message):
     data = _hand_data(tmp_path)
     rc, _, err = _run(capsys, "se4300", data, *args)
     assert rc == 2 and message in err and err.count("\n") == 1
+
+
+# --- registration and quantity stated (issue 12.4) ----------------------------------------
+
+
+def test_the_json_and_the_table_state_one_registration_and_the_quantity(tmp_path, after, capsys):
+    data = _hand_data(tmp_path)
+    out = tmp_path / "ev.json"
+    rc, stdout, err = _run(capsys, "se4300", data, "--robot-after", after, "--json", out)
+    assert rc == 0, err
+    val = json.loads(out.read_text())["validation"]
+    assert val["quantity"] == "position error" and val["points"] == "measured TCP points"
+    assert val["registration"] == "given frame: points taken as in the base frame"
+    assert val["registration_method"] == "none"
+    flat = " ".join(stdout.split())  # the table title wraps at 80 columns
+    assert "TCP position error (mm)" in flat
+    assert "registration, before and after: given frame: points taken as in the base frame" in flat
+    rc, stdout, _ = _run(
+        capsys, "se4300", data, "--robot-after", after, "--registration", "best-fit", "--json", out
+    )
+    val = json.loads(out.read_text())["validation"]
+    text = "best-fit rigid frame fitted with each robot on the validation points"
+    assert rc == 0 and val["registration"] == text and text in " ".join(stdout.split())
+
+
+# --- rows whose wire readings cannot be located (issue 13.5) ------------------------------
+
+
+def _wire_data(tmp_path, blank_lines=()):
+    """Exact 3-wire readings of the nominal SE4300 at Q_A, Q_B, 3 cycles each (lines 3–8);
+    the w2 cell of each line in ``blank_lines`` is left empty (2 readings: not locatable)."""
+    from wirecal.io import load_rig
+    from wirecal.measurement import rig_readings
+
+    q = np.array([Q_A, Q_B] * 3)
+    readings = rig_readings(load_rig("paper-3wire"), tcp_positions(load_robot("se4300"), q))
+    lines = ["# length_unit: mm, angle_unit: deg", "point,q1,q2,q3,q4,w1,w2,w3"]
+    for k, (qk, rk) in enumerate(zip(np.degrees(q), readings * 1e3, strict=True)):
+        cells = [repr(float(v)) for v in rk]
+        if k + 3 in blank_lines:
+            cells[1] = ""
+        lines.append(",".join(["AB"[k % 2], *(repr(float(v)) for v in qk), *cells]))
+    path = tmp_path / "wires.csv"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def test_rows_that_cannot_be_located_are_left_out_and_listed_by_line(tmp_path, after, capsys):
+    # Line 5 is the second cycle of pose A. Without it: A has 2 cycles, B 3; the readings are
+    # exact, so before = 0 mm everywhere and after (j1.d + 1 mm) = 1 mm at every row.
+    data = _wire_data(tmp_path, blank_lines=(5,))
+    out = tmp_path / "ev.json"
+    args = ("se4300", data, "--rig", "paper-3wire", "--robot-after", after, "--json", out)
+    rc, stdout, err = _run(capsys, *args)
+    assert rc == 0, err
+    assert err.count("\n") == 1
+    assert err == (
+        f"warning: {data}: left out 1 of 6 rows whose wire readings could not be located: "
+        "lines 5 (too_few_readings)\n"
+    )
+    assert "2 poses × 2–3 cycles = 5 rows (1 left out)" in " ".join(stdout.split())
+    d = json.loads(out.read_text())
+    val = d["validation"]
+    assert val["left_out"] == [{"line": 5, "status": "too_few_readings"}]
+    assert val["points"] == "TCP points located from wire readings"
+    assert val["registration"] == "given frame: the rig file's placement"
+    assert d["n_poses"] == 5
+    assert d["iso9283"]["cycles_per_pose"] == [2, 3] and d["iso9283"]["poses"] == ["A", "B"]
+    np.testing.assert_allclose(val["per_pose_before_mm"], 0.0, atol=1e-6)  # mm
+    np.testing.assert_allclose(val["per_pose_after_mm"], 1.0, atol=1e-6)  # mm
+    np.testing.assert_allclose(d["iso9283"]["after"]["ap_p_mm"], [1.0, 1.0], atol=1e-6)  # mm
+    np.testing.assert_allclose(d["iso9283"]["rp_mm"], [0.0, 0.0], atol=1e-6)  # mm
+
+
+def test_strict_refuses_rows_that_cannot_be_located(tmp_path, capsys):
+    data = _wire_data(tmp_path, blank_lines=(5, 8))
+    out = tmp_path / "ev.json"
+    rc, _, err = _run(capsys, "se4300", data, "--rig", "paper-3wire", "--strict", "--json", out)
+    assert rc == 2 and not out.exists() and err.count("\n") == 1
+    assert (
+        f"{data}: 2 of 6 rows whose wire readings could not be located "
+        "(lines 5 (too_few_readings), 8 (too_few_readings))"
+    ) in err
+
+
+def test_no_locatable_row_at_all_is_an_error(tmp_path, capsys):
+    data = _wire_data(tmp_path, blank_lines=range(3, 9))
+    rc, _, err = _run(capsys, "se4300", data, "--rig", "paper-3wire")
+    assert rc == 2 and err.count("\n") == 1 and "no row is left to evaluate" in err
+
+
+def test_a_pose_left_with_one_cycle_has_no_repeatability(tmp_path, capsys):
+    # pose A keeps only line 7; B (first seen now, on line 4) keeps its 3 cycles
+    data = _wire_data(tmp_path, blank_lines=(3, 5))
+    out = tmp_path / "ev.json"
+    rc, _, err = _run(capsys, "se4300", data, "--rig", "paper-3wire", "--json", out)
+    assert rc == 0, err
+    iso = json.loads(out.read_text())["iso9283"]
+    assert iso["poses"] == ["B", "A"] and iso["cycles_per_pose"] == [3, 1]
+    assert iso["rp_mm"][1] is None
+    np.testing.assert_allclose(iso["rp_mm"][0], 0.0, atol=1e-6)  # mm
+
+
+def test_the_strict_option_is_shown_as_a_flag(capsys):
+    assert main(["evaluate", "--help"]) == 0
+    text = capsys.readouterr().out.splitlines()
+    (line,) = [ln for ln in text if ln.lstrip("│ ").startswith("--strict ")]
+    assert "<bool>" not in line and "--no-strict" not in line
