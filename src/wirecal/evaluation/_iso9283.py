@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.evaluation._checks import as_count, as_float_array
 
 Array = NDArray[np.float64]
 
@@ -35,18 +36,18 @@ def _split_poses(attained: ArrayLike | Sequence[ArrayLike]) -> list[Array]:
     """Attained cycles as one (n_cycles, 3) array per pose (a 2-D input is one pose)."""
     if isinstance(attained, np.ndarray):
         seq = [attained] if attained.ndim == 2 else list(attained)
-    else:
-        seq = list(attained)  # type: ignore[arg-type]
+    elif isinstance(attained, (list, tuple)):
+        seq = list(attained)
         if seq and np.ndim(seq[0]) == 1:
             seq = [seq]
+    else:
+        raise DataError(
+            "attained: expected an array of shape (n_cycles, 3) or (n_poses, n_cycles, 3), "
+            f"or a list of poses, got {type(attained).__name__}"
+        )
     out = []
     for k, pose in enumerate(seq):
-        arr = np.asarray(pose, dtype=float)
-        if arr.ndim != 2 or arr.shape[1] != 3:
-            raise DataError(
-                f"attained pose {k + 1}: expected shape (n_cycles, 3), got shape {arr.shape}"
-            )
-        out.append(arr)
+        out.append(as_float_array(pose, f"attained pose {k + 1}", ("n_cycles", 3), finite=False))
     if not out:
         raise DataError("attained: no poses given")
     return out
@@ -78,10 +79,11 @@ def check_cycles(
         Wrong shapes, poses with unequal numbers of cycles (naming the pose), too few cycles,
         non-finite values (naming pose and cycle).
     """
+    min_cycles = as_count(min_cycles, "min_cycles", 1)
     poses = _split_poses(attained)
     c = None
     if commanded is not None:
-        c = np.asarray(commanded, dtype=float)
+        c = as_float_array(commanded, "commanded", finite=False)
         if c.ndim == 1:
             c = c[None, :]
         if c.ndim != 2 or c.shape[1] != 3:
@@ -181,6 +183,8 @@ def pose_accuracy(commanded: ArrayLike, attained: ArrayLike | Sequence[ArrayLike
     -------
     PoseAccuracy
     """
+    if commanded is None:
+        raise DataError("commanded: expected positions of shape (3,) or (n_poses, 3), got None")
     c, a = check_cycles(commanded, attained, 1)
     mean = a.mean(axis=1)
     ap = mean - c
@@ -225,6 +229,8 @@ def distance_characteristics(
     -------
     DistanceCharacteristics
     """
+    commanded_1 = as_float_array(commanded_1, "commanded_1", finite=False)
+    commanded_2 = as_float_array(commanded_2, "commanded_2", finite=False)
     c1, a1 = check_cycles(commanded_1, attained_1, 2)
     c2, a2 = check_cycles(commanded_2, attained_2, 2)
     if c1.shape != c2.shape:

@@ -32,6 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
+from wirecal.evaluation._checks import as_axes, as_count, as_robot
 from wirecal.geometry import CircleFit, check_points, fit_circle
 from wirecal.kinematics import RobotModel, tcp_positions
 
@@ -76,15 +77,18 @@ def check_single_axis_sweep(
     Raises
     ------
     DataError
-        A row in which another axis changed (naming the row and the axes), the axis not
-        moving at all, or non-finite values.
+        Arguments of the wrong type, a row in which another axis changed (naming the row
+        and the axes), the axis not moving at all, or non-finite values.
     """
-    qa = robot.check_axes(q)
+    robot = as_robot(robot, "robot")
+    if not isinstance(label, str):
+        raise DataError(f"label: expected a text, got {type(label).__name__}")
+    axis = as_count(axis, f"{label}: axis")
+    if axis >= robot.n_axes:
+        raise DataError(f"{label}: axis {axis} is not an axis index of robot {robot.name!r}")
+    still_tol = _tolerance(still_tol, f"{label}: still_tol")
+    qa = as_axes(robot, q, f"{label}: axis values")
     names = robot.axis_names
-    bad = ~np.all(np.isfinite(qa), axis=1)
-    if bad.any():
-        row = int(np.flatnonzero(bad)[0])
-        raise DataError(f"{label}: row {row}: axis values are not finite: {qa[row].tolist()}")
     moved = np.abs(qa - qa[0]) > still_tol  # (n, n_axes)
     others = moved.copy()
     others[:, axis] = False
@@ -98,6 +102,15 @@ def check_single_axis_sweep(
     if np.ptp(qa[:, axis]) <= still_tol:
         raise DataError(f"{label}: axis {names[axis]} does not move")
     return qa
+
+
+def _tolerance(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise DataError(f"{name}: expected a number, got {type(value).__name__}")
+    v = float(value)
+    if not (0 <= v < np.inf):
+        raise DataError(f"{name}: expected a finite number >= 0, got {v}")
+    return v
 
 
 def _frame_from_axes(c1: CircleFit, c2: CircleFit, label: str) -> tuple[Array, float, float]:
@@ -162,11 +175,16 @@ def register_by_axes(
     Raises
     ------
     DataError
-        Bad shapes, a sweep row where another axis moved, fewer than 3 points, collinear
-        sweep points, parallel axes.
+        Arguments of the wrong type, bad shapes, non-finite values, a sweep row where
+        another axis moved, fewer than 3 points, collinear sweep points, parallel axes.
     ModelError
         A swept axis is not revolute.
     """
+    robot = as_robot(robot, "robot")
+    if not isinstance(axes, (tuple, list)) or len(axes) != 2:
+        raise DataError(f"axes: expected two axis indices, got {axes!r}")
+    axes = (as_count(axes[0], "axes[0]"), as_count(axes[1], "axes[1]"))
+    still_tol = _tolerance(still_tol, "still_tol")
     results = []
     for k, (q, pts) in enumerate(((q_sweep1, points1_in_meas), (q_sweep2, points2_in_meas))):
         axis = axes[k]

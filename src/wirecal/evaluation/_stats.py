@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.evaluation._checks import as_count, as_float_array
 
 Array = NDArray[np.float64]
 Pairs = Literal["consecutive", "all"]
@@ -66,16 +67,12 @@ def error_stats(errors: ArrayLike) -> ErrorStats:
     Raises
     ------
     DataError
-        Not 1-D, fewer than 2 values (the sample std needs two), or non-finite values.
+        Not numbers, not 1-D, fewer than 2 values (the sample std needs two), or
+        non-finite values.
     """
-    e = np.asarray(errors, dtype=float)
-    if e.ndim != 1:
-        raise DataError(f"errors: expected shape (n,), got shape {e.shape}")
+    e = as_float_array(errors, "errors", ("n",))
     if e.size < 2:
         raise DataError(f"errors: need at least 2 values for the sample std, got {e.size}")
-    if not np.all(np.isfinite(e)):
-        row = int(np.flatnonzero(~np.isfinite(e))[0])
-        raise DataError(f"errors: row {row} is not finite: {e[row]}")
     return ErrorStats(
         max=float(e.max()),
         mean=float(e.mean()),
@@ -87,11 +84,8 @@ def error_stats(errors: ArrayLike) -> ErrorStats:
 
 
 def _pair_points(model: ArrayLike, measured: ArrayLike) -> tuple[Array, Array]:
-    m = np.asarray(model, dtype=float)
-    p = np.asarray(measured, dtype=float)
-    for name, arr in (("model", m), ("measured", p)):
-        if arr.ndim != 2 or arr.shape[1] != 3:
-            raise DataError(f"{name}: expected shape (n_points, 3), got shape {arr.shape}")
+    m = as_float_array(model, "model", ("n_points", 3))
+    p = as_float_array(measured, "measured", ("n_points", 3))
     if m.shape != p.shape:
         raise DataError(f"model and measured must have the same shape, got {m.shape} and {p.shape}")
     return m, p
@@ -105,13 +99,20 @@ def position_errors(model: ArrayLike, measured: ArrayLike) -> Array:
 
 def pair_indices(n_points: int, pairs: Pairs = "consecutive") -> tuple[NDArray, NDArray]:
     """Index arrays (i, k) of the point pairs: ``(j, j + 1)`` or all ``i < k``."""
+    n_points = as_count(n_points, "n_points")
+    _check_pairs(pairs)
     if pairs == "consecutive":
         i = np.arange(n_points - 1)
         return i, i + 1
     if pairs == "all":
         i, k = np.triu_indices(n_points, k=1)
         return i, k
-    raise DataError(f"pairs must be 'consecutive' or 'all', got {pairs!r}")
+    return i, i  # unreachable: _check_pairs refused every other value
+
+
+def _check_pairs(pairs: object) -> None:
+    if not isinstance(pairs, str) or pairs not in ("consecutive", "all"):
+        raise DataError(f"pairs: expected 'consecutive' or 'all', got {pairs!r}")
 
 
 def distance_errors(model: ArrayLike, measured: ArrayLike, pairs: Pairs = "consecutive") -> Array:
@@ -123,6 +124,7 @@ def distance_errors(model: ArrayLike, measured: ArrayLike, pairs: Pairs = "conse
     measured : array_like, shape (n_points, 3) — measured positions, any frame [m]
     pairs : {"consecutive", "all"}
     """
+    _check_pairs(pairs)
     m, p = _pair_points(model, measured)
     i, k = pair_indices(m.shape[0], pairs)
     return np.linalg.norm(p[i] - p[k], axis=1) - np.linalg.norm(m[i] - m[k], axis=1)

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from wirecal._errors import DataError
+from wirecal.evaluation._checks import as_count, as_positive, as_robot
 from wirecal.kinematics import RobotModel, axis_jacobian, ik_numeric, tcp_positions
 
 Array = NDArray[np.float64]
@@ -104,8 +105,9 @@ class CycleProgram:
 
 def cycle_program(cube: IsoCube, n_cycles: int = 30) -> CycleProgram:
     """Repeat P1 … P5 of ``cube`` for ``n_cycles`` cycles (ISO 9283 §7.2: 30)."""
-    if n_cycles < 1:
-        raise DataError(f"n_cycles must be >= 1, got {n_cycles}")
+    if not isinstance(cube, IsoCube):
+        raise DataError(f"cube: expected an IsoCube (from iso_cube), got {type(cube).__name__}")
+    n_cycles = as_count(n_cycles, "n_cycles", 1)
     n = len(cube.names)
     return CycleProgram(
         np.tile(cube.q, (n_cycles, 1)),
@@ -216,10 +218,18 @@ def iso_cube(
     Raises
     ------
     DataError
-        Infinite axis limits, or no cube could be placed in the sampled workspace.
+        Arguments of the wrong type or range, infinite axis limits, or no cube could be
+        placed in the sampled workspace.
     """
-    if n_grid < 2:
-        raise DataError(f"n_grid must be >= 2 (the cube corners), got {n_grid}")
+    robot = as_robot(robot, "robot")
+    n_grid = as_count(n_grid, "n_grid (check points per edge, 2 = the corners)", 2)
+    n_samples = as_count(n_samples, "n_samples", 1)
+    n_centres = as_count(n_centres, "n_centres", 1)
+    n_starts = as_count(n_starts, "n_starts", 1)
+    n_refine = as_count(n_refine, "n_refine", 0)
+    tol = as_positive(tol, "tol")
+    if rng is not None and not isinstance(rng, np.random.Generator):
+        raise DataError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
     rng = np.random.default_rng() if rng is None else rng
     lim = robot.limits
     if not np.all(np.isfinite(lim)):

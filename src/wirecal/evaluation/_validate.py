@@ -13,8 +13,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from wirecal._errors import DataError
-from wirecal.evaluation._stats import ErrorStats, distance_errors, error_stats
+from wirecal._errors import DataError, ModelError
+from wirecal.evaluation._checks import (
+    as_axes,
+    as_flag,
+    as_float_array,
+    as_robot,
+    as_transform,
+)
+from wirecal.evaluation._stats import ErrorStats, _check_pairs, distance_errors, error_stats
 from wirecal.geometry import fit_rigid_transform
 from wirecal.kinematics import RobotModel, tcp_positions
 
@@ -33,6 +40,10 @@ class Validation:
         ``|L_measured − L_model|`` over the pairs.
     registration : str
         ``"given"`` (measured2base supplied) or ``"best-fit"`` (per model, rigid).
+    registration_text : str
+        The same in words, for the result (``"given frame"`` unless the caller said how the
+        frame was obtained; ``"best-fit rigid frame fitted with each robot on the
+        validation points"``).
     """
 
     position_before: Array
@@ -40,6 +51,7 @@ class Validation:
     distance_before: Array
     distance_after: Array
     registration: str
+    registration_text: str = ""
 
     def stats(self) -> dict[str, ErrorStats]:
         return {
@@ -52,7 +64,9 @@ class Validation:
     def as_block(self) -> dict:
         """Mapping for the JSON result (keys ending in ``_m`` are converted to mm there)."""
         return {
-            "registration": self.registration,
+            "registration": self.registration_text or self.registration,
+            "registration_method": self.registration,
+            "quantity": "position error",
             "per_pose_before_m": self.position_before,
             "per_pose_after_m": self.position_after,
             "distance_before_m": self.distance_before,
@@ -80,6 +94,7 @@ def validate(
     measured2base: ArrayLike | None = None,
     measured2base_before: ArrayLike | None = None,
     pairs: str = "consecutive",
+    registration: str | None = None,
 ) -> Validation:
     """Errors of ``nominal`` and ``calibrated`` at validation poses.
 
@@ -92,21 +107,60 @@ def validate(
         Measurement frame to base for the calibrated model (e.g. identified by the position
         model); when omitted each model is compared after its own best-fit rigid transform.
     measured2base_before : array_like, shape (4, 4), optional
-        The same for the nominal model (default: ``measured2base``).
+        The same for the nominal model (default: ``measured2base``); only with
+        ``measured2base``, so that before and after are registered the same way.
+    pairs : {"consecutive", "all"}
+        Point pairs of the distance errors.
+    registration : str, optional
+        How the given frames were obtained, in words (e.g. "frame fitted with each robot on
+        the calibration data"); stated in :meth:`Validation.as_block`.
+
+    Raises
+    ------
+    DataError
+        Arguments of the wrong type or shape, non-finite values, transforms that are not
+        rigid, ``measured2base_before`` without ``measured2base``.
+    ModelError
+        The two robots have different axes.
     """
-    qa = calibrated.check_axes(q)
-    pts = np.asarray(measured, dtype=float)
-    if pts.shape != (qa.shape[0], 3) or not np.all(np.isfinite(pts)):
-        raise DataError(
-            f"validation: expected {qa.shape[0]} finite measured points, got shape {pts.shape}"
+    nom, cal = as_robot(nominal, "nominal"), as_robot(calibrated, "calibrated")
+    if nom.axis_names != cal.axis_names:
+        raise ModelError(
+            f"nominal robot {nom.name!r} has axes {list(nom.axis_names)} but calibrated robot "
+            f"{cal.name!r} has {list(cal.axis_names)}"
         )
-    t_after = None if measured2base is None else np.asarray(measured2base, dtype=float)
-    t_before = t_after if measured2base_before is None else np.asarray(measured2base_before)
-    before = _position_errors(nominal, qa, pts, t_before)
-    after = _position_errors(calibrated, qa, pts, t_after)
-    d_before = np.abs(distance_errors(tcp_positions(nominal, qa), pts, pairs))
-    d_after = np.abs(distance_errors(tcp_positions(calibrated, qa), pts, pairs))
-    return Validation(before, after, d_before, d_after, "best-fit" if t_after is None else "given")
+    _check_pairs(pairs)
+    if registration is not None and not isinstance(registration, str):
+        raise DataError(f"registration: expected a text, got {type(registration).__name__}")
+    qa = as_axes(cal, q, "q")
+    pts = as_float_array(measured, "measured", ("n_poses", 3))
+    if pts.shape[0] != qa.shape[0]:
+        raise DataError(
+            f"measured: expected {qa.shape[0]} points (one per row of q), got {pts.shape[0]}"
+        )
+    if measured2base is None and measured2base_before is not None:
+        raise DataError(
+            "measured2base_before needs measured2base: before and after are registered the "
+            "same way (both given, or both best-fit)"
+        )
+    t_after = None if measured2base is None else as_transform(measured2base, "measured2base")
+    t_before = (
+        t_after
+        if measured2base_before is None
+        else as_transform(measured2base_before, "measured2base_before")
+    )
+    before = _position_errors(nom, qa, pts, t_before)
+    after = _position_errors(cal, qa, pts, t_after)
+    d_before = np.abs(distance_errors(tcp_positions(nom, qa), pts, pairs))
+    d_after = np.abs(distance_errors(tcp_positions(cal, qa), pts, pairs))
+    if t_after is None:
+        method, text = (
+            "best-fit",
+            "best-fit rigid frame fitted with each robot on the validation points",
+        )
+    else:
+        method, text = "given", registration or "given frame"
+    return Validation(before, after, d_before, d_after, method, text)
 
 
 def _rigid_basis(points: Array) -> Array:
@@ -136,13 +190,22 @@ def predicted_rms_error(
         Expected error *after* the best-fit rigid transform (for models that cannot see the
         measurement frame): the rigid-motion part of the error field is projected out,
         ``E|P J δx|² = tr(P J C Jᵀ P)``.
+
+    Raises
+    ------
+    DataError
+        Arguments that are not finite numbers of matching shapes.
     """
-    jp = np.asarray(jacobian, dtype=float)
-    n = jp.shape[0]
+    jp = as_float_array(jacobian, "jacobian", ("n_poses", 3, "r"))
+    n, r = jp.shape[0], jp.shape[2]
+    cov = as_float_array(covariance, "covariance", (r, r))
+    pts = as_float_array(points, "points", (n, 3))
+    if n == 0:
+        raise DataError("jacobian: no poses")
     j = jp.reshape(3 * n, -1)
-    if registered:
-        g = _rigid_basis(np.asarray(points, dtype=float))
+    if as_flag(registered, "registered"):
+        g = _rigid_basis(pts)
         q, _ = np.linalg.qr(g)
         j = j - q @ (q.T @ j)
-    total = np.einsum("ip,pq,iq->", j, np.asarray(covariance, dtype=float), j)
+    total = np.einsum("ip,pq,iq->", j, cov, j)
     return float(np.sqrt(max(total, 0.0) / n))

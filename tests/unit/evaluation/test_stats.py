@@ -90,7 +90,7 @@ def test_pair_indices_enumerate_the_pairs():
 
 
 def test_unknown_pairs_option_is_rejected():
-    with pytest.raises(DataError, match="pairs must be 'consecutive' or 'all', got 'some'"):
+    with pytest.raises(DataError, match="pairs: expected 'consecutive' or 'all', got 'some'"):
         pair_indices(3, "some")  # type: ignore[arg-type]
 
 
@@ -105,7 +105,7 @@ def test_error_stats_reject_two_dimensional_input():
 
 
 def test_error_stats_name_a_non_finite_row():
-    with pytest.raises(DataError, match="errors: row 1 is not finite"):
+    with pytest.raises(DataError, match=r"errors\[1\] is not finite"):
         error_stats([1.0, np.nan, 2.0])
 
 
