@@ -1,11 +1,15 @@
 """Locate: wire readings to points, batched over rows (DESIGN.md §4 "Locate").
 
-Per row: a closed-form trilateration that ignores the pulleys (r = 0) gives the start, on
-the side of the rig's xy-plane the rig declares; then a batched Levenberg–Marquardt on the
-full pulley model, with one 3×3 solve per row and iteration (vectorised over rows). Rows
-with fewer than three readings are reported, not guessed; with more than three the solve is
-least squares (S14). Readings no point can produce are errors naming the row and the wire;
-a row whose solve does not converge is flagged and its point left NaN.
+Per row: a closed-form trilateration that ignores the pulleys (r = 0), corrected twice for
+the pulley wrap, gives a start on the side of the rig's xy-plane the rig declares, and its
+mirror image across that plane a second start. A batched Levenberg–Marquardt on the full
+pulley model runs from both (one 3×3 solve per row, start and iteration, vectorised; rows
+leave the batch as they converge). The solution kept is the best converged one on the
+declared side; a row whose solves converged only on the other side is tried once more from
+the reflections of those solutions. Rows with fewer than three readings are reported, not
+guessed; with more than three the solve is least squares (S14). Readings no point can
+produce are errors naming the row and the wire; a row that cannot be located keeps a NaN
+point, a status and a sentence saying why (:attr:`LocateResult.reason`).
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from numbers import Integral, Real
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,6 +30,13 @@ Array = NDArray[np.float64]
 
 #: Status values of :attr:`LocateResult.status`.
 STATUSES = ("ok", "too_few_readings", "not_converged", "off_side")
+
+#: Distance from the rig's xy-plane [m] within which a solution counts as on either side:
+#: there the two mirror solutions coincide to within the precision of the solve.
+SIDE_TOLERANCE = 1e-9
+
+# Damping beyond which a row's LM is stuck (no step lowers the cost any more).
+_STUCK_DAMPING = 1e10
 
 
 @dataclass(frozen=True)
@@ -40,8 +52,10 @@ class LocateResult:
     dilution : ndarray, shape (n_rows,) — √tr((JᵀJ)⁻¹): position error [m] per metre of
         reading noise (like a GPS PDOP)
     n_readings : ndarray of int, shape (n_rows,)
-    iterations : ndarray of int, shape (n_rows,)
+    iterations : ndarray of int, shape (n_rows,) — LM iterations of the solve kept
     status : ndarray of str, shape (n_rows,) — one of :data:`STATUSES`
+    reason : ndarray of str, shape (n_rows,) — empty where ok, else one sentence saying why
+        the row has no point
     """
 
     points: Array
@@ -52,6 +66,7 @@ class LocateResult:
     n_readings: NDArray[np.int_]
     iterations: NDArray[np.int_]
     status: NDArray[np.str_]
+    reason: NDArray[np.str_]
 
     @property
     def ok(self) -> NDArray[np.bool_]:
@@ -62,6 +77,36 @@ class LocateResult:
 def _label(rows: Sequence[object] | None, i: int, source: str = "") -> str:
     row = f"row {rows[i] if rows is not None else i}"
     return f"{source}: {row}" if source else row
+
+
+def _as_readings(rig: object, readings: ArrayLike) -> Array:
+    if not isinstance(rig, WireRig):
+        raise DataError(f"rig: expected a WireRig, got {type(rig).__name__}")
+    try:
+        x = np.asarray(readings)
+    except (ValueError, TypeError) as exc:  # ragged nested lists
+        raise DataError(f"readings: expected an array of numbers [m] ({exc})") from None
+    if x.dtype == bool or not (
+        np.issubdtype(x.dtype, np.floating) or np.issubdtype(x.dtype, np.integer)
+    ):
+        raise DataError(f"readings: expected numbers [m], got an array of {x.dtype}")
+    return x.astype(float)
+
+
+def _check_options(n: int, rows, source, max_iterations, xtol) -> None:
+    if rows is not None:
+        if isinstance(rows, str | bytes) or not hasattr(rows, "__len__"):
+            raise DataError(f"rows: expected a sequence of {n} row labels, got {rows!r}")
+        if len(rows) != n:
+            raise DataError(f"rows: expected {n} row labels (one per reading row), got {len(rows)}")
+    if not isinstance(source, str):
+        raise DataError(f"source: expected a file name (str), got {type(source).__name__}")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, Integral):
+        raise DataError(f"max_iterations: expected an integer, got {max_iterations!r}")
+    if max_iterations < 1:
+        raise DataError(f"max_iterations: expected >= 1, got {max_iterations}")
+    if isinstance(xtol, bool) or not isinstance(xtol, Real) or not (0 < xtol < math.inf):
+        raise DataError(f"xtol: expected a positive finite number [m], got {xtol!r}")
 
 
 def _check_readings(rig: WireRig, x: Array, rows: Sequence[object] | None, source: str) -> Array:
@@ -97,15 +142,16 @@ def _check_readings(rig: WireRig, x: Array, rows: Sequence[object] | None, sourc
     # so two readings can differ by at most the anchor distance plus that slack.
     gap = np.linalg.norm(anchors[:, None] - anchors[None], axis=-1)
     slack = (2 * np.pi + 1) * radii
-    diff = raw[:, :, None] - raw[:, None, :]
-    far = diff > gap[None] + slack[None, :, None] + 1e-9
-    if np.any(far):
-        i, k, j = (int(v[0]) for v in np.nonzero(far))
-        raise DataError(
-            f"{_label(rows, i, source)}: readings of wires {names[k]!r} and {names[j]!r} differ by "
-            f"{diff[i, k, j] * 1e3:.3f} mm but their anchors are {gap[k, j] * 1e3:.3f} mm apart:"
-            " no point can produce them"
-        )
+    for k in range(rig.n_wires):  # loop over wires (a handful), not rows
+        diff = raw[:, k, None] - raw
+        far = diff > gap[k] + slack[k] + 1e-9
+        if np.any(far):
+            i, j = (int(v[0]) for v in np.nonzero(far))
+            raise DataError(
+                f"{_label(rows, i, source)}: readings of wires {names[k]!r} and {names[j]!r} "
+                f"differ by {diff[i, j] * 1e3:.3f} mm but their anchors are "
+                f"{gap[k, j] * 1e3:.3f} mm apart: no point can produce them"
+            )
     return raw
 
 
@@ -138,6 +184,109 @@ def _trilaterate(anchors: Array, raw: Array, side: int) -> Array:
     return x + c
 
 
+def _start(rig: WireRig, pat: NDArray[np.bool_], raw: Array) -> Array:
+    """Closed-form start for rows reading the wires ``pat``, corrected for the pulley wrap:
+    the wrap's excess over the straight distance at the current start is taken off the
+    reading and the trilateration repeated (two passes)."""
+    anchors, axes, radii, _, _ = rig.arrays()
+    a, u, r = anchors[pat], axes[pat], radii[pat]
+    x = _trilaterate(a, raw, rig.side)
+    if not np.any(r > 0):
+        return x
+    zeros, ones = np.zeros(a.shape[0]), np.ones(a.shape[0])
+    for _ in range(2):
+        ev = evaluate_wires(x, a, u, r, zeros, ones)
+        excess = ev.raw - np.linalg.norm(x[:, None] - a[None], axis=-1)
+        x = _trilaterate(a, np.maximum(raw - excess, 0.0), rig.side)
+    return x
+
+
+def _solve(rig, p0, meas, mask, max_iterations, xtol):
+    """Batched LM on the pulley model from the starts ``p0`` (m, 3) [rig frame].
+
+    Returns the points, costs (sum of squared residuals), Jacobians (m, k, 3), a converged
+    flag and the iterations, per start. A start has converged when its undamped Gauss–Newton
+    step is below ``xtol`` (relative to 1 + |p|).
+    """
+    anchors, axes, radii, offsets, scales = rig.arrays()
+    m = p0.shape[0]
+    p = p0.copy()
+
+    def evaluate(points, sel):
+        ev = evaluate_wires(points, anchors, axes, radii, offsets, scales)
+        res = (ev.reading - meas[sel]) * mask[sel]
+        return res, scales[None, :, None] * ev.direction * mask[sel][..., None]
+
+    res, jac = evaluate(p, np.arange(m))
+    cost = np.sum(res**2, axis=1)
+    damping = np.full(m, 1e-6)
+    converged = np.zeros(m, dtype=bool)
+    iterations = np.zeros(m, dtype=int)
+    live = np.arange(m)
+    eye = np.eye(3)
+    for _ in range(max_iterations + 1):
+        if live.size == 0:
+            break
+        jl, rl = jac[live], res[live]
+        h = np.einsum("nki,nkj->nij", jl, jl)
+        g = np.einsum("nki,nk->ni", jl, rl)
+        diag = np.einsum("nii->ni", h)[..., None] * eye + 1e-30 * eye
+        gn = np.linalg.solve(h + 1e-14 * diag, -g[..., None])[..., 0]
+        scale = 1.0 + np.linalg.norm(p[live], axis=1)
+        done = np.linalg.norm(gn, axis=1) <= xtol * scale
+        if np.any(done):  # converged: polish with that last Gauss–Newton step if it helps
+            fin = live[done]
+            trial = p[fin] + gn[done]
+            res_t, jac_t = evaluate(trial, fin)
+            cost_t = np.sum(res_t**2, axis=1)
+            better = cost_t < cost[fin]
+            b = fin[better]
+            p[b], res[b] = trial[better], res_t[better]
+            jac[b], cost[b] = jac_t[better], cost_t[better]
+            converged[fin] = True
+        stuck = damping[live] > _STUCK_DAMPING
+        keep = ~done & ~stuck & (iterations[live] < max_iterations)
+        live, h, g, diag = live[keep], h[keep], g[keep], diag[keep]
+        if live.size == 0:
+            break
+        step = np.linalg.solve(h + damping[live, None, None] * diag, -g[..., None])[..., 0]
+        trial = p[live] + step
+        res_t, jac_t = evaluate(trial, live)
+        cost_t = np.sum(res_t**2, axis=1)
+        accept = cost_t < cost[live]
+        acc = live[accept]
+        p[acc], res[acc], jac[acc], cost[acc] = (
+            trial[accept],
+            res_t[accept],
+            jac_t[accept],
+            cost_t[accept],
+        )
+        damping[live] = np.where(
+            accept, np.maximum(damping[live] / 3.0, 1e-12), damping[live] * 4.0
+        )
+        iterations[live] += 1
+    return p, cost, jac, converged, iterations
+
+
+def _reasons(status, count, z, residual, side, max_iterations) -> NDArray[np.str_]:
+    declared = "+z" if side > 0 else "-z"
+    out = np.full(status.shape, "", dtype=object)
+    for i in np.flatnonzero(status != "ok"):  # rows that could not be located only
+        if status[i] == "too_few_readings":
+            out[i] = f"{count[i]} reading(s); at least 3 are needed to locate a point"
+        elif status[i] == "off_side":
+            out[i] = (
+                "the readings fit only points on the other side of the rig's xy-plane "
+                f"(z = {z[i] * 1e3:.3f} mm in the rig frame); the rig declares side {declared}"
+            )
+        else:
+            out[i] = (
+                f"the solve did not converge in {max_iterations} iterations from the "
+                f"closed-form start or its mirror (residual {residual[i] * 1e3:.4g} mm)"
+            )
+    return out.astype(str)
+
+
 def locate(
     rig: WireRig,
     readings: ArrayLike,
@@ -156,8 +305,8 @@ def locate(
     rows : sequence, optional — row labels used in error messages (e.g. CSV line numbers);
         default the row index
     source : str, optional — file name put in front of error messages
-    max_iterations : int — LM iterations per row
-    xtol : float — convergence when the step is below ``xtol`` [m]
+    max_iterations : int — LM iterations per row and start
+    xtol : float — convergence when the Gauss–Newton step is below ``xtol`` (1 + |p|) [m]
 
     Returns
     -------
@@ -167,17 +316,19 @@ def locate(
     ------
     DataError
         Readings no point can produce (below the offset, outside the range, infinite,
-        differing by more than the anchor distance), or a row whose wires have collinear
-        anchors; the message names the row and the wire(s).
+        differing by more than the anchor distance), a row whose wires have collinear
+        anchors (the message names the row and the wire(s)), or arguments of the wrong
+        type or value.
     """
+    x = _as_readings(rig, readings)
     if rig.n_wires < 3:
         raise DataError(
             f"rig {rig.name!r} has {rig.n_wires} wire(s); locating points needs at least 3"
         )
-    x = np.asarray(readings, dtype=float)
     raw = _check_readings(rig, x, rows, source)
     n, k = x.shape
-    anchors, axes, radii, offsets, scales = rig.arrays()
+    _check_options(n, rows, source, max_iterations, xtol)
+    anchors = rig.arrays()[0]
     measured = np.isfinite(x)
     count = measured.sum(axis=1)
     active = count >= 3
@@ -194,70 +345,68 @@ def locate(
                 f"{_label(rows, i, source)}: wires {wires} have collinear anchors; "
                 "a point cannot be located from them"
             )
-        start[sel] = _trilaterate(sub, raw[np.ix_(sel, pat)], rig.side)
+        start[sel] = _start(rig, pat, raw[np.ix_(sel, pat)])
 
     idx = np.flatnonzero(active)
-    p = start[idx]
+    na = idx.size
     meas = np.where(measured[idx], x[idx], 0.0)
     mask = measured[idx].astype(float)
-
-    def evaluate(points: Array) -> tuple[Array, Array]:
-        ev = evaluate_wires(points, anchors, axes, radii, offsets, scales)
-        res = (ev.reading - meas) * mask
-        jac = scales[None, :, None] * ev.direction * mask[..., None]
-        return res, jac
-
-    res, jac = evaluate(p)
-    cost = np.sum(res**2, axis=1)
-    damping = np.full(idx.size, 1e-6)
-    done = np.zeros(idx.size, dtype=bool)
-    iterations = np.zeros(idx.size, dtype=int)
-    for _ in range(max_iterations):
-        if np.all(done):
-            break
-        h = np.einsum("nki,nkj->nij", jac, jac)
-        g = np.einsum("nki,nk->ni", jac, res)
-        diag = np.einsum("nii->ni", h) + 1e-12
-        lhs = h + damping[:, None, None] * np.einsum("ni,ij->nij", diag, np.eye(3))
-        step = -np.linalg.solve(lhs, g[..., None])[..., 0]
-        step[done] = 0.0
-        trial = p + step
-        res_t, jac_t = evaluate(trial)
-        cost_t = np.sum(res_t**2, axis=1)
-        accept = (cost_t <= cost) & ~done
-        p[accept], res[accept], jac[accept], cost[accept] = (
-            trial[accept],
-            res_t[accept],
-            jac_t[accept],
-            cost_t[accept],
+    mirror = np.array([1.0, 1.0, -1.0])
+    # round 1: the closed-form start and its mirror, every active row
+    p0 = np.vstack([start[idx], start[idx] * mirror])
+    owner = np.concatenate([np.arange(na), np.arange(na)])
+    p, cost, jac, conv, its = _solve(rig, p0, meas[owner], mask[owner], max_iterations, xtol)
+    on_side = conv & (p[:, 2] * rig.side >= -SIDE_TOLERANCE)
+    # round 2: rows with converged solutions on the wrong side only, from their reflections
+    found = np.zeros(na, dtype=bool)
+    np.logical_or.at(found, owner[on_side], True)
+    retry = conv & ~on_side & ~found[owner]
+    if np.any(retry):
+        o2 = owner[retry]
+        p2, c2, j2, v2, i2 = _solve(
+            rig, p[retry] * mirror, meas[o2], mask[o2], max_iterations, xtol
         )
-        damping = np.where(accept, np.maximum(damping / 3.0, 1e-12), damping * 4.0)
-        iterations += ~done
-        small = np.linalg.norm(step, axis=1) <= xtol * (1.0 + np.linalg.norm(p, axis=1))
-        done |= small & (damping < 1e6)
-    converged = done
+        p, cost, jac, conv, its = (
+            np.vstack([p, p2]),
+            np.concatenate([cost, c2]),
+            np.concatenate([jac, j2]),
+            np.concatenate([conv, v2]),
+            np.concatenate([its, i2]),
+        )
+        owner = np.concatenate([owner, o2])
+        on_side = np.concatenate([on_side, v2 & (p2[:, 2] * rig.side >= -SIDE_TOLERANCE)])
+
+    # per row the best start: converged on the declared side, then converged, then any; ties
+    # (mirror-symmetric rigs, exact data) go to the earlier start, the closed form
+    rank = np.where(on_side, 0, np.where(conv, 1, 2))
+    order = np.lexsort((np.arange(owner.size), cost, rank, owner))
+    first = np.ones(order.size, dtype=bool)
+    first[1:] = owner[order][1:] != owner[order][:-1]
+    best = order[first]  # one per active row, in row order
+    p_b, rank_b = p[best], rank[best]
 
     residual = np.full(n, np.nan)
     condition = np.full(n, np.nan)
     dilution = np.full(n, np.nan)
-    residual[idx] = np.sqrt(cost / count[idx])
-    sv = np.linalg.svd(jac, compute_uv=False)
+    residual[idx] = np.sqrt(cost[best] / count[idx])
+    sv = np.linalg.svd(jac[best], compute_uv=False)
     with np.errstate(divide="ignore"):
         condition[idx] = sv[:, 0] / sv[:, -1]
         dilution[idx] = np.sqrt(np.sum(1.0 / sv**2, axis=1))
     status = np.full(n, "too_few_readings", dtype="<U16")
-    st = np.where(converged, "ok", "not_converged")
-    st = np.where(converged & (p[:, 2] * rig.side < 0), "off_side", st)
-    status[idx] = st
+    status[idx] = np.array(["ok", "off_side", "not_converged"])[rank_b]
+    z = np.full(n, np.nan)
+    z[idx] = p_b[:, 2]
     in_rig = np.full((n, 3), np.nan)
-    ok_rows = idx[st == "ok"]
-    in_rig[ok_rows] = p[st == "ok"]
+    ok_rows = idx[rank_b == 0]
+    in_rig[ok_rows] = p_b[rank_b == 0]
     points = np.full((n, 3), np.nan)
     if ok_rows.size:
         points[ok_rows] = rig.to_base(in_rig[ok_rows])
     it = np.zeros(n, dtype=int)
-    it[idx] = iterations
-    return LocateResult(points, in_rig, residual, condition, dilution, count, it, status)
+    it[idx] = its[best]
+    reason = _reasons(status, count, z, residual, rig.side, max_iterations)
+    return LocateResult(points, in_rig, residual, condition, dilution, count, it, status, reason)
 
 
 def point_covariance(

@@ -182,3 +182,81 @@ def test_single_wire_rig_cannot_locate_and_shapes_are_checked():
 def test_point_covariance_rejects_bad_sigma():
     with pytest.raises(DataError, match=r"sigma: expected positive finite values"):
         point_covariance(rig_3wire(1.0, R), np.array([[0.0, 0.0, 1.0]]), 0.0)
+
+
+# --- issue 13.5: every reachable point on the declared side, and why not where not --------
+
+
+def _reachable_se4300_points(rig, n: int, seed: int) -> np.ndarray:
+    """TCP positions of the SE4300 at random axis values within its limits that ``rig`` can
+    measure (rig_measurable: no pulley contains them, readings 50 mm inside the stroke, at
+    least 100 mm on the declared side) [m, base frame]."""
+    from wirecal.io import load_robot
+    from wirecal.kinematics import tcp_positions
+    from wirecal.measurement import rig_measurable
+    from wirecal.simulation import random_poses
+
+    robot = load_robot("se4300")
+    p = tcp_positions(robot, random_poses(robot, 2 * n, np.random.default_rng(seed)))
+    p = p[rig_measurable(rig, p)]
+    assert len(p) >= n
+    return p[:n]
+
+
+@pytest.mark.parametrize("name", ["paper-3wire", "paper-multiplexed"])
+def test_every_reachable_point_is_located_on_the_declared_side(name):
+    from wirecal.io import load_rig
+
+    rig = load_rig(name)
+    points = _reachable_se4300_points(rig, 20_000, seed=13)
+    result = locate(rig, rig_readings(rig, points))
+    assert np.all(result.status == "ok"), dict(
+        zip(*np.unique(result.status, return_counts=True), strict=True)
+    )
+    assert np.all(result.reason == "")
+    assert np.all(result.points_in_rig[:, 2] * rig.side > 0)
+    err = np.linalg.norm(result.points - points, axis=1)
+    assert err.max() < 1e-9  # m
+
+
+def test_rows_that_cannot_be_located_say_why():
+    rig = rig_3wire(1.0, R, rig2base=PLACEMENT)
+    readings = rig_readings(rig, _workspace_grid()[:2])
+    readings[1, 0] = np.nan
+    result = locate(rig, readings, max_iterations=1)
+    assert result.status.tolist() == ["not_converged", "too_few_readings"]
+    assert result.reason[0].startswith("the solve did not converge in 1 iterations")
+    assert result.reason[1] == "2 reading(s); at least 3 are needed to locate a point"
+    # the same readings on a rig that declares the other side of a non-mirror-symmetric
+    # rig (a 4th wire above the plane): only points on the +z side fit them
+    anchors = [[-1.0, 0.0, 0.0], [0.5, -0.9, 0.0], [0.5, 0.9, 0.0], [0.0, 0.0, 0.3]]
+    axes = [[-1.0, 0.0, 0.0], [0.5, -0.9, 0.0], [0.5, 0.9, 0.0], [1.0, 0.0, 0.0]]
+    up = rig_nwire(anchors, axes, R, side="+z")
+    down = rig_nwire(anchors, axes, R, side="-z")
+    q = np.array([[0.2, 0.1, 0.8]])
+    off = locate(down, rig_readings(up, q))
+    assert off.status.tolist() == ["off_side"]
+    assert np.all(np.isnan(off.points))
+    assert off.reason[0].startswith("the readings fit only points on the other side")
+    assert "z = 800.000 mm" in off.reason[0] and "declares side -z" in off.reason[0]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"rig": "paper-3wire"}, r"rig: expected a WireRig, got str"),
+        ({"readings": [["a", "b", "c"]]}, r"readings: expected numbers \[m\]"),
+        ({"readings": [[True, False, True]]}, r"readings: expected numbers \[m\]"),
+        ({"max_iterations": 2.5}, r"max_iterations: expected an integer"),
+        ({"max_iterations": 0}, r"max_iterations: expected >= 1"),
+        ({"xtol": float("nan")}, r"xtol: expected a positive finite number"),
+        ({"xtol": "1e-9"}, r"xtol: expected a positive finite number"),
+        ({"rows": [1, 2, 3]}, r"rows: expected 1 row labels"),
+        ({"source": 5}, r"source: expected a file name"),
+    ],
+)
+def test_bad_arguments_are_wirecal_errors(kwargs, message):
+    rig = rig_3wire(1.0, R)
+    args = {"rig": rig, "readings": rig_readings(rig, np.array([[0.2, 0.3, 0.9]]))} | kwargs
+    with pytest.raises(DataError, match=message):
+        locate(args.pop("rig"), args.pop("readings"), **args)
