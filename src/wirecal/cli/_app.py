@@ -1,10 +1,19 @@
-"""The typer application object, command discovery and the error boundary."""
+"""The typer application object, command discovery and the error boundary.
+
+Also what every command shares at the top level: ``--version``; boolean options shown as
+flags in ``--help`` (``--tracker``, not ``--tracker <bool>``); SIGTERM ending the run like
+Ctrl-C does (temporary files removed, nothing half-written).
+"""
 
 from __future__ import annotations
 
 import importlib
 import pkgutil
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import typer
 
@@ -20,6 +29,30 @@ app = typer.Typer(
 
 #: Exit code for a user mistake (bad file, bad argument).
 EXIT_USAGE = 2
+#: Exit code of a run ended by SIGTERM (128 + signal number, as a shell reports it).
+EXIT_TERMINATED = 128 + int(signal.SIGTERM)
+
+
+class Terminated(BaseException):
+    """Raised in the main thread on SIGTERM; unwinds like KeyboardInterrupt so that atomic
+    writers remove their temporary files."""
+
+
+def _version(value: bool) -> None:
+    if value:
+        from wirecal import __version__
+
+        typer.echo(f"wirecal {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _top(
+    version: bool = typer.Option(
+        False, "--version", help="Print the version and exit.", is_eager=True, callback=_version
+    ),
+) -> None:
+    del version
 
 
 def _load_commands() -> None:
@@ -30,18 +63,62 @@ def _load_commands() -> None:
             importlib.import_module(f"wirecal.cli.{info.name}")
 
 
+def _flags_as_flags(command) -> None:
+    """Boolean flags show no value type in ``--help`` (typer prints ``<bool>`` otherwise)."""
+
+    stack = [command]
+    while stack:
+        cmd = stack.pop()
+        stack.extend(getattr(cmd, "commands", {}).values())
+        params = list(cmd.params)
+        ctx = typer.Context(cmd)
+        helper = cmd.get_help_option(ctx) if hasattr(cmd, "get_help_option") else None
+        if helper is not None:
+            params.append(helper)
+        for p in params:
+            if getattr(p, "is_flag", False) and not getattr(p, "count", False):
+                p.metavar = ""
+
+
+def build_command():
+    """The click command of the app, every command loaded and flags shown as flags."""
+    _load_commands()
+    command = typer.main.get_command(app)
+    _flags_as_flags(command)
+    return command
+
+
 def fail(message: str) -> typer.Exit:
     """Print a one-line error on stderr and return the exit to raise."""
     typer.echo(f"error: {message}", err=True)
     return typer.Exit(EXIT_USAGE)
 
 
+def _on_sigterm(signum, frame) -> None:
+    del signum, frame
+    raise Terminated()
+
+
+@contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    """While the command runs, SIGTERM raises :class:`Terminated` (main thread only)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Console entry point: run the app, turning :class:`WirecalError` into exit code 2."""
-    _load_commands()
+    command = build_command()
     try:
-        # standalone_mode=False hands typer.Exit codes back as the return value
-        rv = app(args=argv, standalone_mode=False)
+        with _sigterm_unwinds():
+            # standalone_mode=False hands typer.Exit codes back as the return value
+            rv = command.main(args=argv, prog_name="wirecal", standalone_mode=False)
     except WirecalError as exc:
         typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
         return EXIT_USAGE
@@ -53,6 +130,9 @@ def main(argv: list[str] | None = None) -> int:
     except typer.Abort:
         typer.echo("aborted", err=True)
         return 1
+    except Terminated:
+        typer.echo("terminated (SIGTERM); no output file was left half-written", err=True)
+        return EXIT_TERMINATED
     except Exception as exc:
         # Usage errors of the click that typer bundles (typer._click): recognised by their
         # interface, since that copy is not the public click package.

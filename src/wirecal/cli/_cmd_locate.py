@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 from typing import Annotated
 
@@ -20,8 +21,8 @@ from wirecal.cli._common import (
     check_decimal,
     column_mapping,
     console,
-    out_path,
 )
+from wirecal.cli._outputs import check_outputs
 
 _SPECIAL = ("x", "y", "z", "point", "split")
 
@@ -68,7 +69,8 @@ def locate(
     """Locate the TCP point of every pose of DATA from its wire readings.
 
     Rows with the same point id are averaged first (a multiplexed rig reads its routings on
-    separate visits). Writes the axes, x, y, z and residual (mm), status and point id.
+    separate visits). Writes the axes, x, y, z and residual (mm), status, the reason a
+    point could not be located (empty when located) and the point id.
     """
     from wirecal.io import atomic_write_text, load_rig, load_robot, read_measurements
     from wirecal.measurement import locate as locate_points
@@ -76,7 +78,9 @@ def locate(
     if frame not in ("rig", "base"):
         raise DataError(f"--frame: expected 'rig' or 'base', got {frame!r}")
     check_decimal(decimal)
-    out_path(output, "-o")
+    check_outputs(
+        {"-o": output}, {"RIG": rig, "DATA": data, "--robot": robot, "--columns": columns}
+    )
     the_rig = load_rig(rig)
     if the_rig.n_wires < 3:
         raise DataError(
@@ -110,19 +114,22 @@ def locate(
         else np.ones(merged.n_axes, dtype=bool)
     )
     q_out = merged.q / np.where(revolute, np.pi / 180.0, 1e-3)
-    header = [*merged.axis_names, "x", "y", "z", "residual", "status", "point"]
+    header = [*merged.axis_names, "x", "y", "z", "residual", "status", "reason", "point"]
     cols = [_fmt(c) for c in q_out.T]
     cols += [_fmt(c) for c in (pts * 1e3).T]
     cols.append(_fmt(res.residual * 1e3))
     cols.append(res.status.tolist())
+    cols.append(res.reason.tolist())
     cols.append([str(v) for v in merged.point_ids.tolist()])
     if np.any(merged.split != ""):
         header.append("split")
         cols.append(merged.split.tolist())
-    lines = [f"# length_unit: mm, angle_unit: deg, frame: {frame} ({the_rig.name})"]
-    lines.append(",".join(header))
-    lines += [",".join(row) for row in zip(*cols, strict=True)]
-    atomic_write_text(output, "\n".join(lines) + "\n")
+    text = io.StringIO()
+    text.write(f"# length_unit: mm, angle_unit: deg, frame: {frame} ({the_rig.name})\n")
+    writer = csv.writer(text, lineterminator="\n")
+    writer.writerow(header)
+    writer.writerows(zip(*cols, strict=True))
+    atomic_write_text(output, text.getvalue())
 
     ok = res.ok
     console.print(
@@ -134,7 +141,12 @@ def locate(
             f"residual max {np.nanmax(res.residual[ok]) * 1e3:.4f} mm, "
             f"dilution max {np.nanmax(res.dilution[ok]):.2f} mm/mm"
         )
+    failed = np.flatnonzero(~ok)
     for status in ("too_few_readings", "not_converged", "off_side"):
         n = int(np.sum(res.status == status))
         if n:
-            console.print(f"{n} point(s) {status.replace('_', ' ')} (status column)")
+            console.print(f"{n} point(s) {status.replace('_', ' ')} (status and reason columns)")
+    for i in failed[:5]:
+        console.print(f"  point {merged.point_ids[i]} (line {merged.rows[i]}): {res.reason[i]}")
+    if failed.size > 5:
+        console.print(f"  … and {failed.size - 5} more")

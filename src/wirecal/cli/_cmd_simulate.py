@@ -7,6 +7,8 @@ on it exactly as on measured files; the truth goes to its own YAML file(s).
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +16,15 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, dataset_of, out_path
+from wirecal.cli._checks import check_count, check_number, check_seed
+from wirecal.cli._common import console, dataset_of
+from wirecal.cli._outputs import check_outputs
+
+#: Largest number of poses (-n, --validation) and of readings per pose (--repeats).
+MAX_POSES = 1_000_000
+MAX_REPEATS = 1_000
+#: Largest number of rows a simulated file may have (poses × repeats).
+MAX_ROWS = 5_000_000
 
 
 def parse_errors(spec: str) -> tuple[float, float]:
@@ -31,8 +41,8 @@ def parse_errors(spec: str) -> tuple[float, float]:
             values[key] = float(value)
         except ValueError:
             raise DataError(f"--errors: {key}: expected a number, got {value!r}") from None
-        if not values[key] >= 0:
-            raise DataError(f"--errors: {key}: expected σ >= 0, got {value}")
+        if not (values[key] >= 0 and math.isfinite(values[key])):
+            raise DataError(f"--errors: {key}: expected a finite σ >= 0, got {value.strip()}")
     return (values["length"] or 0.0) * 1e-3, np.deg2rad(values["angle"] or 0.0)
 
 
@@ -46,7 +56,27 @@ def parse_pose6(spec: str, option: str) -> tuple[float, ...]:
         ) from None
     if len(v) != 6:
         raise DataError(f"{option}: expected 6 numbers x,y,z,rx,ry,rz (mm, deg), got {len(v)}")
+    if not all(math.isfinite(x) for x in v):
+        raise DataError(
+            f"{option}: expected 6 finite numbers x,y,z,rx,ry,rz (mm, deg), got {spec!r}"
+        )
     return (*(x * 1e-3 for x in v[:3]), *np.deg2rad(v[3:]))
+
+
+def _new_ids(existing: np.ndarray, n: int) -> np.ndarray:
+    """``n`` point ids that none of ``existing`` has: the next integers after the largest
+    for integer ids, else ``V1``, ``V2`` …"""
+    if existing.size == 0 or np.issubdtype(existing.dtype, np.integer):
+        start = int(existing.max()) + 1 if existing.size else 0
+        return np.arange(start, start + n)
+    taken = {str(v) for v in existing.tolist()}
+    out: list[str] = []
+    k = 0
+    while len(out) < n:
+        k += 1
+        if f"V{k}" not in taken:
+            out.append(f"V{k}")
+    return np.array(out)
 
 
 @app.command()
@@ -65,9 +95,16 @@ def simulate(
         help="draw the true robot: 'length=<σ mm>,angle=<σ deg>' on every DH parameter, "
         "or 'paper' (the SE4300 of the paper's Table 2); default length=0.5,angle=0.05",
     ),
-    poses: Path | None = typer.Option(None, "--poses", help="CSV of axis values [deg]"),
+    poses: Path | None = typer.Option(
+        None,
+        "--poses",
+        help="CSV of axis values (e.g. from plan or cube): one simulated visit per row, keeping "
+        "its point ids and split",
+    ),
     n: int = typer.Option(50, "-n", help="random calibration poses (without --poses)"),
-    n_validation: int = typer.Option(0, "--validation", help="random validation poses"),
+    n_validation: int = typer.Option(
+        0, "--validation", help="random validation poses (added to --poses' rows, if given)"
+    ),
     sigma_mm: float = typer.Option(0.05, "--sigma", help="Gaussian reading noise σ [mm]"),
     linearity_mm: float = typer.Option(0.0, "--linearity", help="uniform ±a error [mm]"),
     resolution_mm: float = typer.Option(0.0, "--resolution", help="quantisation step [mm]"),
@@ -86,6 +123,7 @@ def simulate(
 ) -> None:
     """Simulate a calibration campaign: true robot + instrument + noise -> DATA.csv."""
     from wirecal.io import (
+        atomic_files,
         load_rig,
         load_robot,
         read_measurements,
@@ -103,25 +141,36 @@ def simulate(
         simulate_wire_data,
     )
 
-    for p, opt in ((output, "-o"), (truth_out, "--truth-out"), (rig_truth_out, "--rig-truth-out")):
-        out_path(p, opt)
+    check_outputs(
+        {"-o": output, "--truth-out": truth_out, "--rig-truth-out": rig_truth_out},
+        {"--robot": robot, "--rig": rig, "--truth": truth, "--poses": poses},
+    )
     if (rig is None) == (not tracker):
         raise DataError("give exactly one instrument: --rig RIG or --tracker")
+    if rig_truth_out is not None and rig is None:
+        raise DataError("--rig-truth-out needs a wire rig (--rig)")
     if truth is not None and errors is not None:
         raise DataError("--truth and --errors exclude each other")
-    if n < 1 or n_validation < 0 or repeats < 1:
-        raise DataError("-n must be >= 1, --validation >= 0 and --repeats >= 1")
-    for value, opt in (
-        (sigma_mm, "--sigma"),
-        (linearity_mm, "--linearity"),
-        (resolution_mm, "--resolution"),
-        (repeatability_mm, "--repeatability"),
-        (offset_error_mm, "--offset-error"),
-        (scale_error, "--scale-error"),
-        (tracker_sigma_mm, "--tracker-sigma"),
+    check_count(n, "-n", 1, MAX_POSES)
+    check_count(n_validation, "--validation", 0, MAX_POSES)
+    check_count(repeats, "--repeats", 1, MAX_REPEATS)
+    check_seed(seed)
+    for value, opt, unit in (
+        (sigma_mm, "--sigma", "mm"),
+        (linearity_mm, "--linearity", "mm"),
+        (resolution_mm, "--resolution", "mm"),
+        (repeatability_mm, "--repeatability", "mm"),
+        (offset_error_mm, "--offset-error", "mm"),
+        (scale_error, "--scale-error", ""),
+        (tracker_sigma_mm, "--tracker-sigma", "mm"),
     ):
-        if not value >= 0:
-            raise DataError(f"{opt}: expected a value >= 0, got {value}")
+        check_number(value, opt, unit)
+    tracker2base = parse_pose6(tracker_pose, "--tracker-pose")
+    if poses is None and (n + n_validation) * repeats > MAX_ROWS:
+        raise DataError(
+            f"-n, --validation and --repeats: {(n + n_validation) * repeats:,} rows; at most "
+            f"{MAX_ROWS:,} are simulated in one file"
+        )
     rng = np.random.default_rng(seed)
     nominal = load_robot(robot)
     the_rig = load_rig(rig) if rig else None
@@ -145,11 +194,20 @@ def simulate(
         )
     if poses is not None:
         ds = read_measurements(poses, nominal, require_measurements=False)
-        q_cal = ds.q[ds.split != "validation"]
-        q_val = ds.q[ds.split == "validation"]
+        if ds.n_rows * repeats > MAX_ROWS:
+            raise DataError(f"{poses}: {ds.n_rows:,} rows × --repeats {repeats}: too many rows")
+        val = ds.split == "validation"
+        q_cal, q_val = ds.q[~val], ds.q[val]
+        ids = np.concatenate([ds.point_ids[~val], ds.point_ids[val]])
+        if n_validation:
+            extra = candidate_poses(nominal, true_rig, n_validation, rng).q
+            q_val = np.vstack([q_val, extra])
+            ids = np.concatenate([ids, _new_ids(ds.point_ids, n_validation)])
+        q_val = q_val if len(q_val) else None
     else:
         q_cal = candidate_poses(nominal, true_rig, n, rng).q
         q_val = candidate_poses(nominal, true_rig, n_validation, rng).q if n_validation else None
+        ids = None
 
     if true_rig is not None:
         noise = WireNoise(
@@ -170,18 +228,21 @@ def simulate(
             true_robot,
             q_cal,
             q_val,
-            tracker2base=parse_pose6(tracker_pose, "--tracker-pose"),
+            tracker2base=tracker2base,
             sigma=tracker_sigma_mm * 1e-3,
             repeatability=repeatability_mm * 1e-3,
             repeats=repeats,
             rng=rng,
         )
     dataset = dataset_of(data, nominal)
-    write_measurements(output, dataset, nominal)
-    if truth_out is not None:
-        save_robot(true_robot.replace(name=f"{nominal.name}-true"), truth_out)
-    if rig_truth_out is not None and true_rig is not None:
-        save_rig(true_rig, rig_truth_out)
+    if ids is not None:  # the file's point ids, per simulated row
+        dataset = replace(dataset, point_ids=ids[data.point_ids])
+    with atomic_files() as stage:  # all files or none
+        write_measurements(stage(output), dataset, nominal)
+        if truth_out is not None:
+            save_robot(true_robot.replace(name=f"{nominal.name}-true"), stage(truth_out))
+        if rig_truth_out is not None and true_rig is not None:
+            save_rig(true_rig, stage(rig_truth_out))
     n_val = 0 if q_val is None else len(q_val)
     what = f"rig {true_rig.name!r} ({true_rig.n_wires} wires)" if true_rig else "laser tracker"
     console.print(
