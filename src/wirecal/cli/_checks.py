@@ -16,8 +16,10 @@ MAX_SEED = 2**63 - 1
 
 def check_count(value: int, option: str, minimum: int = 1, maximum: int = 1_000_000) -> int:
     """An integer count within ``[minimum, maximum]``."""
-    if not minimum <= value <= maximum:
-        raise DataError(f"{option}: expected an integer from {minimum} to {maximum:,}, got {value}")
+    if value < minimum:
+        raise DataError(f"{option}: expected >= {minimum}, got {value}")
+    if value > maximum:
+        raise DataError(f"{option}: expected <= {maximum:,}, got {value:,}")
     return value
 
 
@@ -42,7 +44,7 @@ def check_number(
         rel = ">=" if inclusive else ">"
         suffix = f" {unit}" if unit else ""
         raise DataError(
-            f"{option}: expected a finite number {rel} {minimum:g}{suffix}, got {value}"
+            f"{option}: expected {rel} {minimum:g}{suffix} (a finite number), got {value}"
         )
     return value
 

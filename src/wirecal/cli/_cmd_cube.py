@@ -13,9 +13,13 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, fmt, out_path, table
+from wirecal.cli._checks import check_count, check_seed
+from wirecal.cli._common import console, fmt, table
+from wirecal.cli._outputs import check_outputs
+
+#: Most cycles of one program (ISO 9283 asks for 30).
+MAX_CYCLES = 100_000
 
 
 @app.command()
@@ -29,9 +33,9 @@ def cube(
     from wirecal.evaluation import cycle_program, iso_cube
     from wirecal.io import Dataset, load_robot, write_measurements
 
-    if cycles < 1:
-        raise DataError(f"--cycles: expected >= 1, got {cycles}")
-    out_path(output, "-o")
+    check_count(cycles, "--cycles", 1, MAX_CYCLES)
+    check_seed(seed)
+    check_outputs({"-o": output}, {"ROBOT": robot})
     model = load_robot(robot)
     found = iso_cube(model, rng=np.random.default_rng(seed))
     program = cycle_program(found, cycles)

@@ -9,17 +9,20 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, fmt, out_path, table
+from wirecal.cli._checks import check_count, check_number, check_seed
+from wirecal.cli._common import console, fmt, table
+from wirecal.cli._outputs import check_outputs
 
 PLAN_CRITERIA = ("O1", "O2", "O3", "O4", "O5", "sensitivity", "random")
 DEFAULT_SIGMA_MM = 0.05
+#: Most poses chosen, candidates drawn, and validation poses (memory of the design Jacobian).
+MAX_POSES = 10_000
+MAX_CANDIDATES = 200_000
 
 
 def _stated_sigma(sigma_mm: float | None, rig) -> float:
     if sigma_mm is not None:
-        if not sigma_mm > 0:
-            raise DataError(f"--sigma: expected > 0 mm, got {sigma_mm}")
-        return sigma_mm * 1e-3
+        return check_number(sigma_mm, "--sigma", "mm", inclusive=False) * 1e-3
     if rig is not None and rig.noise is not None:
         s = float(np.mean(rig.noise.sigma_per_wire(rig.n_wires)))
         if s > 0:
@@ -74,13 +77,13 @@ def plan(
         )
     if model is not None and model not in MODEL_KINDS:
         raise DataError(f"--model: expected one of {', '.join(MODEL_KINDS)}, got {model!r}")
-    if n_poses < 2:
-        raise DataError(f"-n: expected >= 2 poses, got {n_poses}")
+    check_count(n_poses, "-n", 2, MAX_POSES)
+    check_count(n_candidates, "--candidates", 1, MAX_CANDIDATES)
     if n_candidates < n_poses:
         raise DataError(f"--candidates: expected >= -n ({n_poses}), got {n_candidates}")
-    if n_validation < 1:
-        raise DataError(f"--validation: expected >= 1, got {n_validation}")
-    out_path(output, "-o")
+    check_count(n_validation, "--validation", 1, MAX_CANDIDATES)
+    check_seed(seed)
+    check_outputs({"-o": output}, {"ROBOT": robot, "--rig": rig})
     nominal = load_robot(robot)
     the_rig = load_rig(rig) if rig else None
     kind = model or ("wire" if the_rig is not None else "position")

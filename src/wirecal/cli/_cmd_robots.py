@@ -1,4 +1,5 @@
-"""``wirecal robots``, ``wirecal show ROBOT`` and ``wirecal fk ROBOT AXES.csv -o POSES.csv``.
+"""``wirecal robots``, ``wirecal rigs``, ``wirecal show ROBOT|RIG`` and
+``wirecal fk ROBOT AXES.csv -o POSES.csv``.
 
 mm and degrees exist here (the CLI edge) only; the library is called in SI units.
 """
@@ -19,15 +20,31 @@ from rich.table import Table
 
 from wirecal._errors import DataError, FileFormatError
 from wirecal.cli._app import app
+from wirecal.cli._outputs import check_outputs
 from wirecal.geometry import pose_from_transform
-from wirecal.io import atomic_write, builtin_robot_names, load_robot
+from wirecal.io import (
+    atomic_write,
+    builtin_rig_names,
+    builtin_robot_names,
+    load_rig,
+    load_robot,
+    read_yaml,
+)
 from wirecal.kinematics import RobotModel, describe_structure, tcp_poses, tcp_positions
+from wirecal.measurement import WireRig
 
 _MM = 1e-3  # m per mm
 _DEG = math.pi / 180.0  # rad per degree
 _ANGLE_UNITS = {"deg": _DEG, "rad": 1.0}
 _POSE_COLUMNS = ("x", "y", "z", "rx", "ry", "rz")
 _RobotArg = Annotated[str, typer.Argument(help="Built-in robot name or path to a robot YAML file.")]
+_ShowArg = Annotated[
+    str,
+    typer.Argument(
+        help="Built-in robot or rig name (see `wirecal robots`, `wirecal rigs`) or a "
+        "robot or rig YAML file."
+    ),
+]
 
 
 def _console() -> Console:
@@ -121,11 +138,105 @@ def _coupling_lines(robot: RobotModel) -> list[str]:
     return lines
 
 
+def _is_rig(spec: str) -> bool:
+    """Whether ``spec`` names a rig (built-in name, or a YAML file with ``wires``)."""
+    if spec in builtin_robot_names():
+        return False
+    if spec in builtin_rig_names():
+        return True
+    path = Path(spec)
+    if path.is_file():
+        data = read_yaml(path)
+        return isinstance(data, dict) and "wires" in data and "joints" not in data
+    return False
+
+
+@app.command("rigs")
+def rigs_command() -> None:
+    """List the built-in wire rigs (name, wires, pulley radius, sensor range, side)."""
+    table = Table(title="built-in rigs", title_justify="left")
+    for column in ("name", "wires", "sensors", "pulley radius [mm]", "range [mm]", "side"):
+        table.add_column(column, overflow="fold")
+    for name in builtin_rig_names():
+        rig = load_rig(name)
+        radii = sorted({_fmt(w.radius / _MM) for w in rig.wires})
+        table.add_row(
+            name,
+            f"{rig.n_wires} ({', '.join(rig.wire_names)})",
+            str(len({w.sensor for w in rig.wires})),
+            ", ".join(radii),
+            _range_text(rig),
+            "+z" if rig.side > 0 else "-z",
+        )
+    _console().print(table)
+
+
+def _range_text(rig: WireRig) -> str:
+    lo, hi = rig.reading_range
+    return f"{_fmt(lo / _MM)} … {_fmt(hi / _MM)}"
+
+
+def _show_rig(rig: WireRig) -> None:
+    console = _console()
+    console.print(
+        f"{rig.name}  ({rig.n_wires} wire{'s' if rig.n_wires != 1 else ''})", style="bold"
+    )
+    place = [
+        *(_fmt(v / _MM) for v in rig.rig2base[:3]),
+        *(_fmt(v / _DEG, 4) for v in rig.rig2base[3:]),
+    ]
+    console.print(
+        f"placement (rig2base, x y z [mm], rx ry rz [deg], Trans·Rz·Ry·Rx): [{', '.join(place)}]"
+    )
+    side = "+z" if rig.side > 0 else "-z"
+    console.print(f"side: {side} (located points lie on this side of the rig's xy-plane)")
+    console.print(f"sensor range (stroke) of a reading [mm]: {_range_text(rig)}")
+    table = Table(title="wires (rig frame)", title_justify="left")
+    for column in (
+        "wire",
+        "sensor",
+        "anchor [mm]",
+        "axis (unit)",
+        "pulley radius [mm]",
+        "offset [mm]",
+        "scale",
+    ):
+        table.add_column(column, justify="left" if column in ("wire", "sensor") else "right")
+    for w in rig.wires:
+        table.add_row(
+            w.name,
+            w.sensor,
+            ", ".join(_fmt(v / _MM) for v in w.anchor),
+            ", ".join(_fmt(v, 4) for v in w.axis),
+            _fmt(w.radius / _MM),
+            _fmt(w.offset / _MM),
+            _fmt(w.scale, 6),
+        )
+    console.print(table)
+    if rig.noise is not None:
+        n = rig.noise
+        parts = [
+            f"{label} {', '.join(_fmt(float(v) / _MM, 4) for v in np.atleast_1d(value))}"
+            for label, value in (
+                ("sigma", n.sigma),
+                ("linearity", n.linearity),
+                ("resolution", n.resolution),
+            )
+        ]
+        console.print(f"noise [mm]: {'; '.join(parts)}")
+    else:
+        console.print("noise: not stated")
+
+
 @app.command("show")
 def show_command(
-    robot: _RobotArg,
+    robot: _ShowArg,
 ) -> None:
-    """Show a robot: DH table, axes and limits, coupling, tool, base, structure, TCP at zero."""
+    """Show a robot (DH table, axes and limits, coupling, tool, base, structure, TCP at zero)
+    or a rig (placement, side, sensor range, wires with anchors, axes, pulley radii)."""
+    if _is_rig(robot):
+        _show_rig(load_rig(robot))
+        return
     model = load_robot(robot)
     console = _console()
     console.print(f"{model.name}  ({model.n_joints} joints, {model.n_axes} axes)", style="bold")
@@ -230,6 +341,7 @@ def fk_command(
     degrees (Trans·Rz·Ry·Rx) for every row of AXES.csv. Prismatic axis columns are in mm."""
     if angle_unit not in _ANGLE_UNITS:
         raise DataError(f"--angle-unit: expected 'deg' or 'rad', got {angle_unit!r}")
+    check_outputs({"-o": output}, {"ROBOT": robot, "AXES.csv": axes_csv})
     model = load_robot(robot)
     q, _ = _read_axes_csv(axes_csv, model, angle_unit)
     pose = pose_from_transform(tcp_poses(model, q))

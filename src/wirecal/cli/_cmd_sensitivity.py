@@ -2,22 +2,25 @@
 
 from __future__ import annotations
 
+import io
 import time
 from pathlib import Path
 
 import numpy as np
 import typer
 
-from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, out_path, table
+from wirecal.cli._checks import check_count, check_number, check_seed
+from wirecal.cli._common import console, table
+from wirecal.cli._outputs import check_outputs
+
+#: Most Monte-Carlo samples per configuration (10 701 configurations each).
+MAX_SAMPLES = 1_000
 
 CSV_COLUMNS = ("q1_deg", "q2_deg", "q3_deg", "section_deg", "l_mm", "beta_deg", "z_mm", "S")
 
 
-def _write_csv(path: Path, smap) -> None:
-    from wirecal.io import atomic_write
-
+def _csv_text(smap) -> str:
     cols = np.column_stack(
         [
             np.rad2deg(smap.q[:, :3]),
@@ -29,18 +32,16 @@ def _write_csv(path: Path, smap) -> None:
         ]
     )
 
-    def writer(fh) -> None:
-        fh.write(
-            "# length_unit: mm, angle_unit: deg; S = sensitivity coefficient of the wire "
-            "measurement error [mm per mm], empty where no wire path reaches the point\n"
-        )
-        fh.write(",".join(CSV_COLUMNS) + "\n")
-        for row in cols:
-            cells = [f"{v:.6g}" for v in row[:-1]]
-            cells.append("" if not np.isfinite(row[-1]) else f"{row[-1]:.6e}")
-            fh.write(",".join(cells) + "\n")
-
-    atomic_write(path, writer, mode="w", encoding="utf-8", newline="")
+    lines = [
+        "# length_unit: mm, angle_unit: deg; S = sensitivity coefficient of the wire "
+        "measurement error [mm per mm], empty where no wire path reaches the point",
+        ",".join(CSV_COLUMNS),
+    ]
+    for row in cols:
+        cells = [f"{v:.6g}" for v in row[:-1]]
+        cells.append("" if not np.isfinite(row[-1]) else f"{row[-1]:.6e}")
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
 
 
 @app.command()
@@ -66,12 +67,10 @@ def sensitivity(
         sensitivity_map,
     )
 
-    if not radius_mm > 0:
-        raise DataError(f"--radius: expected > 0 mm, got {radius_mm}")
-    if samples < 1:
-        raise DataError(f"--samples: expected >= 1, got {samples}")
-    out_path(output, "-o")
-    out_path(csv_out, "--csv")
+    check_number(radius_mm, "--radius", "mm", inclusive=False)
+    check_count(samples, "--samples", 1, MAX_SAMPLES)
+    check_seed(seed)
+    check_outputs({"-o": output, "--csv": csv_out}, {"--robot": robot, "--rig": rig})
     the_robot = load_robot(robot)
     the_rig = load_rig(rig) if rig else paper_sensitivity_rig()
     t0 = time.perf_counter()
@@ -120,14 +119,20 @@ def sensitivity(
         f"finding 3, S decreases with z: Spearman ρ = {found.rho_z:+.2f} in the β = 0 section, "
         f"{found.rho_z_all:+.2f} over the map"
     )
+    files: dict[Path, str | bytes] = {}
     if csv_out is not None:
-        _write_csv(csv_out, smap)
-        console.print(f"map written to {csv_out}")
+        files[csv_out] = _csv_text(smap)
     if output is not None:
-        from wirecal.io import atomic_open
         from wirecal.report import sensitivity_figure
 
-        fig = sensitivity_figure(smap)
-        with atomic_open(output, "wb") as fh:
-            fig.savefig(fh, format="png", dpi=110, metadata={"Software": None})
+        png = io.BytesIO()
+        sensitivity_figure(smap).savefig(png, format="png", dpi=110, metadata={"Software": None})
+        files[output] = png.getvalue()
+    if files:
+        from wirecal.io import atomic_write_many
+
+        atomic_write_many(files)  # both files or neither
+    if csv_out is not None:
+        console.print(f"map written to {csv_out}")
+    if output is not None:
         console.print(f"figure written to {output}")

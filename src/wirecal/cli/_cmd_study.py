@@ -10,7 +10,13 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, fmt, out_path, table
+from wirecal.cli._checks import MAX_SEED, check_count, check_number, check_seed
+from wirecal.cli._common import console, fmt, table
+from wirecal.cli._outputs import check_outputs
+
+#: Most seeds of one study, and readings averaged per point.
+MAX_SEEDS = 10_000
+MAX_REPEATS = 1_000
 
 
 @app.command()
@@ -35,11 +41,15 @@ def study(
     from wirecal.simulation import paper_scenario
     from wirecal.simulation import study as run_study
 
-    if seeds < 2:
-        raise DataError(f"--seeds: expected at least 2, got {seeds}")
-    if sigma_mm < 0 or repeatability_mm < 0 or repeats < 1:
-        raise DataError("--sigma and --repeatability must be >= 0, --repeats >= 1")
-    out_path(json_out, "--json")
+    check_count(seeds, "--seeds", 2, MAX_SEEDS)
+    check_seed(first_seed, "--first-seed")
+    if first_seed + seeds - 1 > MAX_SEED:
+        raise DataError(f"--first-seed: expected <= {MAX_SEED - seeds + 1}, got {first_seed}")
+    check_seed(scenario_seed, "--scenario-seed")
+    check_number(sigma_mm, "--sigma", "mm")
+    check_number(repeatability_mm, "--repeatability", "mm")
+    check_count(repeats, "--repeats", 1, MAX_REPEATS)
+    check_outputs({"--json": json_out})
     rigs = {name: load_rig(name) for name in ("paper-1d", "paper-multiplexed", "paper-3wire")}
     scn = paper_scenario(
         load_robot("se4300"),

@@ -49,7 +49,11 @@ def test_plan_runs_every_kind_of_criterion(tmp_path, capsys, rig, model, criteri
     [
         (["--criterion", "O9"], "--criterion: expected one of O1"),
         (["--model", "laser"], "--model: expected one of position"),
-        (["-n", "1"], "-n: expected >= 2 poses"),
+        (["-n", "1"], "-n: expected >= 2, got 1"),
+        (["-n", "1000000000"], "-n: expected <= 10,000, got 1,000,000,000"),
+        (["--seed", "-1"], "--seed: expected an integer >= 0"),
+        (["--validation", "0"], "--validation: expected >= 1, got 0"),
+        (["--sigma", "nan"], "--sigma: expected > 0 mm (a finite number), got nan"),
         (["--model", "wire"], "--model wire needs a wire rig"),
         (["--criterion", "sensitivity"], "--criterion sensitivity needs a wire rig"),
         (["--candidates", "10"], "--candidates: expected >= -n"),
