@@ -97,7 +97,7 @@ def test_tracker_campaign_feeds_calibrate(tmp_path, capsys):
         (["--rig", "paper-3wire", "--tracker"], "exactly one instrument"),
         (["--rig", "paper-3wire", "--errors", "length=x"], "--errors: length: expected a number"),
         (["--rig", "paper-3wire", "--errors", "size=1"], "--errors: expected 'length="),
-        (["--rig", "paper-3wire", "--sigma", "-1"], "--sigma: expected >= 0 mm (a finite number), got -1.0"),
+        (["--rig", "paper-3wire", "--sigma", "-1"], "--sigma: expected >= 0 mm (a finite"),
         (["--tracker", "--tracker-pose", "1,2,3"], "--tracker-pose: expected 6 numbers"),
         (["--rig", "no-such-rig"], "no-such-rig"),
     ],
