@@ -18,6 +18,16 @@ from wirecal._errors import DataError
 from wirecal.geometry import transform_from_pose
 from wirecal.kinematics import RobotModel, tcp_positions
 from wirecal.measurement import WireNoise, WireRig, points_in_sphere, simulate_readings
+from wirecal.simulation._checks import (
+    axes_arg,
+    count_arg,
+    noise_arg,
+    number_arg,
+    rig_arg,
+    rng_arg,
+    robot_arg,
+    vector_arg,
+)
 
 Array = NDArray[np.float64]
 
@@ -52,10 +62,14 @@ class SimulatedData:
 def _layout(robot: RobotModel, q_cal: ArrayLike, q_val: ArrayLike | None, repeats: int):
     """All poses (calibration first), the point id and split of every row (repeat-major),
     and the true TCP per pose."""
-    if repeats < 1:
-        raise DataError(f"repeats must be >= 1, got {repeats}")
-    qc = robot.check_axes(q_cal)
-    qv = np.zeros((0, qc.shape[1])) if q_val is None else robot.check_axes(q_val)
+    robot_arg(robot, "true_robot")
+    count_arg(repeats, "repeats", 1)
+    qc = robot.check_axes(axes_arg(robot, q_cal, "q_cal"))
+    qv = (
+        np.zeros((0, qc.shape[1]))
+        if q_val is None
+        else robot.check_axes(axes_arg(robot, q_val, "q_val"))
+    )
     q_all = np.vstack([qc, qv])
     ids = np.tile(np.arange(q_all.shape[0]), repeats)
     split = np.where(ids < qc.shape[0], "calibration", "validation")
@@ -77,7 +91,10 @@ def simulate_wire_data(
 
     Row order: repeat-major (all poses once, then again …), calibration poses first.
     """
-    gen = np.random.default_rng() if rng is None else rng
+    gen = rng_arg(rng)
+    rig_arg(true_rig, "true_rig")
+    noise_arg(noise)
+    number_arg(repeatability, "repeatability", "m")
     q_all, ids, split, tcp = _layout(true_robot, q_cal, q_val, repeats)
     blocks = [
         simulate_readings(
@@ -108,7 +125,10 @@ def simulate_tracker_data(
     rng: np.random.Generator | None = None,
 ) -> SimulatedData:
     """Laser-tracker points (tracker frame) of the attained TCP, ``repeats`` rows per pose."""
-    gen = np.random.default_rng() if rng is None else rng
+    gen = rng_arg(rng)
+    tracker2base = vector_arg(tracker2base, "tracker2base", 6, "m, rad")
+    number_arg(sigma, "sigma", "m")
+    number_arg(repeatability, "repeatability", "m")
     q_all, ids, split, tcp = _layout(true_robot, q_cal, q_val, repeats)
     attained = points_in_sphere(tcp, repeatability, repeats, gen)  # (n, repeats, 3)
     attained = np.swapaxes(attained, 0, 1).reshape(-1, 3)  # repeat-major like ids
@@ -131,6 +151,8 @@ def average_rows(data: SimulatedData) -> tuple[Array, Array | None, Array | None
 
     Returns ``(q, readings, points, split)`` with one row per point id in id order.
     """
+    if not isinstance(data, SimulatedData):
+        raise DataError(f"data: expected SimulatedData, got {type(data).__name__}")
     ids = data.point_ids
     n = int(ids.max()) + 1
     q = np.zeros((n, data.q.shape[1]))

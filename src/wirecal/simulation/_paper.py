@@ -36,6 +36,7 @@ from wirecal.measurement import (
     rig_multiplexed,
 )
 from wirecal.planning import Candidates, low_sensitivity_pool
+from wirecal.simulation._checks import count_arg, noise_arg, number_arg, rig_arg, robot_arg
 from wirecal.simulation._poses import random_poses
 from wirecal.simulation._truth import paper_true_se4300
 
@@ -81,12 +82,28 @@ class PaperScenario:
         return int(self.q_cal.shape[0])
 
 
+def _rigs_arg(rigs) -> dict[str, WireRig]:
+    if not isinstance(rigs, dict):
+        raise DataError(f"rigs: expected a mapping of rig names to WireRig, got {rigs!r}")
+    for name in ("paper-1d", "paper-multiplexed", "paper-3wire"):
+        if name not in rigs:
+            raise DataError(f"rigs: expected the scenario's rigs, {name!r} is missing")
+        rig_arg(rigs[name], f"rigs[{name!r}]")
+    return dict(rigs)
+
+
 def paper_rigs(
     radius: float = 0.015, a_3wire: float = 1.0, a_multiplexed: float = 0.6
 ) -> dict[str, WireRig]:
     """The three rigs, as the built-in ``paper-1d``, ``paper-multiplexed`` and
     ``paper-3wire`` files describe them: 1D at O = (2000, 0, 0) mm; the multiplexed
     (a = 600 mm) and 3-wire (a = 1000 mm) rigs on the floor at (1600, 0, −1300) mm."""
+    number_arg(radius, "radius", "m")
+    for value, name in ((a_3wire, "a_3wire"), (a_multiplexed, "a_multiplexed")):
+        if number_arg(value, name, "m") <= radius:
+            raise DataError(
+                f"{name}: expected a circle radius > the pulley radius [m], got {value}"
+            )
     floor = (1.6, 0.0, -1.3, 0.0, 0.0, 0.0)
     stroke = (0.0, 5.0)
     return {
@@ -121,6 +138,13 @@ def low_sensitivity_poses(
     poses in the waist section around β = 0 whose sensitivity coefficient is below the
     section's median, ``n`` of them drawn at random from candidates that every rig of the
     scenario can measure."""
+    robot_arg(robot)
+    _rigs_arg(rigs)
+    count_arg(n, "n", 1)
+    count_arg(n_candidates, "n_candidates", 1)
+    number_arg(waist_half_width, "waist_half_width", "rad")
+    if not isinstance(rng, np.random.Generator):
+        raise DataError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
     ranges = np.array(robot.limits, dtype=float)
     ranges[0] = (-waist_half_width, waist_half_width)
     lim = robot.limits
@@ -156,8 +180,15 @@ def paper_scenario(
 
     ``rigs`` (by the names of :data:`PAPER_SYSTEMS`) default to :func:`paper_rigs`.
     """
+    robot_arg(nominal, "nominal")
+    count_arg(seed, "seed")
+    count_arg(n_cal, "n_cal", 1)
+    count_arg(n_val, "n_val", 1)
+    noise_arg(noise)
+    number_arg(repeatability, "repeatability", "m")
+    count_arg(repeats, "repeats", 1)
     rng = np.random.default_rng(seed)
-    rigs = paper_rigs(radius) if rigs is None else dict(rigs)
+    rigs = paper_rigs(radius) if rigs is None else _rigs_arg(rigs)
     q_cal = low_sensitivity_poses(nominal, rigs, n_cal, rng)
     q_val = low_sensitivity_poses(nominal, rigs, n_val, rng)
     scn = PaperScenario(

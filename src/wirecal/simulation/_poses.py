@@ -8,11 +8,14 @@ from numpy.typing import NDArray
 from wirecal._errors import DataError
 from wirecal.kinematics import RobotModel
 from wirecal.planning import draw_ranges
+from wirecal.simulation._checks import count_arg, number_arg, rng_arg, robot_arg
 
 
 def axis_ranges(robot: RobotModel, fraction: float = 1.0) -> NDArray[np.float64]:
     """Sampling ranges per axis, shape (n_axes, 2): the limits shrunk about their centre by
     ``fraction``; unlimited axes get ±π."""
+    robot_arg(robot)
+    number_arg(fraction, "fraction")
     if not 0.0 < fraction <= 1.0:
         raise DataError(f"fraction must be in (0, 1], got {fraction}")
     lim = draw_ranges(robot)
@@ -30,6 +33,19 @@ def random_poses(
     ranges: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
     """``n`` axis vectors drawn uniformly within the limits, shape (n, n_axes)."""
-    rng = np.random.default_rng() if rng is None else rng
-    r = axis_ranges(robot, fraction) if ranges is None else np.asarray(ranges, dtype=float)
+    rng = rng_arg(rng)
+    robot_arg(robot)
+    count_arg(n, "n")
+    if ranges is None:
+        r = axis_ranges(robot, fraction)
+    else:
+        try:
+            r = np.asarray(ranges, dtype=float)
+        except (TypeError, ValueError):
+            raise DataError(f"ranges: expected numbers, got {ranges!r}") from None
+        if r.shape != (robot.n_axes, 2) or not np.all(np.isfinite(r)) or np.any(r[:, 0] > r[:, 1]):
+            raise DataError(
+                f"ranges: expected finite [low, high] per axis, shape ({robot.n_axes}, 2), "
+                f"got {r.tolist()}"
+            )
     return rng.uniform(r[:, 0], r[:, 1], size=(int(n), robot.n_axes))

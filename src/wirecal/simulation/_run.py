@@ -29,6 +29,33 @@ from wirecal.measurement import locate
 from wirecal.simulation._campaign import SimulatedData, average_rows, simulate_wire_data
 from wirecal.simulation._paper import PaperScenario
 
+MODELS = (
+    "point-distance",
+    "point-distance-straight",
+    "distance",
+    "distance-all",
+    "wire",
+    "position",
+)
+
+
+def _scenario_arg(scn, rig_name: str | None = None) -> PaperScenario:
+    if not isinstance(scn, PaperScenario):
+        raise DataError(f"scn: expected a PaperScenario, got {type(scn).__name__}")
+    if rig_name is not None and (not isinstance(rig_name, str) or rig_name not in scn.rigs):
+        raise DataError(
+            f"rig_name: expected one of the scenario's rigs ({', '.join(scn.rigs)}), "
+            f"got {rig_name!r}"
+        )
+    return scn
+
+
+def _model_arg(model) -> str:
+    if model not in MODELS:
+        raise DataError(f"model: expected one of {', '.join(MODELS)}, got {model!r}")
+    return model
+
+
 Array = NDArray[np.float64]
 REGISTERED_MODELS = ("distance", "distance-all")
 
@@ -71,6 +98,9 @@ class SystemOutcome:
 
 def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator) -> SimulatedData:
     """The rows one rig of the scenario records (true robot, noise, repeats)."""
+    _scenario_arg(scn, rig_name)
+    if not isinstance(rng, np.random.Generator):
+        raise DataError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
     return simulate_wire_data(
         scn.truth,
         scn.rigs[rig_name],
@@ -168,6 +198,10 @@ def identify_system(
 def evaluate_system(scn: PaperScenario, result: CalibrationResult, model: str) -> dict:
     """Errors against the truth on the validation poses, and the predicted RMS errors
     (in the base frame, and after the best-fit rigid transform)."""
+    _scenario_arg(scn)
+    _model_arg(model)
+    if not isinstance(result, CalibrationResult):
+        raise DataError(f"result: expected a CalibrationResult, got {type(result).__name__}")
     q_val = scn.q_val
     truth = tcp_positions(scn.truth, q_val)
     nominal = tcp_positions(scn.nominal, q_val)
@@ -202,6 +236,8 @@ def run_system(
     data: SimulatedData | None = None,
 ) -> SystemOutcome:
     """Simulate (unless ``data`` is given), identify and evaluate one system × model."""
+    _scenario_arg(scn, rig_name)
+    _model_arg(model)
     data = simulate_system(scn, rig_name, rng) if data is None else data
     result, failed = identify_system(scn, rig_name, model, data)
     ev = evaluate_system(scn, result, model)

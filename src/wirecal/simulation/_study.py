@@ -14,8 +14,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from wirecal._errors import DataError
+from wirecal.simulation._checks import count_arg
 from wirecal.simulation._paper import PAPER_SYSTEMS, PaperScenario
-from wirecal.simulation._run import run_system, simulate_system
+from wirecal.simulation._run import _model_arg, _scenario_arg, run_system, simulate_system
 
 Array = NDArray[np.float64]
 
@@ -65,6 +67,17 @@ def study(
 
     ``progress(k)`` is called after each seed with the number of seeds done.
     """
+    _scenario_arg(scn)
+    if isinstance(seeds, str | bytes) or not hasattr(seeds, "__iter__"):
+        raise DataError(f"seeds: expected a sequence of integer seeds, got {seeds!r}")
+    seeds = [count_arg(v, "seeds[]") for v in seeds]
+    for entry in systems:
+        if not (isinstance(entry, tuple) and len(entry) == 3):
+            raise DataError(f"systems: expected (system, rig name, model) triples, got {entry!r}")
+        _scenario_arg(scn, entry[1])
+        _model_arg(entry[2])
+    if progress is not None and not callable(progress):
+        raise DataError(f"progress: expected a callable or None, got {type(progress).__name__}")
     acc: dict[tuple[str, str], list[list[float]]] = {(s, m): [] for s, _, m in systems}
     failures = dict.fromkeys(acc, 0)
     for k, seed in enumerate(seeds):

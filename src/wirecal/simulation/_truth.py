@@ -9,7 +9,9 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
+from wirecal._errors import DataError
 from wirecal.kinematics import RobotModel, robot_layout
+from wirecal.simulation._checks import number_arg, rng_arg, robot_arg, values_arg
 
 DH_PATTERNS_DEFAULT = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
 
@@ -24,6 +26,8 @@ PAPER_TABLE2_TRUE_MM_DEG = {
 
 def robot_with_errors(robot: RobotModel, errors: Mapping[str, float]) -> RobotModel:
     """``robot`` with ``errors`` (SI, by parameter name) added to its nominal values."""
+    robot_arg(robot)
+    errors = values_arg(errors, "errors")
     layout = robot_layout(robot)
     x = robot.parameter_vector()
     for name, value in errors.items():
@@ -33,6 +37,8 @@ def robot_with_errors(robot: RobotModel, errors: Mapping[str, float]) -> RobotMo
 
 def robot_with_values(robot: RobotModel, values: Mapping[str, float]) -> RobotModel:
     """``robot`` with some parameters set to absolute ``values`` (SI, by name)."""
+    robot_arg(robot)
+    values = values_arg(values, "values")
     layout = robot_layout(robot)
     return robot.with_parameter_vector(layout.pack(values, robot.parameter_vector()))
 
@@ -45,7 +51,12 @@ def draw_errors(
     patterns: Iterable[str] = DH_PATTERNS_DEFAULT,
 ) -> dict[str, float]:
     """Gaussian errors per parameter kind: σ [m] for lengths, σ [rad] for angles."""
-    rng = np.random.default_rng() if rng is None else rng
+    rng = rng_arg(rng)
+    robot_arg(robot)
+    number_arg(sigma_length, "sigma_length", "m")
+    number_arg(sigma_angle, "sigma_angle", "rad")
+    if isinstance(patterns, str) or not all(isinstance(p, str) for p in patterns):
+        raise DataError(f"patterns: expected a list of parameter-name globs, got {patterns!r}")
     layout = robot_layout(robot)
     mask = layout.select(list(patterns))
     angle = layout.is_angle()
@@ -58,6 +69,12 @@ def draw_errors(
 
 def paper_true_se4300(nominal: RobotModel) -> RobotModel:
     """The paper's Table 2 "simulated error model" applied to the nominal SE4300."""
+    robot_arg(nominal, "nominal")
+    if nominal.n_joints != len(PAPER_TABLE2_TRUE_MM_DEG["a"]):
+        raise DataError(
+            f"nominal: expected the SE4300 ({len(PAPER_TABLE2_TRUE_MM_DEG['a'])} joints), "
+            f"got {nominal.name!r} with {nominal.n_joints}"
+        )
     values = {}
     for field, column in PAPER_TABLE2_TRUE_MM_DEG.items():
         factor = np.pi / 180.0 if field in ("alpha", "theta") else 1e-3

@@ -97,7 +97,7 @@ def test_repeatability_sphere_bounds_the_attained_points(robot, poses):
 
 
 def test_repeats_below_one_are_rejected(robot, poses):
-    with pytest.raises(DataError, match="repeats must be >= 1"):
+    with pytest.raises(DataError, match="repeats: expected an integer >= 1, got 0"):
         simulate_tracker_data(robot, poses, repeats=0)
 
 
