@@ -122,3 +122,34 @@ def test_missing_output_folder_and_missing_data_exit_2(three_wire_csv, tmp_path,
         == 2
     )
     assert "not found" in capsys.readouterr().err
+
+
+def test_rows_not_located_say_why_in_the_reason_column_and_the_summary(tmp_path, capsys):
+    rig = rig_3wire(1.0, 0.015, rig2base=PLACEMENT)
+    readings_mm = rig_readings(rig, POINTS) * 1e3
+    rows = [[10 * i, -5, *map(repr, r)] for i, r in enumerate(readings_mm.tolist())]
+    rows[1][3] = None  # point 1: wire w2 not read
+    path = tmp_path / "data.csv"
+    _write(path, ["q1", "q2", "w1", "w2", "w3"], rows)
+    out = tmp_path / "points.csv"
+    assert main(["locate", "paper-3wire", str(path), "-o", str(out)]) == 0
+    got = _read(out)
+    assert [r["status"] for r in got] == ["ok", "too_few_readings", "ok"]
+    assert [r["reason"] for r in got] == [
+        "",
+        "2 reading(s); at least 3 are needed to locate a point",
+        "",
+    ]
+    assert got[1]["x"] == ""
+    text = capsys.readouterr().out
+    assert "located 2 of 3 points" in text
+    assert "point 1 (line 4): 2 reading(s); at least 3 are needed" in text
+
+
+def test_locate_refuses_to_write_over_its_input(three_wire_csv, capsys):
+    before = three_wire_csv.read_bytes()
+    assert main(["locate", "paper-3wire", str(three_wire_csv), "-o", str(three_wire_csv)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: -o ") and "is the input file DATA" in err
+    assert err.count("\n") == 1
+    assert three_wire_csv.read_bytes() == before
