@@ -142,7 +142,7 @@ def locate(
             f"dilution max {np.nanmax(res.dilution[ok]):.2f} mm/mm"
         )
     failed = np.flatnonzero(~ok)
-    for status in ("too_few_readings", "not_converged", "off_side"):
+    for status in ("too_few_readings", "not_converged", "off_side", "ambiguous"):
         n = int(np.sum(res.status == status))
         if n:
             console.print(f"{n} point(s) {status.replace('_', ' ')} (status and reason columns)")

@@ -6,7 +6,10 @@ mirror image across that plane a second start. A batched Levenberg–Marquardt o
 pulley model runs from both (one 3×3 solve per row, start and iteration, vectorised; rows
 leave the batch as they converge). The solution kept is the best converged one on the
 declared side; a row whose solves converged only on the other side is tried once more from
-the reflections of those solutions. Rows with fewer than three readings are reported, not
+the reflections of those solutions. A row located within :data:`AMBIGUITY_HEIGHT` of the
+plane is searched for a second solution on the declared side (starts at a quarter and four
+times its height); where one fits as well, the row is ``ambiguous`` and keeps no point. Rows
+with fewer than three readings are reported, not
 guessed; with more than three the solve is least squares (S14). Readings no point can
 produce are errors naming the row and the wire; a row that cannot be located keeps a NaN
 point, a status and a sentence saying why (:attr:`LocateResult.reason`).
@@ -29,7 +32,12 @@ from wirecal.measurement._wire import evaluate_wires
 Array = NDArray[np.float64]
 
 #: Status values of :attr:`LocateResult.status`.
-STATUSES = ("ok", "too_few_readings", "not_converged", "off_side")
+STATUSES = ("ok", "too_few_readings", "not_converged", "off_side", "ambiguous")
+
+#: Rows located closer than this to the rig's xy-plane [m] are searched for a second
+#: solution on the declared side (close to the plane the pulley wrap can fold the readings
+#: so that two points there produce the same readings).
+AMBIGUITY_HEIGHT = 0.1
 
 #: Distance from the rig's xy-plane [m] within which a solution counts as on either side:
 #: there the two mirror solutions coincide to within the precision of the solve.
@@ -53,7 +61,9 @@ class LocateResult:
         reading noise (like a GPS PDOP)
     n_readings : ndarray of int, shape (n_rows,)
     iterations : ndarray of int, shape (n_rows,) — LM iterations of the solve kept
-    status : ndarray of str, shape (n_rows,) — one of :data:`STATUSES`
+    status : ndarray of str, shape (n_rows,) — one of :data:`STATUSES`: ``ok``,
+        ``too_few_readings``, ``not_converged``, ``off_side`` (the readings fit only points on
+        the other side), ``ambiguous`` (two points on the declared side fit them)
     reason : ndarray of str, shape (n_rows,) — empty where ok, else one sentence saying why
         the row has no point
     """
@@ -268,12 +278,42 @@ def _solve(rig, p0, meas, mask, max_iterations, xtol):
     return p, cost, jac, converged, iterations
 
 
-def _reasons(status, count, z, residual, side, max_iterations) -> NDArray[np.str_]:
+def _other_solution(rig, p_b, cost_b, ok, meas, mask, max_iterations, xtol) -> Array:
+    """For rows located near the rig's plane: a second point on the declared side that fits
+    the readings as well (NaN where none is found), searched from starts at a quarter and at
+    four times the height of the solution."""
+    out = np.full(p_b.shape, np.nan)
+    near = np.flatnonzero(ok & (p_b[:, 2] * rig.side < AMBIGUITY_HEIGHT))
+    if near.size == 0:
+        return out
+    starts = np.vstack([p_b[near] * [1.0, 1.0, 0.25], p_b[near] * [1.0, 1.0, 4.0]])
+    who = np.concatenate([near, near])
+    p2, c2, _, v2, _ = _solve(rig, starts, meas[who], mask[who], max_iterations, xtol)
+    count = mask[who].sum(axis=1)
+    floor = count * (1e-12) ** 2  # exact data: rounding-level costs count as equal
+    fits = v2 & (p2[:, 2] * rig.side >= -SIDE_TOLERANCE)
+    fits &= c2 <= np.maximum(cost_b[who], floor) * (1.0 + 1e-6) + floor
+    fits &= np.linalg.norm(p2 - p_b[who], axis=1) > 1e-6
+    out[who[fits]] = p2[fits]
+    return out
+
+
+def _mm(p: Array) -> str:
+    return "(" + ", ".join(f"{v * 1e3:.3f}" for v in p) + ")"
+
+
+def _reasons(status, count, z, residual, side, max_iterations, found, other) -> NDArray[np.str_]:
     declared = "+z" if side > 0 else "-z"
     out = np.full(status.shape, "", dtype=object)
     for i in np.flatnonzero(status != "ok"):  # rows that could not be located only
         if status[i] == "too_few_readings":
             out[i] = f"{count[i]} reading(s); at least 3 are needed to locate a point"
+        elif status[i] == "ambiguous":
+            out[i] = (
+                f"two points on the declared side fit the readings equally well, {_mm(found[i])}"
+                f" and {_mm(other[i])} mm in the rig frame (close to the rig's xy-plane the "
+                "pulley wrap folds the readings); neither is kept"
+            )
         elif status[i] == "off_side":
             out[i] = (
                 "the readings fit only points on the other side of the rig's xy-plane "
@@ -384,6 +424,8 @@ def locate(
     first[1:] = owner[order][1:] != owner[order][:-1]
     best = order[first]  # one per active row, in row order
     p_b, rank_b = p[best], rank[best]
+    other = _other_solution(rig, p_b, cost[best], rank_b == 0, meas, mask, max_iterations, xtol)
+    rank_b = np.where(np.isfinite(other[:, 0]), 3, rank_b)
 
     residual = np.full(n, np.nan)
     condition = np.full(n, np.nan)
@@ -394,7 +436,7 @@ def locate(
         condition[idx] = sv[:, 0] / sv[:, -1]
         dilution[idx] = np.sqrt(np.sum(1.0 / sv**2, axis=1))
     status = np.full(n, "too_few_readings", dtype="<U16")
-    status[idx] = np.array(["ok", "off_side", "not_converged"])[rank_b]
+    status[idx] = np.array(["ok", "off_side", "not_converged", "ambiguous"])[rank_b]
     z = np.full(n, np.nan)
     z[idx] = p_b[:, 2]
     in_rig = np.full((n, 3), np.nan)
@@ -405,7 +447,11 @@ def locate(
         points[ok_rows] = rig.to_base(in_rig[ok_rows])
     it = np.zeros(n, dtype=int)
     it[idx] = its[best]
-    reason = _reasons(status, count, z, residual, rig.side, max_iterations)
+    found = np.full((n, 3), np.nan)
+    found[idx] = p_b
+    second = np.full((n, 3), np.nan)
+    second[idx] = other
+    reason = _reasons(status, count, z, residual, rig.side, max_iterations, found, second)
     return LocateResult(points, in_rig, residual, condition, dilution, count, it, status, reason)
 
 

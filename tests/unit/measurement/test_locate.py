@@ -260,3 +260,21 @@ def test_bad_arguments_are_wirecal_errors(kwargs, message):
     args = {"rig": rig, "readings": rig_readings(rig, np.array([[0.2, 0.3, 0.9]]))} | kwargs
     with pytest.raises(DataError, match=message):
         locate(args.pop("rig"), args.pop("readings"), **args)
+
+
+def test_two_fitting_points_on_the_declared_side_are_ambiguous_not_guessed():
+    # 15 mm above the 3-wire rig's plane, 160 mm from wire w3's pulley: the wrap folds the
+    # readings, and a second point 35 mm above the plane produces the same three readings
+    from wirecal.io import load_rig
+
+    rig = load_rig("paper-3wire")
+    true = np.array([[0.41071021, 0.72936101, 0.01541182], [0.41, 0.73, 0.3]])  # rig frame
+    readings = rig_readings(rig, rig.to_base(true))
+    result = locate(rig, readings)
+    assert result.status.tolist() == ["ambiguous", "ok"]
+    assert np.all(np.isnan(result.points[0]))
+    assert "(410.710, 729.361, 15.412)" in result.reason[0]  # the true point [mm] …
+    assert "(410.534, 729.057, 34.636)" in result.reason[0]  # … and the other one
+    # the other point really reproduces the readings (checked with the forward model)
+    other = np.array([[0.410534, 0.729057, 0.034636]])
+    np.testing.assert_allclose(rig_readings(rig, rig.to_base(other)), readings[:1], atol=2e-6)
