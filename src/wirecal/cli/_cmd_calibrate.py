@@ -1,7 +1,10 @@
 """``wirecal calibrate``: identify a robot from a measurement CSV.
 
 Everything is read, checked and computed before anything is written: a bad file, a bad
-option or a data set too small for the identifiable parameters leaves no output behind.
+option or a data set too small for the identifiable parameters leaves no output behind. A
+result that did not converge, or whose standard deviations exceed the parameters'
+tolerances, is not written as a calibrated robot without ``--force`` (exit 2, nothing
+written); changes beyond tolerance are flagged in the table, the JSON and the file.
 """
 
 from __future__ import annotations
@@ -70,6 +73,39 @@ def _patterns(values: list[str] | None) -> list[str] | None:
     return out or None
 
 
+def _floats3(spec: str, option: str) -> tuple[float, float, float]:
+    parts = [p for p in re.split(r"[,\s]+", spec.strip()) if p]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise DataError(f"{option}: expected three numbers x,y,z [mm], got {spec!r}") from None
+    if len(values) != 3 or not all(np.isfinite(values)):
+        raise DataError(f"{option}: expected three finite numbers x,y,z [mm], got {spec!r}")
+    return values[0], values[1], values[2]
+
+
+def _tolerance_spec(spec: str | None) -> dict[str, float] | None:
+    """``'j*.d=2,tool.*=50,angle=0.5'`` -> {pattern: value} (mm, deg, 1 for scale factors)."""
+    if spec is None:
+        return None
+    out: dict[str, float] = {}
+    for part in (p.strip() for p in spec.split(",")):
+        if not part:
+            continue
+        key, sep, value = part.partition("=")
+        try:
+            number = float(value)
+        except ValueError:
+            number = float("nan")
+        if not sep or not key.strip() or not number > 0 or not np.isfinite(number):
+            raise DataError(
+                f"--tolerance: expected 'pattern=value,…' with values > 0 in mm, deg or 1 "
+                f"(e.g. 'j*.d=2,tool.*=50,angle=0.5'), got {part!r}"
+            )
+        out[key.strip()] = number
+    return out
+
+
 def _located(rig, readings, file: str, rows):
     from wirecal.measurement import locate
 
@@ -96,10 +132,37 @@ def calibrate(
     ),
     rig: str | None = typer.Option(None, "--rig", help="rig YAML file or built-in name"),
     free: list[str] | None = typer.Option(
-        None, "--free", help="globs of parameters to free (repeat, or 'a,b,…')"
+        None,
+        "--free",
+        help="globs of parameters to free (repeat, or 'a,b,…'); default DH, tool.*, frame",
     ),
     fix: list[str] | None = typer.Option(
         None, "--fix", help="globs of parameters to fix (repeat, or 'a,b,…')"
+    ),
+    base: str = typer.Option(
+        "nominal",
+        "--base",
+        help="nominal: the robot keeps its base, the measurement frame absorbs what trades "
+        "with it | measured: the frame stays as given, the robot's base.* is identified",
+    ),
+    tool: str | None = typer.Option(
+        None, "--tool", help="tool (TCP) in the flange frame x,y,z [mm]: start value"
+    ),
+    tcp_only: bool = typer.Option(
+        False, "--tcp-only", help="identify only the tool and the frame; the robot stays as given"
+    ),
+    tolerance: str | None = typer.Option(
+        None,
+        "--tolerance",
+        help="plausible change per parameter, 'glob=value,…' in mm, deg (1 for scale "
+        "factors), e.g. 'j*.d=2,tool.*=50'; default 5 mm, 1 deg, 1e-3, or the robot "
+        "file's tolerances",
+    ),
+    force: bool = typer.Option(
+        False,
+        "--force",
+        help="write the calibrated robot even if the fit did not converge or a std exceeds "
+        "its tolerance",
     ),
     method: str = typer.Option("trf", "--method", help="trf | lm"),
     loss: str = typer.Option("linear", "--loss", help="linear | soft_l1 | huber | cauchy"),
@@ -107,7 +170,10 @@ def calibrate(
         "average", "--repeats", help="repeated readings of one point id: average | weight"
     ),
     sigma_mm: float | None = typer.Option(
-        None, "--sigma", help="stated measurement noise [mm] for the chi-square test"
+        None,
+        "--sigma",
+        help="stated measurement noise σ [mm] per coordinate or reading, for the χ² test; "
+        "default none (no test)",
     ),
     max_nfev: int | None = typer.Option(None, "--max-nfev", help="cap on function evaluations"),
     split_column: str = typer.Option("split", "--split-column", help="name of the split column"),
@@ -118,11 +184,16 @@ def calibrate(
     columns: str | None = typer.Option(None, "--columns", help=COLUMNS_HELP),
     output: Path | None = typer.Option(None, "-o", "--output", help="calibrated robot YAML"),
     json_out: Path | None = typer.Option(None, "--json", help="result JSON"),
+    json_detail: bool | None = typer.Option(
+        None,
+        "--json-detail/--no-json-detail",
+        help="per-pose residuals and axes in the JSON; default: only up to 2000 poses",
+    ),
 ) -> None:
     """Identify the kinematic errors of ROBOT from DATA; report what the data determine."""
     import json
 
-    from wirecal.identification import MODEL_KINDS, build_model
+    from wirecal.identification import BASE_MODES, MODEL_KINDS, build_model, expand_tolerances
     from wirecal.identification import calibrate as identify
     from wirecal.io import (
         atomic_write_text,
@@ -139,8 +210,14 @@ def calibrate(
         raise DataError(f"--model: expected one of {', '.join(MODEL_KINDS)}, got {model!r}")
     if repeats not in ("average", "weight"):
         raise DataError(f"--repeats: expected 'average' or 'weight', got {repeats!r}")
-    if sigma_mm is not None and not sigma_mm > 0:
+    if base not in BASE_MODES:
+        raise DataError(f"--base: expected one of {', '.join(BASE_MODES)}, got {base!r}")
+    if sigma_mm is not None and not (sigma_mm > 0 and np.isfinite(sigma_mm)):
         raise DataError(f"--sigma: expected a noise > 0 mm, got {sigma_mm}")
+    if tcp_only and free:
+        raise DataError("--tcp-only frees the tool and the frame: give it or --free, not both")
+    tool_mm = _floats3(tool, "--tool") if tool is not None else None
+    tol_spec = _tolerance_spec(tolerance)
     out_path(output, "-o")
     out_path(json_out, "--json")
     if output is not None and json_out is not None and output.resolve() == json_out.resolve():
@@ -168,6 +245,8 @@ def calibrate(
             f"{data}: no calibration rows (every row is marked 'validation' in column "
             f"{split_column!r})"
         )
+    if tool_mm is not None:
+        nominal = nominal.replace(tool=tuple(v * 1e-3 for v in tool_mm))
     sigma = sigma_mm * 1e-3 if sigma_mm is not None else None
 
     def measured_points(part):
@@ -187,24 +266,54 @@ def calibrate(
             readings=cal.readings,
             rig=the_rig,
             sigma=sigma,
+            base=base,
         )
         if free_p is not None:
             _check_patterns(res_model.layout, free_p, "--free")
         if fix_p is not None:
             _check_patterns(res_model.layout, fix_p, "--fix")
+        tolerances = None
+        if tol_spec is not None:
+            try:
+                tolerances = expand_tolerances(
+                    res_model.layout.names, tol_spec, length_factor=1e-3, angle_factor=np.pi / 180
+                )
+            except DataError as exc:
+                raise DataError(f"--tolerance: {exc}") from None
         result = identify(
-            res_model, free=free_p, fix=fix_p, method=method, loss=loss, max_nfev=max_nfev
+            res_model,
+            free=free_p,
+            fix=fix_p,
+            tcp_only=tcp_only,
+            tolerances=tolerances,
+            method=method,
+            loss=loss,
+            max_nfev=max_nfev,
         )
         validation = None
         if val.n_rows:
-            validation = _validate(model, nominal, result, val, measured_points, the_rig)
+            validation = _validate(model, result, val, measured_points, the_rig)
     except DataError as exc:
-        if str(exc).startswith(str(data)):
+        if str(exc).startswith((str(data), "--")):
             raise
         raise DataError(f"{data}: {exc}") from None
-    calibrated = calibrated_robot(result)
+    plaus = result.plausibility()
+    calibrated = calibrated_robot(result, plaus)
     extra = {"rig": rig_to_dict(the_rig)} if the_rig is not None else None
-    data_dict = result_to_dict(result, dataset_file=str(data), validation=validation, extra=extra)
+    data_dict = result_to_dict(
+        result,
+        dataset_file=str(data),
+        validation=validation,
+        extra=extra,
+        rows=cal.rows,
+        detail=json_detail,
+        plaus=plaus,
+    )
+    _print_summary(result, plaus, validation, cal.rows)
+    refusal = _refusal(result, plaus)
+    if refusal and output is not None and not force:
+        # neither file: the JSON alone would pass for a result with a calibrated robot
+        raise DataError(f"{data}: calibrated robot not written: {refusal} (--force writes it)")
     # serialise both before writing either, so no error leaves one file without the other
     robot_text = dump_robot(calibrated) if output is not None else None
     json_text = None
@@ -214,9 +323,25 @@ def calibrate(
         atomic_write_text(json_out, json_text)
     if robot_text is not None:
         atomic_write_text(output, robot_text)
-    _print_summary(result, validation, output, json_out, cal.rows)
+    for p, what in ((output, "calibrated robot"), (json_out, "result")):
+        if p is not None:
+            console.print(f"wrote {what}: {p}")
+    if refusal:
+        console.print(f"warning: {refusal}")
+
+
+def _refusal(result, plaus) -> str:
+    """Why the result must not be used as a calibrated robot ('' when it may)."""
     if not result.success:
-        console.print(f"warning: the solver did not converge: {result.message}")
+        return f"the solver did not converge ({result.message})"
+    std = plaus.std_flags
+    if std:
+        names = ", ".join(f.name for f in std[:4]) + (" …" if len(std) > 4 else "")
+        return (
+            f"{len(std)} standard deviation(s) exceed their tolerance ({names}): the data "
+            "do not determine them; fix them or measure more varied poses"
+        )
+    return ""
 
 
 def _check_patterns(layout, patterns: list[str], option: str) -> None:
@@ -224,47 +349,59 @@ def _check_patterns(layout, patterns: list[str], option: str) -> None:
         layout.select(patterns)
     except ModelError as exc:
         raise ModelError(
-            f"{option}: {exc}; parameters are named like j1.a, j2.beta, rig.x, w1.offset"
+            f"{option}: {exc}; parameters are named like j1.a, j2.beta, tool.z, rig.x, w1.offset"
         ) from None
 
 
-def _validate(kind, nominal, result, val, measured_points, rig) -> dict:
-    """Errors on the rows marked ``validation``, before (nominal robot) and after."""
-    from wirecal.evaluation import validate
+def _frame(x, layout):
     from wirecal.geometry import transform_from_pose
-    from wirecal.identification import ResidualStats, build_model
-    from wirecal.identification import calibrate as identify
 
-    layout, n = result.model.layout, result.model.n_robot
-    # the instrument parameters the user left free: "before" re-fits only these with the
-    # nominal robot (registration of the nominal model on the calibration data)
-    free_names = layout.names_where(result.identifiability.free)
-    instrument = [nm for nm in free_names if layout.index(nm) >= n]
+    return transform_from_pose(np.array([x[layout.index(f"rig.{c}")] for c in _FRAME6]))
+
+
+_FRAME6 = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def _validate(kind, result, val, measured_points, rig) -> dict:
+    """Errors on the rows marked ``validation``, before and after, registered alike: the
+    nominal robot with the frame/instrument fitted to it on the calibration data
+    (``result.x_before``), and the calibrated robot with its own."""
+    from wirecal.evaluation import validate
+    from wirecal.identification import ResidualStats, build_model
+
+    mdl = result.model
+    layout = mdl.layout
+    robot_before, robot_after = mdl.robot_at(result.x_before), result.robot
     pts = measured_points(val)
     if kind in POINT_MODELS and pts is not None:
         if kind == "position":
-            frame_after = transform_from_pose(result.x[n : n + 6])
-            x_before = identify(result.model, free=instrument).x if instrument else result.model.x0
-            frame_before = transform_from_pose(x_before[n : n + 6])
             v = validate(
-                nominal,
-                result.robot,
+                robot_before,
+                robot_after,
                 val.q,
                 pts,
-                measured2base=frame_after,
-                measured2base_before=frame_before,
+                measured2base=_frame(result.x, layout),
+                measured2base_before=_frame(result.x_before, layout),
             )
-        else:
-            v = validate(nominal, result.robot, val.q, pts)
-        return v.as_block()
+            block = v.as_block()
+            block["registration"] = result.registration
+            block["quantity"] = "position error"
+            return block
+        v = validate(robot_before, robot_after, val.q, pts)
+        block = v.as_block()
+        block["registration"] = (
+            "distances need no frame; position errors after each robot's best-fit rigid "
+            "transform onto the measured points"
+        )
+        block["quantity"] = "distance error"
+        return block
     # wire models: reading residuals at the validation poses with the instrument parameters
-    # of the calibration; "before" = nominal robot with an instrument-only fit
-    vm = build_model(kind, nominal, val.q, readings=val.readings, rig=rig)
-    x_before = identify(result.model, free=instrument).x if instrument else result.model.x0
-    sb = ResidualStats.of(vm.residuals(x_before), vm.row_pose, vm.n_poses)
+    # of each fit
+    vm = build_model(kind, mdl.robot, val.q, readings=val.readings, rig=rig)
+    sb = ResidualStats.of(vm.residuals(result.x_before), vm.row_pose, vm.n_poses)
     sa = ResidualStats.of(vm.residuals(result.x), vm.row_pose, vm.n_poses)
-    return {
-        "registration": "instrument parameters from the calibration fit",
+    block = {
+        "registration": result.registration,
         "quantity": "wire reading residual",
         "per_pose_before_m": sb.per_pose_rms,
         "per_pose_after_m": sa.per_pose_rms,
@@ -273,9 +410,80 @@ def _validate(kind, nominal, result, val, measured_points, rig) -> dict:
             "reading_after": {"rms_mm": sa.rms * 1e3, "max_mm": sa.max_abs * 1e3},
         },
     }
+    block.update(_located_tcp_errors(result, val, robot_before, robot_after))
+    return _merge_position_stats(block)
 
 
-def _print_summary(result, validation, output, json_out, rows_in_file) -> None:
+def _located_tcp_errors(result, val, robot_before, robot_after) -> dict:
+    """TCP position errors at validation poses whose readings locate a point (a rig of 3 or
+    more wires, every reading present), each robot with its own registration."""
+    from wirecal.evaluation import error_stats
+    from wirecal.kinematics import tcp_positions
+    from wirecal.measurement import locate
+
+    mdl = result.model
+    if not hasattr(mdl, "rig_at") or mdl.rig.n_wires < 3:
+        return {}
+    ok_rows = np.all(np.isfinite(val.readings), axis=1)
+    if ok_rows.sum() == 0:
+        return {}
+    errors = {}
+    for key, x, robot in (
+        ("before", result.x_before, robot_before),
+        ("after", result.x, robot_after),
+    ):
+        rig = mdl.rig_at(x)
+        loc = locate(rig, val.readings[ok_rows])
+        if not np.all(loc.ok):
+            return {}
+        frame = _frame(x, mdl.layout)
+        in_base = loc.points_in_rig @ frame[:3, :3].T + frame[:3, 3]
+        errors[key] = np.linalg.norm(in_base - tcp_positions(robot, val.q[ok_rows]), axis=1)
+    return {
+        "position_note": (
+            "TCP position errors of points located from the validation readings through "
+            "each fit's rig"
+        ),
+        "position_before_m": errors["before"],
+        "position_after_m": errors["after"],
+        "stats_position": {
+            "position_before": error_stats(errors["before"]).as_mm_dict(),
+            "position_after": error_stats(errors["after"]).as_mm_dict(),
+        },
+    }
+
+
+def _merge_position_stats(block: dict) -> dict:
+    block["stats"].update(block.pop("stats_position", {}))
+    return block
+
+
+def _param_rows(result, plaus):
+    ident = result.identifiability
+    m = result.model
+    rows = []
+    for k in np.flatnonzero(ident.identifiable):
+        name = result.layout.names[k]
+        f, unit = (180 / np.pi, "deg") if result.layout.is_angle()[k] else (1e3, "mm")
+        if name.endswith(".scale"):
+            f, unit = 1.0, "1"
+        kinds = {fl.kind for fl in plaus.flagged(name)}
+        mark = " ".join(("!change" if "change" in kinds else "", "!std" if "std" in kinds else ""))
+        rows.append(
+            [
+                name,
+                unit,
+                fmt(m.x0[k] * f),
+                fmt(result.x[k] * f),
+                fmt(result.std[k] * f, 5),
+                fmt(result.tolerances[k] * f, 3) if result.change_checked[k] else "—",
+                mark.strip(),
+            ]
+        )
+    return rows
+
+
+def _print_summary(result, plaus, validation, rows_in_file) -> None:
     ident = result.identifiability
     m = result.model
     console.print(
@@ -283,55 +491,49 @@ def _print_summary(result, validation, output, json_out, rows_in_file) -> None:
         f"{ident.rank} identifiable of {int(ident.free.sum())} free parameters "
         f"(condition {ident.condition:.3g}, singular-value gap {ident.gap:.3g})"
     )
+    q = result.quantity
     rows = [
+        [f"calibration {q} RMS [mm]", fmt(result.before.rms * 1e3), fmt(result.after.rms * 1e3)],
         [
-            "calibration residual RMS [mm]",
-            fmt(result.before.rms * 1e3),
-            fmt(result.after.rms * 1e3),
-        ],
-        [
-            "calibration residual max [mm]",
+            f"calibration {q} max [mm]",
             fmt(result.before.max_abs * 1e3),
             fmt(result.after.max_abs * 1e3),
         ],
     ]
     if validation is not None:
+        stats = validation["stats"]
         for key, label in (
             ("position", "validation position error"),
             ("distance", "validation distance error"),
-            ("reading", "validation reading residual"),
+            ("reading", "validation wire reading residual"),
         ):
-            b, a = validation["stats"].get(f"{key}_before"), validation["stats"].get(f"{key}_after")
+            b, a = stats.get(f"{key}_before"), stats.get(f"{key}_after")
             if b is None:
                 continue
             for stat in ("mean_mm", "max_mm", "std_mm", "rms_mm"):
                 if stat in b:
                     rows.append([f"{label} {stat[:-3]} [mm]", fmt(b[stat]), fmt(a[stat])])
+    console.print(f"before / after, registered alike: {result.registration}")
     console.print(table("before / after", ["quantity", "before", "after"], rows))
-    prow = []
-    for k in np.flatnonzero(ident.identifiable):
-        name = result.layout.names[k]
-        is_angle = result.layout.is_angle()[k]
-        f, unit = (180 / np.pi, "deg") if is_angle else (1e3, "mm")
-        if name.endswith(".scale"):
-            f, unit = 1.0, "1"
-        prow.append([name, unit, fmt(m.x0[k] * f), fmt(result.x[k] * f), fmt(result.std[k] * f, 5)])
     console.print(
         table(
-            "identified parameters", ["name", "unit", "nominal", "identified", "std"], prow, right=2
+            "identified parameters",
+            ["name", "unit", "nominal", "identified", "std", "tol", "flag"],
+            _param_rows(result, plaus),
+            right=2,
         )
     )
     for text in ident.messages():
         console.print(f"  • {text}")
     if result.outlier_poses.size:
         shown = ", ".join(str(rows_in_file[k]) for k in result.outlier_poses)
-        console.print(f"outlier poses (left out of the final fit), file rows: {shown}")
+        console.print(f"outlier poses (left out of the final fit), file lines: {shown}")
     if result.chi2:
         c = result.chi2
         console.print(
-            f"χ² = {c['statistic']:.1f} on {c['dof']} dof (ratio {c['ratio']:.3f}, "
-            f"p = {c['p_value']:.3g}) against the stated noise"
+            f"χ² = {c['statistic']:.1f} on {c['dof']:.6g} dof (ratio {c['ratio']:.3f}, "
+            f"p = {c['p_value']:.3g}) against the stated noise: {c['interpretation']}"
         )
-    for p, what in ((output, "calibrated robot"), (json_out, "result")):
-        if p is not None:
-            console.print(f"wrote {what}: {p}")
+    for f in plaus.flags:
+        console.print(f"  ! {f.cause}: {f.text}")
+    console.print(f"plausibility: {plaus.summary}")

@@ -1,5 +1,6 @@
 """Identification: residual models (position, distance, point-distance, wire),
-identifiability analysis, the least-squares solve, covariance and the calibration result.
+identifiability analysis, the least-squares solve, covariance, the calibration result and
+its plausibility against per-parameter tolerances.
 
 All values SI (metres, radians); see DESIGN.md section 4.
 """
@@ -12,34 +13,51 @@ from wirecal.identification._identifiability import (
     Identifiability,
     WeakDirection,
     analyse_identifiability,
+    parameter_class,
+    parameter_priority,
     parameter_units,
 )
 from wirecal.identification._models import (
+    BASE_MODES,
     DH_PATTERNS,
+    TOOL_PATTERNS,
     DistanceModel,
     PositionModel,
     ResidualModel,
     distance_pairs,
 )
-from wirecal.identification._solve import (
-    LOSSES,
-    METHODS,
-    CalibrationResult,
-    ResidualStats,
-    calibrate,
-    free_mask,
+from wirecal.identification._plausibility import (
+    CAUSES,
+    DEFAULT_ANGLE_TOLERANCE_RAD,
+    DEFAULT_LENGTH_TOLERANCE_M,
+    DEFAULT_SCALE_TOLERANCE,
+    Plausibility,
+    PlausibilityFlag,
+    default_tolerance,
+    expand_tolerances,
+    plausibility,
 )
+from wirecal.identification._result import CalibrationResult, ResidualStats, chi2_test
+from wirecal.identification._solve import LOSSES, METHODS, calibrate, free_mask
 from wirecal.identification._wire_models import WireModel, point_distance_model
 
 __all__ = [
+    "BASE_MODES",
+    "CAUSES",
+    "DEFAULT_ANGLE_TOLERANCE_RAD",
+    "DEFAULT_LENGTH_TOLERANCE_M",
+    "DEFAULT_SCALE_TOLERANCE",
     "DH_PATTERNS",
     "LOSSES",
     "METHODS",
     "MODEL_KINDS",
+    "TOOL_PATTERNS",
     "CalibrationResult",
     "DistanceModel",
     "FixedParameter",
     "Identifiability",
+    "Plausibility",
+    "PlausibilityFlag",
     "PositionModel",
     "ResidualModel",
     "ResidualStats",
@@ -48,8 +66,14 @@ __all__ = [
     "analyse_identifiability",
     "build_model",
     "calibrate",
+    "chi2_test",
+    "default_tolerance",
     "distance_pairs",
+    "expand_tolerances",
     "free_mask",
+    "parameter_class",
+    "parameter_priority",
     "parameter_units",
+    "plausibility",
     "point_distance_model",
 ]

@@ -3,9 +3,14 @@
 Columns of the identification Jacobian are scaled so that 1 mm and 1 mrad weigh the same
 (and 1e-3 of a scale factor), the numerical rank comes from a QR factorisation with column
 pivoting and a relative tolerance, and the singular values are reported with the gap at the
-rank. The identifiable (base) set is then chosen in parameter order — the first parameters
-of the chain win a tie, so the report reads "j4.a enters only as j1.a + j4.a" rather than the
-reverse — and every other free parameter is expressed through the base set::
+rank. The identifiable (base) set is then chosen in priority order (:func:`parameter_priority`):
+the measurement frame and instrument first (``rig.*``, wire anchors and offsets …), then the
+robot's ``base.*``, then the tool, then the joints in chain order. Where a robot parameter
+and a frame parameter enter only together (``j1.d`` with ``rig.z``, ``j1.theta`` with
+``rig.rz``), the frame's is identified and the robot keeps its controller's base convention;
+the tool is identified as the tool, never absorbed into ``j6.d``; and among the joints the
+first of the chain wins, so the report reads "j4.a enters only as j1.a + j4.a". Every other
+free parameter is expressed through the base set::
 
     J_k = J_B c_k   =>   a change δ of parameter k looks exactly like the change c_k δ of
                          the base set, which therefore estimates  x_B + c_k x_k
@@ -16,12 +21,14 @@ columns, which is the same quantity).
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
+from wirecal._errors import DataError
 from wirecal.kinematics import ParameterLayout
 
 Array = NDArray[np.float64]
@@ -29,6 +36,34 @@ Array = NDArray[np.float64]
 #: Scaling unit per parameter kind: 1 mm, 1 mrad, 1e-3 of a dimensionless scale factor.
 LENGTH_UNIT_M = 1e-3
 ANGLE_UNIT_RAD = 1e-3
+
+
+#: Priority classes of :func:`parameter_priority` (lower wins a tie).
+PRIORITY_CLASSES = ("instrument", "base", "tool", "joint")
+_JOINT_RE = re.compile(r"^j[0-9]+\.")
+
+
+def parameter_class(name: str) -> str:
+    """``"joint"`` (``j3.a``), ``"base"`` (``base.rz``), ``"tool"`` (``tool.z``) or
+    ``"instrument"`` (every quantity of the measurement frame or instrument: ``rig.x``,
+    ``w1.offset`` …)."""
+    if _JOINT_RE.match(name):
+        return "joint"
+    head = name.split(".", 1)[0]
+    return head if head in ("base", "tool") else "instrument"
+
+
+def parameter_priority(layout: ParameterLayout) -> NDArray[np.intp]:
+    """Order in which the base set is chosen, shape (n,): a permutation of ``0 … n−1``.
+
+    Instrument and frame parameters first, then ``base.*``, ``tool.*``, then the joints;
+    parameter order within each class (so joints go in chain order).
+    """
+    if not isinstance(layout, ParameterLayout):
+        raise DataError(f"layout: expected a ParameterLayout, got {type(layout).__name__}")
+    rank = {c: k for k, c in enumerate(PRIORITY_CLASSES)}
+    keys = [rank[parameter_class(n)] for n in layout.names]
+    return np.array(sorted(range(len(keys)), key=lambda i: (keys[i], i)), dtype=np.intp)
 
 
 def parameter_units(layout: ParameterLayout) -> Array:
@@ -42,8 +77,13 @@ class FixedParameter:
 
     name: str
     combination: dict[str, float]  # base-set parameter -> coefficient c (unscaled units)
+    reason: str = ""  # why, when not the data as a whole (e.g. "after the outliers were removed")
 
     def describe(self) -> str:
+        text = self._describe()
+        return f"{text} ({self.reason})" if self.reason else text
+
+    def _describe(self) -> str:
         if not self.combination:
             return f"{self.name} does not affect the measurements: fixed at nominal"
         terms = [self.name]
@@ -121,6 +161,31 @@ class Identifiability:
         return [f.describe() for f in self.fixed] + [w.describe() for w in self.weak]
 
 
+def _check_inputs(jacobian, layout, free, rtol, weak_rtol):
+    if not isinstance(layout, ParameterLayout):
+        raise DataError(f"layout: expected a ParameterLayout, got {type(layout).__name__}")
+    try:
+        jac = np.asarray(jacobian, dtype=float)
+        free_m = np.asarray(free)
+    except (TypeError, ValueError):
+        raise DataError("jacobian and free: expected numeric arrays") from None
+    n = len(layout)
+    if jac.ndim != 2 or jac.shape[1] != n:
+        raise DataError(
+            f"jacobian: expected shape (m, {n}) (one column per parameter), got {jac.shape}"
+        )
+    if free_m.shape != (n,) or free_m.dtype != bool:
+        raise DataError(
+            f"free: expected {n} booleans (one per parameter), got {free_m.shape} {free_m.dtype}"
+        )
+    if not np.all(np.isfinite(jac[:, free_m])):
+        raise DataError("jacobian: the free columns must be finite (NaN or inf found)")
+    for name, value in (("rtol", rtol), ("weak_rtol", weak_rtol)):
+        if not isinstance(value, (int, float, np.floating)) or not (0 < float(value) < 1):
+            raise DataError(f"{name}: expected a number in (0, 1), got {value!r}")
+    return jac, free_m
+
+
 def analyse_identifiability(
     jacobian: ArrayLike,
     layout: ParameterLayout,
@@ -131,16 +196,28 @@ def analyse_identifiability(
 ) -> Identifiability:
     """Base parameter set of the free columns of ``jacobian`` (m, n_params).
 
+    The base set is chosen in :func:`parameter_priority` order: a column enters when it
+    adds a new direction to those chosen before it.
+
     Parameters
     ----------
+    jacobian : array_like, shape (m, n_params)
+        Identification Jacobian [m per m, rad or 1]; its free columns must be finite.
+    layout : ParameterLayout
+        Names of the columns.
+    free : array_like of bool, shape (n_params,)
     rtol : float
         Relative tolerance on the QR diagonal (|R_kk| ≤ rtol·|R_11| ⇒ dependent).
     weak_rtol : float
         Singular values of the base set below ``weak_rtol · σ_1`` are reported as weakly
         determined directions (identifiable in exact arithmetic, poorly in practice).
+
+    Raises
+    ------
+    DataError
+        Wrong types or shapes, non-finite free columns, tolerances outside (0, 1).
     """
-    jac = np.asarray(jacobian, dtype=float)
-    free_m = np.asarray(free, dtype=bool)
+    jac, free_m = _check_inputs(jacobian, layout, free, rtol, weak_rtol)
     units = parameter_units(layout)
     cols = np.flatnonzero(free_m)
     js = jac[:, cols] * units[cols]
@@ -153,11 +230,14 @@ def analyse_identifiability(
     rank = int(np.sum(diag > rtol * diag[0])) if diag.size and diag[0] > 0 else 0
     sv = np.linalg.svd(js, compute_uv=False)
     gap = float(sv[rank - 1] / sv[rank]) if 0 < rank < sv.size and sv[rank] > 0 else np.inf
-    # Base set in parameter order: keep a column when it adds a new direction.
+    # Base set in priority order: keep a column when it adds a new direction.
+    position = np.empty(len(layout), dtype=np.intp)
+    position[parameter_priority(layout)] = np.arange(len(layout))
+    order = np.argsort(position[cols], kind="stable")
     basis: list[int] = []
     q_basis = np.zeros((js.shape[0], 0))
     scale = norms.max() if norms.size else 1.0
-    for k in range(cols.size):
+    for k in order:
         if len(basis) == rank:
             break
         v = js[:, k]
@@ -166,7 +246,7 @@ def analyse_identifiability(
         resid = v - q_basis @ (q_basis.T @ v)
         resid -= q_basis @ (q_basis.T @ resid)
         if np.linalg.norm(resid) > np.sqrt(rtol) * norms[k]:
-            basis.append(k)
+            basis.append(int(k))
             q_basis = np.column_stack([q_basis, resid / np.linalg.norm(resid)])
     for k in piv:  # a near-dependent early column may block the greedy pass: top up
         if len(basis) >= rank:
@@ -191,10 +271,10 @@ def analyse_identifiability(
         # partners ordered by how much of the fixed column each carries, |c_i|·‖J_i‖, so a
         # rotation column (m per rad) and a length column (1) compare fairly
         weight = np.abs(c) * norms[basis]
-        order = np.argsort(-weight)
+        order_w = np.argsort(-weight)
         combo = {
             layout.names[cols[basis[i]]]: float(c_phys[i])
-            for i in order
+            for i in order_w
             if weight[i] > 1e-6 * max(weight.max(), 1e-300)
         }
         fixed.append(FixedParameter(layout.names[cols[k]], combo))
@@ -205,11 +285,11 @@ def analyse_identifiability(
         for i in np.flatnonzero(sb < weak_rtol * sb[0]):
             v = vt[i]
             big = np.flatnonzero(np.abs(v) > 0.2)
-            order = big[np.argsort(-np.abs(v[big]))]
+            order_v = big[np.argsort(-np.abs(v[big]))]
             weak.append(
                 WeakDirection(
                     float(sb[i] / sb[0]),
-                    {layout.names[cols[basis[j]]]: float(v[j]) for j in order},
+                    {layout.names[cols[basis[j]]]: float(v[j]) for j in order_v},
                 )
             )
     return Identifiability(

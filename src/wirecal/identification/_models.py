@@ -17,6 +17,7 @@ vector ``x0`` and the measured data. ``residuals(x)`` is *measured − predicted
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from dataclasses import replace as replace_model
 
 import numpy as np
 import scipy.linalg
@@ -35,9 +36,15 @@ from wirecal.kinematics import (
 
 Array = NDArray[np.float64]
 
-#: Default free parameters: the plain DH quantities of every joint.
+#: The plain DH quantities of every joint (freed by default with the tool and the frame).
 DH_PATTERNS = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
+#: The tool centre point in the flange frame: free by default in every model (each sees
+#: the TCP, or its displacements), reported as the tool rather than absorbed into j6.d.
+TOOL_PATTERNS = ("tool.*",)
 FRAME_NAMES = ("rig.x", "rig.y", "rig.z", "rig.rx", "rig.ry", "rig.rz")
+BASE_NAMES = ("base.x", "base.y", "base.z", "base.rx", "base.ry", "base.rz")
+#: ``base`` choices of :func:`wirecal.identification.build_model`.
+BASE_MODES = ("nominal", "measured")
 
 
 def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
@@ -103,6 +110,38 @@ class ResidualModel:
     sigma: float | None = None  # stated noise per residual [m], for the chi-square test
     default_fix: tuple[str, ...] = ()  # patterns fixed when the user gives no free list
     extra: dict = field(default_factory=dict, compare=False)
+    #: ``"nominal"``: the robot keeps its base, the measurement frame absorbs what trades
+    #: with it; ``"measured"``: the frame stays as given and the robot's ``base.*`` is free.
+    base: str = "nominal"
+    #: Names of the instrument parameters that place the measurement frame (``rig.*``, a
+    #: single wire's anchor): replaced by ``base.*`` when the base is measured.
+    frame_names: tuple[str, ...] = ()
+
+    def with_base(self, base: str) -> ResidualModel:
+        """The model with the base ``"nominal"`` (frame free) or ``"measured"`` (the frame
+        fixed as given, the robot's base free in its place)."""
+        if base not in BASE_MODES:
+            raise DataError(f"base must be one of {', '.join(BASE_MODES)}, got {base!r}")
+        if base == self.base:
+            return self
+        if not self.frame_names:
+            raise DataError(
+                f"{self.name} model: a measured base needs a model that sees the measurement "
+                "frame (distances do not depend on it)"
+            )
+        if self.base != "nominal":
+            raise DataError(f"{self.name} model: build it again for a nominal base")
+        # fixing the frame overrides the default free patterns (free_mask applies the fix last)
+        lengths_only = all(n.rsplit(".", 1)[-1] in ("x", "y", "z") for n in self.frame_names)
+        free = (*self.default_free, *(BASE_NAMES[:3] if lengths_only else BASE_NAMES))
+        fix = (*self.default_fix, *(n for n in self.frame_names if n not in self.default_fix))
+        return replace_model(self, default_free=free, default_fix=fix, base=base)
+
+    def _same_options(self, other: ResidualModel) -> ResidualModel:
+        """``other`` (this model rebuilt on fewer poses) with this model's free-set options."""
+        return replace_model(
+            other, default_free=self.default_free, default_fix=self.default_fix, base=self.base
+        )
 
     @property
     def n_robot(self) -> int:
@@ -147,6 +186,33 @@ class ResidualModel:
         residuals share errors returns the (sparse) map D with ``r ≈ D ε``, ε iid; the
         covariance is then the sandwich form (see :func:`wirecal.identification.calibrate`)."""
         return None
+
+    def tcp_jacobian(self, x: ArrayLike, q: ArrayLike) -> Array:
+        """∂(TCP relative to the measurement frame)/∂x at axis values ``q``, expressed in
+        the base frame, shape (n, 3, n_params) [m per m, rad or 1].
+
+        The robot's columns move the TCP; the frame's move the instrument the other way
+        (a frame shift ``rig.z`` looks like ``−j1.d``). This is what a TCP error means when
+        the frame and the robot's base trade: the error the instrument would see.
+        """
+        xv = np.asarray(x, dtype=float)
+        qa = _check_q(self.robot, q)
+        n = self.n_robot
+        out = np.zeros((qa.shape[0], 3, len(self.layout)))
+        out[:, :, :n] = parameter_jacobian(self.robot, qa, self.robot_part(xv))
+        if all(f in self.layout for f in FRAME_NAMES):
+            idx = [self.layout.index(f) for f in FRAME_NAMES]
+            frame = xv[idx]
+            tcp = tcp_positions(self.robot, qa, self.robot_part(xv))
+            t = transform_from_pose(frame)
+            in_rig = (tcp - t[:3, 3]) @ t[:3, :3]
+            _, jf = _frame_apply(frame, in_rig)
+            out[:, :, idx] = -jf
+            anchors = [nm for nm in self.frame_names if nm not in FRAME_NAMES]
+            for nm in anchors:  # a single wire's anchor, in the rig frame
+                axis = "xyz".index(nm.rsplit(".", 1)[-1])
+                out[:, :, self.layout.index(nm)] = -t[:3, axis]
+        return out
 
     def structural_jacobian(self, x: ArrayLike) -> Array:
         """The Jacobian with the measurements replaced by the model's own predictions.
@@ -210,16 +276,19 @@ class PositionModel(ResidualModel):
             x0=x0,
             q=qa,
             row_pose=rows,
-            default_free=(*DH_PATTERNS, "rig.*"),
+            default_free=(*DH_PATTERNS, *TOOL_PATTERNS, "rig.*"),
             name="position",
             sigma=sigma,
             points=pts,
+            frame_names=FRAME_NAMES,
         )
 
     def without_poses(self, drop: ArrayLike) -> PositionModel:
         keep = ~np.asarray(drop, dtype=bool)
-        return PositionModel.build(
-            self.robot, self.q[keep], self.points[keep], self.x0[self.n_robot :], self.sigma
+        return self._same_options(
+            PositionModel.build(
+                self.robot, self.q[keep], self.points[keep], self.x0[self.n_robot :], self.sigma
+            )
         )
 
     def residuals(self, x: ArrayLike) -> Array:
@@ -326,7 +395,7 @@ class DistanceModel(ResidualModel):
             x0=robot.parameter_vector(),
             q=qa,
             row_pose=pr[:, 1].copy(),
-            default_free=DH_PATTERNS,
+            default_free=(*DH_PATTERNS, *TOOL_PATTERNS),
             name="distance" if pairs == "consecutive" else "distance-all",
             sigma=sigma,
             points=pts,
@@ -346,13 +415,15 @@ class DistanceModel(ResidualModel):
     def without_poses(self, drop: ArrayLike) -> DistanceModel:
         keep = ~np.asarray(drop, dtype=bool)
         cov = None if self.point_covariance is None else self.point_covariance[keep]
-        return DistanceModel.build(
-            self.robot,
-            self.q[keep],
-            self.points[keep],
-            "consecutive" if self.name == "distance" else "all",
-            sigma=self.stated_sigma,
-            point_covariance=cov,
+        return self._same_options(
+            DistanceModel.build(
+                self.robot,
+                self.q[keep],
+                self.points[keep],
+                "consecutive" if self.name == "distance" else "all",
+                sigma=self.stated_sigma,
+                point_covariance=cov,
+            )
         )
 
     def _whiten(self, a: Array) -> Array:

@@ -24,7 +24,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.identification._models import DH_PATTERNS, ResidualModel, _check_q, _check_sigma
+from wirecal.identification._models import (
+    DH_PATTERNS,
+    FRAME_NAMES,
+    TOOL_PATTERNS,
+    ResidualModel,
+    _check_q,
+    _check_sigma,
+)
 from wirecal.kinematics import ParameterLayout, parameter_jacobian, robot_layout, tcp_positions
 from wirecal.measurement import WireRig, rig_jacobians, rig_readings
 
@@ -68,7 +75,10 @@ class WireModel(ResidualModel):
         name: str = "wire",
         reading_sigma: float | ArrayLike | None = None,
         point_variance: float = 0.0,
+        frame_names: Sequence[str] = FRAME_NAMES,
     ) -> WireModel:
+        if not isinstance(rig, WireRig):
+            raise DataError(f"{name} model: rig: expected a WireRig, got {type(rig).__name__}")
         qa = _check_q(robot, q)
         rd = np.asarray(readings, dtype=float)
         if rd.shape != (qa.shape[0], rig.n_wires):
@@ -93,7 +103,7 @@ class WireModel(ResidualModel):
         free = (
             tuple(default_free)
             if default_free is not None
-            else (*DH_PATTERNS, "rig.*", *(f"{w.name}.offset" for w in rig.wires))
+            else (*DH_PATTERNS, *TOOL_PATTERNS, "rig.*", *(f"{w.name}.offset" for w in rig.wires))
         )
         return cls(
             robot=robot,
@@ -109,6 +119,7 @@ class WireModel(ResidualModel):
             readings=rd,
             valid=valid,
             whiteners=whiteners,
+            frame_names=tuple(frame_names),
             build_options={
                 "sigma": stated_sigma,
                 "default_free": default_free,
@@ -116,6 +127,7 @@ class WireModel(ResidualModel):
                 "name": name,
                 "reading_sigma": reading_sigma,
                 "point_variance": point_variance,
+                "frame_names": tuple(frame_names),
             },
         )
 
@@ -133,12 +145,14 @@ class WireModel(ResidualModel):
 
     def without_poses(self, drop: ArrayLike) -> WireModel:
         keep = ~np.asarray(drop, dtype=bool)
-        return WireModel.build(
-            self.robot,
-            self.q[keep],
-            self.readings[keep],
-            self.rig_at(self.x0),
-            **self.build_options,
+        return self._same_options(
+            WireModel.build(
+                self.robot,
+                self.q[keep],
+                self.readings[keep],
+                self.rig_at(self.x0),
+                **self.build_options,
+            )
         )
 
     def residuals(self, x: ArrayLike) -> Array:
@@ -240,9 +254,15 @@ def point_distance_model(
         rd,
         rig,
         sigma=sigma,
-        default_free=(*DH_PATTERNS, f"{wire.name}.anchor.*", f"{wire.name}.offset"),
+        default_free=(
+            *DH_PATTERNS,
+            *TOOL_PATTERNS,
+            f"{wire.name}.anchor.*",
+            f"{wire.name}.offset",
+        ),
         default_fix=("j1.theta",),
         name="point-distance",
         reading_sigma=reading_sigma,
         point_variance=point_variance,
+        frame_names=tuple(f"{wire.name}.anchor.{c}" for c in "xyz"),
     )

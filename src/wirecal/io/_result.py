@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from wirecal._errors import FileFormatError
-from wirecal.identification import CalibrationResult
+from wirecal._errors import DataError, FileFormatError
+from wirecal.identification import CalibrationResult, Plausibility, plausibility
 from wirecal.io._common import atomic_write_text
 from wirecal.io._robot import robot_to_dict
 from wirecal.kinematics import ANGLE_FIELDS, RobotModel
@@ -24,6 +24,14 @@ from wirecal.kinematics import ANGLE_FIELDS, RobotModel
 FORMAT = "wirecal-result/1"
 MM = 1e3
 DEG = 180.0 / math.pi
+#: Above this many poses the per-pose arrays are left out of the JSON unless asked for.
+DETAIL_AUTO_MAX_POSES = 2000
+#: How ``outlier_poses`` are numbered in the JSON (and on the console).
+OUTLIER_NUMBERING = (
+    "file line (1-based, counting comment and header lines) of the first row of each pose; "
+    "outlier_pose_indices are the 0-based pose indices of the API (CalibrationResult."
+    "outlier_poses)"
+)
 
 
 def _unit_of(name: str) -> tuple[str, float]:
@@ -50,8 +58,31 @@ def _clean(value: Any) -> Any:
     return value
 
 
-def identification_block(result: CalibrationResult) -> dict[str, Any]:
+def plausibility_block(plaus: Plausibility) -> dict[str, Any]:
+    """The ``plausibility`` mapping of the result JSON and the calibrated file (mm, deg)."""
+    flags = []
+    for f in plaus.flags:
+        unit, k = _unit_of(f.name)
+        flags.append(
+            {
+                "name": f.name,
+                "check": f.kind,
+                "unit": unit,
+                "change": f.change * k,
+                "tolerance": f.tolerance * k,
+                "std": f.std * k,
+                "cause": f.cause,
+                "text": f.text,
+            }
+        )
+    return _clean({"ok": plaus.ok, "flags": flags, "summary": plaus.summary})
+
+
+def identification_block(
+    result: CalibrationResult, plaus: Plausibility | None = None
+) -> dict[str, Any]:
     """The ``identification`` block of a calibrated robot file (mm, deg)."""
+    plaus = plaus if plaus is not None else plausibility(result)
     ident = result.identifiability
     std = {}
     for name, s in zip(result.layout.names, result.std, strict=True):
@@ -63,12 +94,15 @@ def identification_block(result: CalibrationResult) -> dict[str, Any]:
     for name, value in zip(result.layout.names[n_robot:], result.x[n_robot:], strict=True):
         _, f = _unit_of(name)
         instrument[name] = float(value * f)
+    tool = {n: float(result.x[result.layout.index(n)] * MM) for n in ("tool.x", "tool.y", "tool.z")}
     return _clean(
         {
             "method": f"{result.model.name} ({result.method}, loss {result.loss})",
-            # the identified measurement frame and instrument (mm, deg): the base frame of
-            # the calibrated robot is tied to them where j1.d/j1.theta trade with rig.z/rz
+            # the identified measurement frame and instrument (mm, deg): what traded with the
+            # robot's base (j1.d with rig.z, j1.theta with rig.rz) is here, not in the robot
             "instrument": instrument,
+            "base": result.model.base,
+            "tool_mm": tool,
             "identified": result.identified_names,
             "std": std,
             "std_units": "mm for lengths, deg for angles",
@@ -76,15 +110,16 @@ def identification_block(result: CalibrationResult) -> dict[str, Any]:
             "rank": ident.rank,
             "converged": result.success,
             "residual_rms_mm": result.after.rms * MM,
+            "plausibility": plausibility_block(plaus),
         }
     )
 
 
-def calibrated_robot(result: CalibrationResult) -> RobotModel:
+def calibrated_robot(result: CalibrationResult, plaus: Plausibility | None = None) -> RobotModel:
     """The identified robot with its ``identification`` block in the metadata."""
     robot = result.robot
     meta = dict(robot.metadata)
-    meta["identification"] = identification_block(result)
+    meta["identification"] = identification_block(result, plaus)
     return robot.replace(metadata=meta, name=f"{robot.name}-calibrated")
 
 
@@ -94,15 +129,27 @@ def result_to_dict(
     dataset_file: str = "",
     validation: dict[str, Any] | None = None,
     extra: dict[str, Any] | None = None,
+    rows: Any = None,
+    detail: bool | None = None,
+    plaus: Plausibility | None = None,
 ) -> dict[str, Any]:
     """The JSON mapping of a calibration (mm, deg).
 
     ``validation`` (optional) is a mapping with per-pose errors before/after [m] and any
     statistics; it is written with lengths converted to mm by the caller's keys ending in
-    ``_m`` (renamed to ``_mm``).
+    ``_m`` (renamed to ``_mm``). ``rows`` (optional, shape (n_poses,)) are the file lines
+    of the calibration poses, which name the outlier poses (else pose numbers 1 … n).
+    ``detail``: include the per-pose and per-row arrays (residuals per pose and row, the
+    calibration axes, per-pose validation errors); ``None`` includes them up to
+    :data:`DETAIL_AUTO_MAX_POSES` poses. ``plaus``: the plausibility to write (default:
+    :func:`wirecal.identification.plausibility` of ``result``).
     """
     model = result.model
     ident = result.identifiability
+    plaus = plaus if plaus is not None else plausibility(result)
+    if detail is None:
+        detail = model.n_poses <= DETAIL_AUTO_MAX_POSES
+    flagged = {(f.name, f.kind) for f in plaus.flags}
     params = []
     for k, name in enumerate(result.layout.names):
         unit, f = _unit_of(name)
@@ -118,8 +165,20 @@ def result_to_dict(
                 "error": (result.x[k] - model.x0[k]) * f,
                 "std": result.std[k] * f,
                 "status": status,
+                "tolerance": result.tolerances[k] * f,
+                "change_checked": bool(result.change_checked[k]),
+                "exceeds_tolerance": (name, "change") in flagged,
+                "std_exceeds_tolerance": (name, "std") in flagged,
             }
         )
+    if rows is None:
+        lines = result.outlier_poses + 1
+        numbering = "pose number (1-based) in the calibration data"
+    else:
+        r = np.asarray(rows)
+        if r.shape != (model.n_poses,):
+            raise DataError(f"rows: expected {model.n_poses} file lines, got shape {r.shape}")
+        lines, numbering = r[result.outlier_poses], OUTLIER_NUMBERING
     cols = np.flatnonzero(ident.identifiable)
     d = np.sqrt(np.diag(result.covariance)) if cols.size else np.zeros(0)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -145,10 +204,16 @@ def result_to_dict(
             "gap": ident.gap,
             "condition": ident.condition,
             "fixed": [
-                {"name": f.name, "combination": f.combination, "text": f.describe()}
+                {
+                    "name": f.name,
+                    "combination": f.combination,
+                    "reason": f.reason,
+                    "text": f.describe(),
+                }
                 for f in ident.fixed
             ],
         },
+        "plausibility": plausibility_block(plaus),
         "correlation": {
             "names": [result.layout.names[c] for c in cols],
             "matrix": corr,
@@ -156,6 +221,8 @@ def result_to_dict(
         },
         "observability_o1": result.observability_o1,
         "residuals": {
+            "quantity": result.quantity,
+            "registration": result.registration,
             "before_rms_mm": result.before.rms * MM,
             "before_max_mm": result.before.max_abs * MM,
             "after_rms_mm": result.after.rms * MM,
@@ -168,16 +235,29 @@ def result_to_dict(
             "stated_sigma_mm": model.sigma * MM if model.sigma else None,
             "chi2": result.chi2,
         },
-        "outlier_poses": (result.outlier_poses + 1).tolist(),
+        "outlier_poses": np.asarray(lines).tolist(),
+        "outlier_numbering": numbering,
+        "outlier_pose_indices": result.outlier_poses.tolist(),
+        "detail": bool(detail),
         "calibration_axes_deg": np.where(
             model.robot.revolute_axes, np.rad2deg(model.q), model.q * MM
         ),
         "calibration_axes_units": ["deg" if r else "mm" for r in model.robot.revolute_axes],
         "nominal_robot": robot_to_dict(model.robot),
-        "calibrated_robot": robot_to_dict(calibrated_robot(result)),
+        "calibrated_robot": robot_to_dict(calibrated_robot(result, plaus)),
     }
     if validation is not None:
         out["validation"] = _mm_keys(validation)
+    if not detail:
+        for key in ("per_pose_before_mm", "per_pose_after_mm", "after_mm"):
+            out["residuals"].pop(key, None)
+        out.pop("calibration_axes_deg")
+        for key in [k for k in out.get("validation", {}) if k != "stats" and k.endswith("_mm")]:
+            out["validation"].pop(key)
+        out["detail_note"] = (
+            f"per-pose details left out ({model.n_poses} poses); ask for them to include "
+            "the residuals per pose and row and the calibration axes"
+        )
     if extra:
         out.update(extra)
     return _clean(out)

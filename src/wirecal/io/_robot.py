@@ -40,6 +40,7 @@ from wirecal.io._common import (
     resolve_builtin,
     to_si,
 )
+from wirecal.io._tolerances import robot_with_tolerances, tolerances_to_dict
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
 
 _TOP_KEYS = (
@@ -56,6 +57,7 @@ _TOP_KEYS = (
     "notes",
     "identification",
     "assumed",
+    "tolerances",
 )
 _LENGTH_FIELDS = {"a", "d"}
 
@@ -142,7 +144,7 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
     base = [*(to_si(v, lu) for v in b[:3]), *(to_si(v, au) for v in b[3:])]
     meta = {k: top.get(k) for k in ("notes", "identification", "assumed") if top.has(k)}
     try:
-        return RobotModel(
+        robot = RobotModel(
             name=name,
             convention=convention,
             joints=tuple(joints),
@@ -155,6 +157,7 @@ def robot_from_dict(data: Any, file: str = "<robot>") -> RobotModel:
         )
     except ModelError as exc:
         raise FileFormatError(f"{file}: {exc}") from None
+    return robot_with_tolerances(robot, top.get("tolerances"), lu, au, file)
 
 
 def _axis_kinds(joints: list[Joint], coupling: tuple, n_axes: int) -> list[str]:
@@ -220,6 +223,8 @@ def robot_to_dict(
         tool=[conv(v, lu) for v in robot.tool],
         base=[*(conv(v, lu) for v in robot.base[:3]), *(conv(v, au) for v in robot.base[3:])],
     )
+    if robot.tolerances:
+        out["tolerances"] = tolerances_to_dict(robot, lu, au)
     for key in ("assumed", "notes", "identification"):
         if key in robot.metadata:
             out[key] = robot.metadata[key]

@@ -96,6 +96,9 @@ class RobotModel:
         ``base2world`` as ``[x, y, z, rx, ry, rz]`` [m, rad].
     tool : tuple of 3 floats
         TCP in the flange frame [m].
+    tolerances : tuple of (name, value) pairs
+        Plausible deviation of a parameter (``j2.a``, ``tool.z``) from its nominal value
+        [m or rad]; parameters not named get the identification defaults.
     """
 
     name: str
@@ -107,8 +110,19 @@ class RobotModel:
     tool: tuple[float, ...] = (0.0,) * 3
     source: str = ""
     metadata: dict = field(default_factory=dict, compare=False, hash=False)
+    tolerances: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
+        try:  # also accepts a {name: value} mapping
+            pairs = tuple(dict(self.tolerances).items())
+        except (TypeError, ValueError):
+            msg = f"tolerances: expected (name, value) pairs, got {self.tolerances!r}"
+            raise ModelError(msg) from None
+        for tname, value in pairs:
+            number = isinstance(value, int | float) and not isinstance(value, bool)
+            if not (isinstance(tname, str) and number and value > 0):  # NaN > 0 is False
+                raise ModelError(f"tolerance of {tname!r} must be a number > 0, got {value!r}")
+        object.__setattr__(self, "tolerances", tuple((n, float(v)) for n, v in pairs))
         if self.convention not in ("dh", "mdh"):
             raise ModelError(f"convention must be 'dh' or 'mdh', got {self.convention!r}")
         joints = tuple(self.joints)

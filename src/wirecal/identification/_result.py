@@ -1,0 +1,212 @@
+"""The :class:`CalibrationResult`, its residual statistics and the χ² test against the
+stated noise (with the sentence that interprets it)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.stats
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError, WirecalError
+from wirecal.identification._identifiability import Identifiability
+from wirecal.identification._models import ResidualModel
+from wirecal.kinematics import RobotModel, parameter_jacobian
+
+Array = NDArray[np.float64]
+
+#: What the residuals of each model are, for tables and the result file.
+QUANTITIES = {
+    "position": "position residual",
+    "distance": "distance residual",
+    "distance-all": "distance residual",
+    "point-distance": "wire reading residual",
+    "wire": "wire reading residual",
+}
+
+
+@dataclass(frozen=True)
+class ResidualStats:
+    """Residual statistics [m]: RMS and max |r| over rows, RMS per pose."""
+
+    rms: float
+    max_abs: float
+    per_pose_rms: Array
+
+    @classmethod
+    def of(cls, r: Array, row_pose: NDArray[np.intp], n_poses: int) -> ResidualStats:
+        sq = np.bincount(row_pose, weights=r**2, minlength=n_poses)
+        cnt = np.bincount(row_pose, minlength=n_poses)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            per_pose = np.sqrt(sq / cnt)
+        return cls(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
+
+
+def chi2_test(ssr: float, sigma: float, dof: float) -> dict:
+    """χ² of ``SSR/σ²`` on ``dof`` degrees of freedom, with a sentence that interprets it.
+
+    Returns ``{"statistic", "dof", "p_value", "ratio", "interpretation"}``; ``ratio`` is
+    χ²/dof, whose square root is the residuals' size in units of the stated noise.
+    """
+    stat = ssr / sigma**2
+    ratio = stat / dof
+    p_high = float(scipy.stats.chi2.sf(stat, dof))
+    p_low = float(scipy.stats.chi2.cdf(stat, dof))
+    times = float(np.sqrt(ratio))
+    if p_high < 1e-3:
+        text = (
+            f"residuals {times:.2g}× the stated noise: unmodelled errors remain, or the noise "
+            "is understated"
+        )
+    elif p_low < 1e-3:
+        text = (
+            f"residuals {times:.2g}× the stated noise: smaller than stated; the stated noise "
+            "is too large (or the data were smoothed)"
+        )
+    else:
+        text = (
+            f"residuals {times:.2g}× the stated noise: consistent with it (the model "
+            "explains the data down to the noise)"
+        )
+    return {
+        "statistic": float(stat),
+        "dof": dof,
+        "p_value": p_high,
+        "ratio": float(ratio),
+        "interpretation": text,
+    }
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """Everything identification found, in SI units.
+
+    Attributes
+    ----------
+    x : ndarray, shape (n_params,)
+        Identified values (nominal for parameters not identified) [m, rad].
+    std : ndarray, shape (n_params,)
+        Standard deviations ``sqrt(diag(σ̂² (J_bᵀJ_b)⁻¹))``; NaN outside the base set.
+    covariance : ndarray, shape (rank, rank)
+        Of the base-set parameters, in layout order of ``identifiability.identifiable``.
+    identifiability : Identifiability
+        Of the data the final fit used: after outlier poses are removed the analysis runs
+        again, and what only they excited is fixed (its ``reason`` says so).
+    before, after : ResidualStats
+        Residuals of the nominal and the calibrated robot, each with the measurement frame
+        and instrument fitted to it on the same data (``registration``): RMS and max over
+        the rows of the final fit, per pose over every pose.
+    registration : str
+        How ``before`` and ``after`` were registered, the same for both.
+    quantity : str
+        What the residuals are (``position residual``, ``distance residual``,
+        ``wire reading residual``).
+    sigma_hat : float
+        ``sqrt(SSR / (m − r))`` [m].
+    chi2 : dict or None
+        ``{"statistic", "dof", "p_value", "ratio", "interpretation"}`` of SSR/σ² against the
+        stated noise (:func:`chi2_test`).
+    outlier_poses : ndarray of int
+        0-based indices of the poses (rows of ``model.q``) flagged by a robust fit and left
+        out of the final fit. Files and the command line name them by file line instead.
+    tolerances : ndarray, shape (n_params,)
+        Tolerance of each parameter [m, rad or 1] (:mod:`wirecal.identification` plausibility).
+    change_checked : ndarray of bool, shape (n_params,)
+        Whether the change of a parameter is checked against its tolerance.
+    """
+
+    model: ResidualModel
+    x: Array
+    std: Array
+    covariance: Array
+    identifiability: Identifiability
+    before: ResidualStats
+    after: ResidualStats
+    residuals: Array
+    sigma_hat: float
+    dof: int
+    chi2: dict | None
+    correlations: tuple[tuple[str, str, float], ...]
+    observability_o1: float
+    outlier_poses: NDArray[np.intp]
+    success: bool
+    status: int
+    message: str
+    nfev: int
+    method: str
+    loss: str
+    tolerances: Array
+    change_checked: NDArray[np.bool_]
+    registration: str = ""
+    quantity: str = ""
+    x_before: Array | None = None
+
+    @property
+    def layout(self):
+        return self.model.layout
+
+    @property
+    def robot(self) -> RobotModel:
+        """The calibrated robot."""
+        return self.model.robot_at(self.x)
+
+    @property
+    def identified_names(self) -> list[str]:
+        return self.layout.names_where(self.identifiability.identifiable)
+
+    @property
+    def outlier_pose_indices(self) -> NDArray[np.intp]:
+        """Same as ``outlier_poses``: 0-based pose indices (rows of ``model.q``)."""
+        return self.outlier_poses
+
+    def values(self) -> dict[str, float]:
+        return self.layout.unpack(self.x)
+
+    def plausibility(self, tolerances: Mapping[str, object] | None = None):
+        """:func:`wirecal.identification.plausibility` of this result."""
+        from wirecal.identification._plausibility import plausibility
+
+        return plausibility(self, tolerances)
+
+    def robot_covariance(self, q: ArrayLike) -> tuple[Array, Array]:
+        """∂TCP/∂(identified robot parameters) at ``q``, shape (n, 3, r_robot), and their
+        covariance (r_robot, r_robot): the inputs of every TCP error prediction."""
+        robot = self.model.robot
+        try:
+            qa = robot.check_axes(q)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, WirecalError):
+                raise
+            raise DataError(f"q: expected axis values (n_poses, {robot.n_axes}): {exc}") from None
+        if not np.all(np.isfinite(qa)):
+            raise DataError("q: axis values must be finite numbers")
+        ident = np.flatnonzero(self.identifiability.identifiable)
+        robot_cols = ident[ident < self.model.n_robot]
+        sel = np.isin(ident, robot_cols)
+        cov = self.covariance[np.ix_(sel, sel)]
+        jp = parameter_jacobian(robot, qa, self.model.robot_part(self.x))[:, :, robot_cols]
+        return jp, cov
+
+    def predicted_tcp_error(self, q: ArrayLike) -> Array:
+        """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].
+
+        The TCP relative to the measurement frame (``model.tcp_jacobian``): the robot's
+        base-set parameters and the frame's, which carries what trades with the base
+        (``rig.z`` for ``j1.d``). Other instrument parameters (wire offsets) do not move
+        the TCP.
+        """
+        robot = self.model.robot
+        try:
+            qa = robot.check_axes(q)
+        except (TypeError, ValueError) as exc:
+            if isinstance(exc, WirecalError):
+                raise
+            raise DataError(f"q: expected axis values (n_poses, {robot.n_axes}): {exc}") from None
+        if not np.all(np.isfinite(qa)):
+            raise DataError("q: axis values must be finite numbers")
+        ident = np.flatnonzero(self.identifiability.identifiable)
+        jp = self.model.tcp_jacobian(self.x, qa)[:, :, ident]
+        var = np.einsum("nip,pq,niq->n", jp, self.covariance, jp)
+        return np.sqrt(np.maximum(var, 0.0))
