@@ -275,15 +275,15 @@ def calibrate(
             drop = np.zeros(model.n_poses, dtype=bool)
             drop[outliers] = True
             fit_model = model.without_poses(drop)
-            ident = _reanalysed(fit_model, x0, mask, rtol, ident)
-            cols = np.flatnonzero(ident.identifiable)
-            start = np.where(ident.identifiable, start, x0)
             if fit_model.n_residuals <= cols.size:
                 raise DataError(
                     f"{model.name} model: {outliers.size} of {model.n_poses} poses flagged as "
                     f"outliers leave {fit_model.n_residuals} residuals for {cols.size} "
                     "identifiable parameters; raise outlier_k or measure more poses"
                 )
+            ident = _reanalysed(fit_model, x0, mask, rtol, ident)
+            cols = np.flatnonzero(ident.identifiable)
+            start = np.where(ident.identifiable, start, x0)
     sol = run(fit_model, "linear", method, cols, start)
     x = x0.copy()
     x[cols] = sol.x

@@ -47,13 +47,16 @@ def test_every_documented_method_is_covered_by_the_contract():
 
 @pytest.mark.parametrize("method", METHODS)
 def test_method_reaches_the_hand_derived_solution_on_noise_free_data(method):
-    # j1.a = 392 + (220 − 225) = 387 mm, j1.d = −158 − (−160) = 2 mm (test_known_truth)
+    # j1.a = 392 + (220 − 225) = 387 mm (test_known_truth); the palletizer's flange stays
+    # vertical, so d5 = −158 − (−160) = 2 mm moves the TCP like a tool offset along z: the
+    # tool (free by default) carries it, j1.d and j5.d stay nominal
     result = calibrate(se4300_position(), fix="rig.*", method=method)
     assert result.success, result.message
     assert result.method == method and result.loss == "linear"
     values = result.values()
     np.testing.assert_allclose(values["j1.a"], 387.0 * MM, atol=1e-9)  # [m]
-    np.testing.assert_allclose(values["j1.d"], 2.0 * MM, atol=1e-9)  # [m]
+    np.testing.assert_allclose(values["tool.z"], 2.0 * MM, atol=1e-9)  # [m]
+    assert values["j1.d"] == 0.0 and values["j5.d"] == -160.0 * MM
     np.testing.assert_allclose(values["j2.a"], 1218.0 * MM, atol=1e-9)  # [m]
     np.testing.assert_allclose(values["j3.a"], 1303.0 * MM, atol=1e-9)  # [m]
     assert result.after.rms < 1e-9  # [m]

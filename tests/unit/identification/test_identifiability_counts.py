@@ -64,7 +64,10 @@ SE4300_POSITION_BASE = {
     "j3.theta",
     "j5.a",
 }
-FRAME_IDENTIFIABLE = {"rig.x", "rig.y", "rig.rx", "rig.ry"}
+FRAME = {"rig.x", "rig.y", "rig.z", "rig.rx", "rig.ry", "rig.rz"}
+#: With the frame free, rig.z ≡ j1.d and rig.rz ≡ j1.theta: the frame's side is identified
+#: (the robot keeps its base convention), so j1.d and j1.theta leave the base set.
+FRAME_TRADES = {"j1.d", "j1.theta"}
 COEF_ATOL = 1e-9  # [m/m, m/rad or rad/rad]
 
 
@@ -106,13 +109,14 @@ def test_se4300_position_with_free_frame_identifies_16():
     model = _models(se4300())["position"]
     ident = _analyse(model, (*DH_ALL, "rig.*"))
     assert ident.rank == 16
-    assert _identified(model, ident) == SE4300_POSITION_BASE | FRAME_IDENTIFIABLE
+    assert _identified(model, ident) == (SE4300_POSITION_BASE - FRAME_TRADES) | FRAME
     combos = _combinations(ident)
-    # the frame starts at the identity: rig.z is a translation along z0, rig.rz a turn about it
-    assert combos["rig.z"].keys() == {"j1.d"}
-    np.testing.assert_allclose(combos["rig.z"]["j1.d"], -1.0, atol=COEF_ATOL)
-    assert combos["rig.rz"].keys() == {"j1.theta"}
-    np.testing.assert_allclose(combos["rig.rz"]["j1.theta"], -1.0, atol=COEF_ATOL)
+    # the frame starts at the identity: rig.z is a translation along z0, rig.rz a turn about
+    # it; the frame's parameter wins, the robot's is reported through it
+    assert combos["j1.d"].keys() == {"rig.z"}
+    np.testing.assert_allclose(combos["j1.d"]["rig.z"], -1.0, atol=COEF_ATOL)
+    assert combos["j1.theta"].keys() == {"rig.rz"}
+    np.testing.assert_allclose(combos["j1.theta"]["rig.rz"], -1.0, atol=COEF_ATOL)
 
 
 @pytest.mark.parametrize("kind", ["distance", "distance-all"])
@@ -155,7 +159,8 @@ def test_se4300_calibration_reports_j4_a_only_as_j1_a_plus_j4_a():
     rng = np.random.default_rng(8)
     q = random_poses(robot.limits, 50, rng)
     model = PositionModel.build(robot, q, tcp_positions(se4300_truth(), q))
-    result = calibrate(model, fix="rig.*")
+    # the tool fixed as in the paper (the flange is the TCP); free, it adds tool.y
+    result = calibrate(model, fix=["rig.*", "tool.*"])
     assert result.identifiability.rank == 12
     j4a = next(f for f in result.identifiability.fixed if f.name == "j4.a")
     assert "j1.a + j4.a" in j4a.describe()
@@ -164,17 +169,18 @@ def test_se4300_calibration_reports_j4_a_only_as_j1_a_plus_j4_a():
 
 def test_frame_rotation_partners_follow_the_start_translation():
     # ∂r/∂rig.rz = e_z × (p − t) = −∂r/∂θ1·… : with the frame translated by t the rz column
-    # is −(θ1 column) + t_y·(rig.x column) − t_x·(rig.y column).
+    # is −(θ1 column) + t_y·(rig.x column) − t_x·(rig.y column), so the θ1 column (the
+    # robot's side, fixed) is −(rz column) + t_y·(rig.x) − t_x·(rig.y) likewise.
     robot = se4300()
     rng = np.random.default_rng(9)
     q = random_poses(robot.limits, 50, rng)
     p = tcp_positions(robot, q)
     start = np.array([1.2, -0.7, 0.3, 0.0, 0.0, 0.0])
     model = PositionModel.build(robot, q, p - start[:3], rig2base=start)
-    combo = _combinations(_analyse(model, (*DH_ALL, "rig.*")))["rig.rz"]
-    assert combo.keys() == {"j1.theta", "rig.x", "rig.y"}
+    combo = _combinations(_analyse(model, (*DH_ALL, "rig.*")))["j1.theta"]
+    assert combo.keys() == {"rig.rz", "rig.x", "rig.y"}
     np.testing.assert_allclose(
-        [combo["j1.theta"], combo["rig.x"], combo["rig.y"]], [-1.0, -0.7, -1.2], atol=COEF_ATOL
+        [combo["rig.rz"], combo["rig.x"], combo["rig.y"]], [-1.0, -0.7, -1.2], atol=COEF_ATOL
     )
 
 
@@ -205,10 +211,12 @@ def test_ur5_identifiable_counts(free, frame_free, kind, count):
         lost |= {"j3.d", "j4.d"}
     if kind != "position":
         lost |= {"j1.d", "j1.theta"}
+    if frame_free:
+        lost |= FRAME_TRADES
     free_names = set(model.layout.names_where(model.layout.mask(free=free)))
     expected = free_names - lost
     if frame_free:
-        expected |= FRAME_IDENTIFIABLE
+        expected |= FRAME
     assert _identified(model, ident) == expected
 
 
@@ -244,7 +252,7 @@ def test_generic_6r_reaches_the_classical_count(frame_free, kind, count):
     model = _models(generic_6r())[kind]
     ident = _analyse(model, DH_ALL + (("rig.*",) if frame_free else ()))
     assert ident.rank == count
-    lost = {"j6.alpha"} | ({"rig.z", "rig.rz"} if frame_free else set())
+    lost = {"j6.alpha"} | (FRAME_TRADES if frame_free else set())
     if kind != "position":
         lost |= {"j1.d", "j1.theta"}
     combos = _combinations(ident)

@@ -23,6 +23,7 @@ from ident_cases import (
     to_frame,
 )
 
+from wirecal.geometry import pose_from_transform, transform_from_pose
 from wirecal.identification import CalibrationResult, calibrate
 from wirecal.kinematics import tcp_positions
 
@@ -34,11 +35,26 @@ TCP_ATOL = 1e-9  # [m] (= 1e-6 mm)
 
 
 def true_vector(case: RobotCase, measured: Measured) -> np.ndarray:
-    """The truth in the model's layout: robot quantities, then the frame (if any)."""
-    parts = [case.truth.parameter_vector()]
-    if measured.rig2base_true is not None:
-        parts.append(measured.rig2base_true)
-    return np.concatenate(parts)
+    """The truth in the model's layout: robot quantities, then the frame (if any).
+
+    With the frame free, the frame absorbs the robot's errors of d1 and θ1 (they trade with
+    rig.z and rig.rz; the frame's side is identified): ``Rz(θ+δθ) Tz(d+δd) = Rz(δθ) Tz(δd)
+    Rz(θ) Tz(d)``, so the robot with nominal d1, θ1 sees the points through the frame
+    ``Tz(−δd) Rz(−δθ) rig2base`` — exactly, not only to first order.
+    """
+    x = case.truth.parameter_vector()
+    if measured.rig2base_true is None:
+        return x
+    frame = np.asarray(measured.rig2base_true, dtype=float)
+    if "rig.*" in measured.free:
+        layout, x_nom = measured.model.layout, measured.model.x0
+        i_d, i_t = layout.index("j1.d"), layout.index("j1.theta")
+        dd, dt = x[i_d] - x_nom[i_d], x[i_t] - x_nom[i_t]
+        x[i_d], x[i_t] = x_nom[i_d], x_nom[i_t]
+        shift = transform_from_pose([0.0, 0.0, -dd, 0.0, 0.0, 0.0])
+        turn = transform_from_pose([0.0, 0.0, 0.0, 0.0, 0.0, -dt])
+        frame = pose_from_transform(shift @ turn @ transform_from_pose(frame))
+    return np.concatenate([x, frame])
 
 
 def expected_from_combinations(result: CalibrationResult, x_true: np.ndarray) -> np.ndarray:
@@ -142,12 +158,19 @@ def test_se4300_position_with_known_frame_gives_table2_values_by_hand():
     np.testing.assert_allclose(values["j5.d"], -160.0 * MM, atol=0)  # [m]
 
 
-def test_se4300_position_with_free_frame_moves_start_height_into_j1_d():
-    # the frame starts 3 mm too high (ident_cases._position); rig.z is not identifiable and
-    # stays there, so the base frame rises by 3 mm and j1.d = 2 + 3 = 5 mm
-    values = _se4300_values("position-frame-free")
-    for name, value_mm in {**SE4300_BY_HAND_MM, "j1.d": 5.0}.items():
+def test_se4300_position_with_free_frame_keeps_j1_d_and_puts_the_height_in_the_frame():
+    # the frame starts 3 mm too high (ident_cases._position); rig.z is identified in place of
+    # j1.d (the frame wins the tie), so j1.d stays nominal and the frame carries the +2 mm
+    # of d5 (z4 = +z0): the nominal robot's TCP sits 2 mm lower than the true one, so the
+    # frame maps the points 2 mm lower: rig.z = true height − 2 mm, the 3 mm start offset gone
+    case = next(c for c in MODEL_CASES if c.name == "position-frame-free")
+    measured, result, _ = fit(SE4300, case)
+    values = result.values()
+    for name, value_mm in {**SE4300_BY_HAND_MM, "j1.d": 0.0}.items():
         np.testing.assert_allclose(values[name], value_mm * MM, atol=1e-9, err_msg=name)  # [m]
+    np.testing.assert_allclose(
+        values["rig.z"], measured.rig2base_true[2] - 2.0 * MM, atol=1e-9
+    )  # [m]
 
 
 @pytest.mark.parametrize("name", ["distance", "distance-all"])

@@ -60,7 +60,9 @@ def test_whitened_distance_model_fits_the_bad_pose_out():
     drop = np.zeros(len(q), dtype=bool)
     drop[10] = True
     clean = calibrate(model.without_poses(drop), method="lm")
-    np.testing.assert_allclose(result.x, clean.x, rtol=0, atol=1e-9)  # [m, rad]
+    # with the tool free (the default) the base set is larger and less well conditioned on
+    # these noisy points: the two solver paths agree to 1e-8 rather than 1e-9
+    np.testing.assert_allclose(result.x, clean.x, rtol=0, atol=1e-8)  # [m, rad]
     assert result.chi2 is not None and result.chi2["ratio"] < 2.0
 
 

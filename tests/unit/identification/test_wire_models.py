@@ -8,15 +8,17 @@ Counts, derived by hand (standard DH, the base sets of ``test_identifiability_co
   w*.offset): three readings per pose fix the point in the rig frame, so the robot and
   placement part is the position model with the frame free — SE4300 16, UR5 22 (Hayati 24),
   generic 6R 27 — and each offset adds one (a constant on one wire's reading is no motion of
-  the TCP): SE4300 19, UR5 25 (Hayati 27). Lost: rig.z ≡ j1.d (a translation along z0) and
-  rig.rz ≡ j1.theta (a turn about z0, plus rig.x/rig.y through the lever of the placement).
+  the TCP): SE4300 19, UR5 25 (Hayati 27). Lost: j1.d ≡ rig.z (a translation along z0) and
+  j1.theta ≡ rig.rz (a turn about z0, plus rig.x/rig.y through the lever of the placement);
+  the instrument's side of each tie is the one identified.
 * ``point-distance`` on the 1D rig (S2), P_o = w1.anchor.* and w1.offset free: a distance to
   a point is blind to translations of the TCP cloud and P_o together (only the z one is a
-  robot parameter: w1.anchor.z ≡ j1.d) and to turns about axes through P_o (the one about
-  z0 is j1.theta + a motion of P_o; the pulley's fixed swivel axis breaks it only through
-  the wrap arc, hence j1.theta is fixed by default). So: the known-frame position set minus
-  j1.theta, plus 3 + 1, minus w1.anchor.z: SE4300 12 − 1 + 4 − 1 = 14, UR5 18 − 1 + 3 = 20
-  (Hayati 22). With j1.theta freed it comes back (15, 21, 23) as a weak direction.
+  robot parameter: j1.d ≡ w1.anchor.z, the anchor's identified) and to turns about axes
+  through P_o (the one about z0 is j1.theta + a motion of P_o; the pulley's fixed swivel
+  axis breaks it only through the wrap arc, hence j1.theta is fixed by default). So: the
+  known-frame position set minus j1.theta, plus 3 + 1, minus j1.d: SE4300 12 − 1 + 4 − 1 =
+  14, UR5 18 − 1 + 3 = 20 (Hayati 22). With j1.theta freed it comes back (15, 21, 23) as a
+  weak direction.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from ident_cases import (
 )
 
 from wirecal._errors import DataError
+from wirecal.geometry import pose_from_transform, transform_from_pose
 from wirecal.identification import WireModel, build_model, calibrate, point_distance_model
 from wirecal.kinematics import ParameterLayout, tcp_positions
 from wirecal.measurement import rig_3wire, rig_readings
@@ -169,8 +172,36 @@ def fit_exact(case, rig_name, seed=3, n=N_POSES):
     return model, result, x_true, true_rig, rng
 
 
+def _frame_absorbs_base(result, x_true):
+    """The truth with the errors of j1.d / j1.theta moved, exactly, into the instrument when
+    the instrument's side of the tie is identified (the frame wins): ``Rz(θ+δθ) Tz(d+δd) =
+    Rz(δθ) Tz(δd) Rz(θ) Tz(d)``, so the robot with nominal d1, θ1 sees the instrument moved
+    by ``M = Tz(−δd) Rz(−δθ)``: the placement becomes ``M·rig2base``; a single wire's
+    anchor (placement fixed) moves by M in the base frame."""
+    layout, x0 = result.layout, result.model.x0
+    ident = dict(zip(layout.names, result.identifiability.identifiable, strict=True))
+    x = x_true.copy()
+    i_d, i_t = layout.index("j1.d"), layout.index("j1.theta")
+    dd = 0.0 if ident["j1.d"] else x[i_d] - x0[i_d]
+    dt = 0.0 if ident["j1.theta"] else x[i_t] - x0[i_t]
+    x[i_d] -= dd
+    x[i_t] -= dt
+    motion = transform_from_pose([0, 0, -dd, 0, 0, 0]) @ transform_from_pose([0, 0, 0, 0, 0, -dt])
+    rig_idx = [layout.index(f"rig.{c}") for c in ("x", "y", "z", "rx", "ry", "rz")]
+    placement = transform_from_pose(x[rig_idx])
+    if ident.get("rig.z") or ident.get("rig.rz"):
+        x[rig_idx] = pose_from_transform(motion @ placement)
+        return x
+    for name in (n for n in layout.names if n.endswith(".anchor.z") and ident[n]):
+        idx = [layout.index(name[:-1] + c) for c in "xyz"]
+        a_base = placement @ np.append(x[idx], 1.0)
+        x[idx] = (np.linalg.inv(placement) @ (motion @ a_base))[:3]
+    return x
+
+
 def expected_from_combinations(result, x_true):
     layout, x_nom = result.layout, result.model.x0
+    x_true = _frame_absorbs_base(result, x_true)
     expected = x_true.copy()
     for fixed in result.identifiability.fixed:
         k = layout.index(fixed.name)
@@ -221,9 +252,12 @@ def test_tcp_relative_to_the_instrument_equals_the_truth_on_200_new_poses(case, 
 
 def test_se4300_point_distance_gives_the_paper_values_shifted_by_the_anchor_height_by_hand():
     # Table 2 vs Table 3: a1 + a4 = 392 + 220 − 225 = 387 mm, d5 acts like d1: +2 mm. The
-    # true P_o sits 3 mm higher than the rig file says and w1.anchor.z is not identifiable
-    # (it enters as j1.d − w1.anchor.z): the data see TCP − P_o, so j1.d = 2 − 3 = −1 mm;
-    # the anchor's x, y error (+1, −2 mm) and the offset error (+0.5 mm) come back as such.
+    # true P_o sits 3 mm higher than the rig file says; w1.anchor.z and j1.d enter only
+    # together and the instrument's side is identified: the data see TCP − P_o, so with
+    # j1.d (and j5.d) nominal the TCP sits 2 mm low and P_o with it: w1.anchor.z = 3 − 2 =
+    # +1 mm. The anchor's x, y error (+1, −2 mm) and the offset error (+0.5 mm) come back
+    # as such. Rank 14 of the DH set, + tool.y (the tool is free by default: an offset
+    # along y5, which no DH parameter of the palletizer gives; tool.x ≡ j5.a, tool.z ≡ j1.d).
     rig = paper_rigs()["paper-1d"]
     layout = ParameterLayout(rig.parameter_names)
     x = rig.parameter_values()
@@ -237,13 +271,14 @@ def test_se4300_point_distance_gives_the_paper_values_shifted_by_the_anchor_heig
         SE4300.nominal, q, rig_readings(true_rig, tcp_positions(SE4300.truth, q)), rig
     )
     result = calibrate(model)
-    assert result.identifiability.rank == 14
+    assert result.identifiability.rank == 15
     v = result.values()
-    for name, mm in {"j1.a": 387.0, "j2.a": 1218.0, "j3.a": 1303.0, "j1.d": -1.0}.items():
+    for name, mm in {"j1.a": 387.0, "j2.a": 1218.0, "j3.a": 1303.0}.items():
         np.testing.assert_allclose(v[name], mm * MM, atol=PARAM_ATOL, err_msg=name)  # [m]
+    np.testing.assert_allclose(v["j1.d"], 0.0, atol=0)  # nominal: the frame took the tie
     np.testing.assert_allclose(v["w1.anchor.x"], 1e-3, atol=PARAM_ATOL)  # [m]
     np.testing.assert_allclose(v["w1.anchor.y"], -2e-3, atol=PARAM_ATOL)  # [m]
-    np.testing.assert_allclose(v["w1.anchor.z"], 0.0, atol=0)  # fixed at the file's value
+    np.testing.assert_allclose(v["w1.anchor.z"], 1e-3, atol=PARAM_ATOL)  # [m]
     np.testing.assert_allclose(v["w1.offset"], 0.5e-3, atol=PARAM_ATOL)  # [m]
 
 
@@ -281,7 +316,7 @@ def test_missing_readings_still_give_the_truth():
     rig, true_rig, q, readings, _ = _multiplexed_with_gaps()
     model = WireModel.build(SE4300.nominal, q, readings, rig)
     result = calibrate(model, method="lm")
-    assert result.identifiability.rank == 19
+    assert result.identifiability.rank == 20  # 19 with the DH set, + tool.y (free by default)
     assert result.after.max_abs < 1e-10  # [m]
     x_true = np.concatenate([SE4300.truth.parameter_vector(), true_rig.parameter_values()])
     ident = result.identifiability.identifiable
@@ -299,7 +334,7 @@ def test_multiplexed_rig_with_one_routing_per_pose_is_still_identifiable():
     keep = rng.integers(0, 3, size=q.shape[0])
     readings[np.arange(3)[None, :] != keep[:, None]] = np.nan
     result = calibrate(WireModel.build(SE4300.nominal, q, readings, rig), method="lm")
-    assert result.identifiability.rank == 19
+    assert result.identifiability.rank == 20  # 19 with the DH set, + tool.y (free by default)
     assert result.after.max_abs < 1e-10  # [m]
 
 
@@ -337,19 +372,22 @@ def test_identifiable_counts_follow_the_derivation(robot, robot_free, rig_name, 
     model, ident = _rank(case, rig_name, (*robot_free, *instrument_free(rig_name)), fix)
     assert ident.rank == count
     combos = {f.name: f.combination for f in ident.fixed}
+    # the instrument's side of each tie is identified, the robot's reported through it
     if is_1d(rig_name):
-        assert combos["w1.anchor.z"] == pytest.approx({"j1.d": -1.0}, abs=1e-9)
+        assert combos["j1.d"] == pytest.approx({"w1.anchor.z": -1.0}, abs=1e-9)
         assert "rig.z" not in combos
     else:
-        assert combos["rig.z"] == pytest.approx({"j1.d": -1.0}, abs=1e-9)
-        assert "j1.theta" in combos["rig.rz"]
-        np.testing.assert_allclose(combos["rig.rz"]["j1.theta"], -1.0, atol=1e-9)
+        assert combos["j1.d"] == pytest.approx({"rig.z": -1.0}, abs=1e-9)
+        assert "rig.rz" in combos["j1.theta"]
+        np.testing.assert_allclose(combos["j1.theta"]["rig.rz"], -1.0, atol=1e-9)
         identified = set(model.layout.names_where(ident.identifiable))
-        assert {"w1.offset", "rig.x", "rig.y", "rig.rx", "rig.ry"} <= identified
+        assert {"w1.offset", "rig.x", "rig.y", "rig.z", "rig.rx", "rig.ry", "rig.rz"} <= identified
 
 
 def test_default_free_sets_give_the_derived_counts():
-    # WireModel: DH + rig.* + offsets; point_distance_model: DH + anchor + offset, j1.theta fixed
+    # WireModel: DH + tool + rig.* + offsets; point_distance_model: DH + tool + anchor +
+    # offset, j1.theta fixed. The tool adds tool.y on the palletizer (an offset along y5 no
+    # DH parameter gives; tool.x ≡ j5.a and tool.z ≡ j1.d are not new): one more each
     rng = np.random.default_rng(48)
     q = random_poses(SE4300.q_limits, N_POSES, rng)
     tcp = tcp_positions(SE4300.truth, q)
@@ -357,7 +395,7 @@ def test_default_free_sets_give_the_derived_counts():
     for name, rig in paper_rigs().items():
         model = build(SE4300, rig, q, rig_readings(rig, tcp))
         counts[name] = calibrate(model).identifiability.rank
-    assert counts == {"paper-1d": 14, "paper-multiplexed": 19, "paper-3wire": 19}
+    assert counts == {"paper-1d": 15, "paper-multiplexed": 20, "paper-3wire": 20}
 
 
 @pytest.mark.parametrize(("robot", "count"), [("se4300", 15), ("ur5-hayati", 21)])
