@@ -62,17 +62,35 @@ def tracker_run(tracker_csv, tmp_path_factory):
     return code, out, res
 
 
+def _identified_frame(data) -> np.ndarray:
+    """rig2base identified in a result JSON, as a 4×4 transform [m]."""
+    params = {p["name"]: p["value"] for p in data["parameters"]}
+    pose = [params[f"rig.{k}"] for k in ("x", "y", "z", "rx", "ry", "rz")]
+    return transform_from_pose(np.array(pose) * np.array([MM] * 3 + [np.pi / 180] * 3))
+
+
+def _to_frame(points_in_base, frame2base) -> np.ndarray:
+    return (points_in_base - frame2base[:3, 3]) @ frame2base[:3, :3]
+
+
 def test_position_model_writes_a_calibrated_robot_closer_to_the_truth(tracker_run):
     code, out, _ = tracker_run
     assert code == 0
     calibrated = load_robot(out)
     q = new_poses()
     before = np.linalg.norm(tcp(nominal(), q) - tcp(truth(), q), axis=1)
-    after = np.linalg.norm(tcp(calibrated, q) - tcp(truth(), q), axis=1)
+    # the TCP as the tracker sees it: the d5 error (+2 mm along z0) trades with the
+    # tracker height, whose side is identified, so compare through each frame
+    frame = _identified_frame(json.loads(tracker_run[2].read_text()))
+    seen = _to_frame(tcp(calibrated, q), frame)
+    after = np.linalg.norm(
+        seen - _to_frame(tcp(truth(), q), transform_from_pose(TRACKER2BASE)), axis=1
+    )
     assert before.mean() > 2.0 * MM  # the paper's errors: a few mm
     # 40 tracker poses with σ = 0.02 mm: some hundredths of a mm over the whole range
     assert after.mean() < 0.05 * MM
-    assert calibrated.metadata["identification"]["rank"] == 16
+    # 16 with the DH set and the frame, + tool.y (the tool is free by default)
+    assert calibrated.metadata["identification"]["rank"] == 17
     assert "j4.a" in calibrated.metadata["identification"]["fixed"]
 
 
@@ -99,7 +117,7 @@ def test_result_json_has_every_block_and_the_identified_values(tracker_run):
     )  # [mm]
     # Table 2: a1 + a4 = 392 + 220 = 612 mm with a4 at its nominal 225 → a1 ≈ 387 mm
     assert abs(params["j1.a"]["value"] - 387.0) < 0.1  # [mm]
-    assert data["residuals"]["chi2"]["dof"] == 3 * 40 - 16
+    assert data["residuals"]["chi2"]["dof"] == 3 * 40 - 17
     texts = [f["text"] for f in data["identifiability"]["fixed"]]
     assert any("j1.a + j4.a" in t for t in texts)
 
@@ -131,16 +149,17 @@ def test_table_shows_before_after_identified_values_and_what_was_not_identifiabl
 ):
     code, out, _ = run(capsys, "calibrate", "se4300", tracker_csv, "--sigma", "0.02")
     assert code == 0
-    assert "position model, 40 poses, 120 residuals; 16 identifiable of 26 free" in out
+    assert "position model, 40 poses, 120 residuals; 17 identifiable of 29 free" in out
     for text in (
-        "calibration residual RMS [mm]",
+        "calibration position residual RMS [mm]",
         "validation position error mean [mm]",
         "validation position error max [mm]",
         "validation position error std [mm]",
         "validation position error rms [mm]",
         "identified parameters",
         "j4.a is not identifiable on its own: it enters only as j1.a + j4.a",
-        "j5.d is not identifiable on its own: it enters only as j1.d + j5.d",
+        "j5.d is not identifiable on its own: it enters only as rig.z − j5.d",
+        "j1.d is not identifiable on its own: it enters only as rig.z − j1.d",
         "χ² =",
     ):
         assert text in out, text
@@ -170,7 +189,8 @@ def test_frame_fixed_and_lm_and_a_robust_loss_run_through(tracker_csv, tmp_path,
     )
     assert code == 0
     data = json.loads(res.read_text())
-    assert data["method"] == "lm" and data["identifiability"]["rank"] == 12
+    # 12 DH + tool.y (the tool is free by default)
+    assert data["method"] == "lm" and data["identifiability"]["rank"] == 13
     # the frame stays at the identity, the data are in another frame: a poor fit
     assert data["residuals"]["after_rms_mm"] > 1.0
     code, out, _ = run(capsys, "calibrate", "se4300", tracker_csv, "--loss", "soft_l1")
@@ -214,7 +234,8 @@ def test_distance_model_locates_three_wire_readings_first(three_wire_csv, tmp_pa
     args = ["calibrate", "se4300", three_wire_csv, "--rig", "paper-3wire", "--model", "distance"]
     code, text, _ = run(capsys, *args, "-o", out)
     assert code == 0
-    assert "distance model, 40 poses, 39 residuals; 10 identifiable of 20 free" in text
+    # 10 DH + tool.y (the tool is free by default; tool.z is invisible to distances)
+    assert "distance model, 40 poses, 39 residuals; 11 identifiable of 23 free" in text
     assert "validation distance error mean [mm]" in text
     # distances cannot see the base: compare after the best rigid motion
     q = new_poses()
@@ -228,20 +249,25 @@ def test_wire_model_fits_the_raw_readings_with_the_rig(three_wire_csv, tmp_path,
     args = ["calibrate", "se4300", three_wire_csv, "--rig", "paper-3wire", "--model", "wire"]
     code, text, _ = run(capsys, *args, "--sigma", "0.02", "-o", out, "--json", res)
     assert code == 0
-    assert "wire model, 40 poses, 120 residuals; 19 identifiable of 29 free" in text
-    assert "validation reading residual rms [mm]" in text
+    assert "wire model, 40 poses, 120 residuals; 20 identifiable of 32 free" in text
+    assert "validation wire reading residual rms [mm]" in text
     data = json.loads(res.read_text())
     assert data["rig"]["name"] == "paper-3wire"
     stats = data["validation"]["stats"]
     assert stats["reading_after"]["rms_mm"] < 0.05  # [mm]: the sensor noise (0.02 mm)
     assert stats["reading_before"]["rms_mm"] > 10 * stats["reading_after"]["rms_mm"]
     assert 0.7 < data["residuals"]["chi2"]["ratio"] < 1.4
-    # the true rig is the file's: the base frame is the true one, no rigid fit needed; the
-    # new poses span the whole joint range, the calibration poses the waist within ±20°
+    # the true rig is the file's; the d5 error trades with the rig height, whose side is
+    # identified: compare the TCP in each rig frame. The new poses span the whole joint
+    # range, the calibration poses the waist within ±20°
     q = new_poses()
+    rig_true = transform_from_pose(load_rig("paper-3wire").rig2base)
     before = np.linalg.norm(tcp(nominal(), q) - tcp(truth(), q), axis=1)
-    after = np.linalg.norm(tcp(load_robot(out), q) - tcp(truth(), q), axis=1)
-    assert after.mean() < 0.1 * MM and after.mean() < 0.03 * before.mean()
+    seen = _to_frame(tcp(load_robot(out), q), _identified_frame(data))
+    after = np.linalg.norm(seen - _to_frame(tcp(truth(), q), rig_true), axis=1)
+    # through the identified placement, whose own uncertainty (rig.z, rig.rz now identified)
+    # the comparison includes, over a waist range 8× the calibration's: 0.15 mm
+    assert after.mean() < 0.15 * MM and after.mean() < 0.05 * before.mean()
 
 
 def test_position_model_on_located_wire_points_uses_the_rig_placement(
@@ -252,11 +278,12 @@ def test_position_model_on_located_wire_points_uses_the_rig_placement(
     code, text, _ = run(capsys, *args)
     assert code == 0 and "position model, 40 poses" in text
     params = {p["name"]: p for p in json.loads(res.read_text())["parameters"]}
-    # the frame starts at the placement of the rig file; rig.z trades with j1.d, so it stays
+    # the frame starts at the placement of the rig file; rig.z trades with j1.d and the
+    # frame's side is identified: it takes the +2 mm of d5 (the nominal TCP sits 2 mm low)
     placement_mm = np.array(load_rig("paper-3wire").rig2base[:3]) / MM
     np.testing.assert_allclose(params["rig.x"]["value"], placement_mm[0], atol=0.5)  # [mm]
-    np.testing.assert_allclose(params["rig.z"]["value"], placement_mm[2], atol=1e-9)  # [mm]
-    assert params["rig.z"]["status"] == "fixed"
+    np.testing.assert_allclose(params["rig.z"]["value"], placement_mm[2] - 2.0, atol=0.5)  # [mm]
+    assert params["rig.z"]["status"] == "identified" and params["j1.d"]["status"] == "fixed"
 
 
 def test_point_distance_model_on_the_1d_rig(tmp_path, capsys):
@@ -265,10 +292,9 @@ def test_point_distance_model_on_the_1d_rig(tmp_path, capsys):
     args = ["calibrate", "se4300", data, "--rig", "paper-1d", "--model", "point-distance"]
     code, text, _ = run(capsys, *args, "-o", out)
     assert code == 0
-    assert "point-distance model, 40 poses, 40 residuals; 14 identifiable" in text
-    assert "w1.anchor.z is not identifiable on its own: it enters only as j1.d − w1.anchor.z" in (
-        text
-    )
+    # 14 DH + anchor + offset, + tool.y (the tool is free by default)
+    assert "point-distance model, 40 poses, 40 residuals; 15 identifiable" in text
+    assert "j1.d is not identifiable on its own: it enters only as w1.anchor.z − j1.d" in text
     q = new_poses()
     before = tcp_error_after_rigid_fit(tcp(nominal(), q), tcp(truth(), q))
     after = tcp_error_after_rigid_fit(tcp(load_robot(out), q), tcp(truth(), q))

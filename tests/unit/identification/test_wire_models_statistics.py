@@ -118,7 +118,7 @@ def monte_carlo(setup: Setup) -> MonteCarlo:
     q = random_poses(setup.limits, N_POSES * (2 if setup.rig.n_wires == 1 else 1), rng)
     q_val = random_poses(setup.limits, N_VALIDATION, rng)
     exact = rig_readings(setup.rig, tcp_positions(setup.truth, q))
-    tcp_val = tcp_positions(setup.truth, q_val)
+    tcp_val = setup.rig.to_rig(tcp_positions(setup.truth, q_val))  # in the true rig frame
     rows: dict[str, list] = {"x": [], "std": [], "tcp": [], "pred": [], "chi2": []}
     names: list[str] = []
     for seed in range(setup.n_seeds):
@@ -126,7 +126,13 @@ def monte_carlo(setup: Setup) -> MonteCarlo:
         result = calibrate(setup.model(q, exact + noise), free=setup.free)
         ident = result.identifiability.identifiable
         names = result.identified_names
-        err = tcp_positions(result.robot, q_val) - tcp_val
+        # the TCP relative to the instrument (j1.d, j1.theta trade with the placement or the
+        # anchor, whose side is identified): what predicted_tcp_error predicts
+        rig_id = result.model.rig_at(result.x)
+        seen = rig_id.to_rig(tcp_positions(result.robot, q_val))
+        if setup.rig.n_wires == 1:
+            seen = seen - np.array(rig_id.wires[0].anchor) + np.array(setup.rig.wires[0].anchor)
+        err = seen - tcp_val
         rows["x"].append(result.x[ident])
         rows["std"].append(result.std[ident])
         rows["tcp"].append(np.sqrt(np.mean(np.sum(err**2, axis=1))))
