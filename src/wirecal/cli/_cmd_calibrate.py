@@ -146,7 +146,7 @@ def calibrate(
         "with it | measured: the frame stays as given, the robot's base.* is identified",
     ),
     tool: str | None = typer.Option(
-        None, "--tool", help="tool (TCP) in the flange frame x,y,z [mm]: start value"
+        None, "--tool", help="tool (TCP) in the flange frame x,y,z in mm: start value"
     ),
     tcp_only: bool = typer.Option(
         False, "--tcp-only", help="identify only the tool and the frame; the robot stays as given"
@@ -172,7 +172,7 @@ def calibrate(
     sigma_mm: float | None = typer.Option(
         None,
         "--sigma",
-        help="stated measurement noise σ [mm] per coordinate or reading, for the χ² test; "
+        help="stated measurement noise σ in mm, per coordinate or reading, for the χ² test; "
         "default none (no test)",
     ),
     max_nfev: int | None = typer.Option(None, "--max-nfev", help="cap on function evaluations"),
@@ -427,22 +427,23 @@ def _located_tcp_errors(result, val, robot_before, robot_after) -> dict:
     ok_rows = np.all(np.isfinite(val.readings), axis=1)
     if ok_rows.sum() == 0:
         return {}
-    errors = {}
-    for key, x, robot in (
-        ("before", result.x_before, robot_before),
-        ("after", result.x, robot_after),
-    ):
-        rig = mdl.rig_at(x)
-        loc = locate(rig, val.readings[ok_rows])
-        if not np.all(loc.ok):
-            return {}
+    located = {}
+    for key, x in (("before", result.x_before), ("after", result.x)):
+        loc = locate(mdl.rig_at(x), val.readings[ok_rows])
         frame = _frame(x, mdl.layout)
-        in_base = loc.points_in_rig @ frame[:3, :3].T + frame[:3, 3]
-        errors[key] = np.linalg.norm(in_base - tcp_positions(robot, val.q[ok_rows]), axis=1)
+        located[key] = (loc.ok, loc.points_in_rig @ frame[:3, :3].T + frame[:3, 3])
+    both = located["before"][0] & located["after"][0]
+    if not both.any():
+        return {}
+    q = val.q[ok_rows][both]
+    errors = {
+        key: np.linalg.norm(located[key][1][both] - tcp_positions(robot, q), axis=1)
+        for key, robot in (("before", robot_before), ("after", robot_after))
+    }
     return {
         "position_note": (
-            "TCP position errors of points located from the validation readings through "
-            "each fit's rig"
+            f"TCP position errors of {int(both.sum())} of {val.n_rows} validation poses, "
+            "located from their readings through each fit's rig"
         ),
         "position_before_m": errors["before"],
         "position_after_m": errors["after"],
