@@ -221,6 +221,10 @@ def analyse_identifiability(
     units = parameter_units(layout)
     cols = np.flatnonzero(free_m)
     js = jac[:, cols] * units[cols]
+    if js.shape[0] > 4 * js.shape[1]:
+        # Everything below depends on the columns only through their inner products
+        # (JᵀJ = RᵀR): the n×n R factor stands in for a tall Jacobian, exactly.
+        js = np.linalg.qr(js, mode="r")
     identifiable = np.zeros_like(free_m)
     if cols.size == 0:
         return Identifiability(free_m, identifiable, (), 0, np.zeros(0), np.inf, np.nan, rtol)

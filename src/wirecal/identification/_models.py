@@ -214,6 +214,10 @@ class ResidualModel:
                 out[:, :, self.layout.index(nm)] = -t[:3, axis]
         return out
 
+    def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
+        """``jacobian(x)[:, cols]`` (models skip the robot's part when no column needs it)."""
+        return self.jacobian(x)[:, cols]
+
     def structural_jacobian(self, x: ArrayLike) -> Array:
         """The Jacobian with the measurements replaced by the model's own predictions.
 
@@ -298,6 +302,14 @@ class PositionModel(ResidualModel):
 
     def jacobian(self, x: ArrayLike) -> Array:
         return self._jacobian(np.asarray(x, dtype=float), self.points)
+
+    def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
+        xv = np.asarray(x, dtype=float)
+        n = self.n_robot
+        if np.all(np.asarray(cols) >= n):  # frame only: no robot Jacobian needed
+            _, jf = _frame_apply(xv[n:], self.points)
+            return jf.reshape(3 * self.n_poses, -1)[:, np.asarray(cols) - n]
+        return self.jacobian(xv)[:, cols]
 
     def _jacobian(self, xv: Array, points: Array) -> Array:
         _, jf = _frame_apply(xv[self.n_robot :], points)

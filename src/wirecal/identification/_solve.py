@@ -243,7 +243,7 @@ def calibrate(
         def jac(z: Array) -> Array:
             x = base_x.copy()
             x[cols_] = z
-            return mdl.jacobian(x)[:, cols_]
+            return mdl.jacobian_columns(x, cols_)
 
         kw = {}
         if loss_ != "linear":
@@ -307,7 +307,7 @@ def calibrate(
     )
     r_all = model.residuals(x)  # every pose, outliers included, for the report
     r = fit_model.residuals(x) if fit_model is not model else r_all
-    jb = fit_model.jacobian(x)[:, cols]
+    jb = fit_model.jacobian_columns(x, cols)
     cov, std_cols, noise_dof, s, dof, ssr = _covariance(fit_model, x, jb, r, units[cols])
     std = np.full(x.shape, np.nan)
     std[cols] = std_cols
