@@ -47,15 +47,24 @@ BASE_NAMES = ("base.x", "base.y", "base.z", "base.rx", "base.ry", "base.rz")
 BASE_MODES = ("nominal", "measured")
 
 
+def _floats(value: ArrayLike, what: str) -> Array:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise DataError(f"{what}: expected numbers, got {type(value).__name__}") from None
+
+
 def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
-    arr = robot.check_axes(q)
+    if not isinstance(robot, RobotModel):
+        raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
+    arr = robot.check_axes(_floats(q, "axis values"))
     if not np.all(np.isfinite(arr)):
         raise DataError("axis values must be finite numbers")
     return arr
 
 
 def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
-    pts = np.asarray(points, dtype=float)
+    pts = _floats(points, f"{kind} model: measured points")
     if pts.shape != (n_poses, 3) or not np.all(np.isfinite(pts)):
         raise DataError(
             f"{kind} model: expected {n_poses} finite measured points (n, 3), got shape {pts.shape}"
@@ -64,6 +73,10 @@ def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
 
 
 def _check_sigma(sigma: float | None) -> float | None:
+    if sigma is not None and (
+        isinstance(sigma, bool) or not isinstance(sigma, int | float | np.integer | np.floating)
+    ):
+        raise DataError(f"sigma (stated measurement noise) must be a number > 0 m, got {sigma!r}")
     if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
         raise DataError(f"sigma (stated measurement noise) must be > 0 m, got {sigma}")
     return sigma

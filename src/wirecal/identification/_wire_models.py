@@ -31,6 +31,7 @@ from wirecal.identification._models import (
     ResidualModel,
     _check_q,
     _check_sigma,
+    _floats,
 )
 from wirecal.kinematics import ParameterLayout, parameter_jacobian, robot_layout, tcp_positions
 from wirecal.measurement import WireRig, rig_jacobians, rig_readings
@@ -80,7 +81,9 @@ class WireModel(ResidualModel):
         if not isinstance(rig, WireRig):
             raise DataError(f"{name} model: rig: expected a WireRig, got {type(rig).__name__}")
         qa = _check_q(robot, q)
-        rd = np.asarray(readings, dtype=float)
+        rd = _floats(readings, f"{name} model: readings")
+        if np.any(np.isinf(rd)):
+            raise DataError(f"{name} model: readings must be finite (NaN marks a missing one)")
         if rd.shape != (qa.shape[0], rig.n_wires):
             raise DataError(
                 f"{name} model: expected readings with shape ({qa.shape[0]}, {rig.n_wires}) "
@@ -239,7 +242,9 @@ def point_distance_model(
     swivel axis, so the data barely see it (condition numbers of 10⁴ and more); fixing it
     defines the azimuth of the base frame. Free it explicitly to see that in the report.
     """
-    rd = np.asarray(readings, dtype=float)
+    if not isinstance(rig, WireRig):
+        raise DataError(f"point-distance model: rig: expected a WireRig, got {type(rig).__name__}")
+    rd = _floats(readings, "point-distance model: readings")
     if rd.ndim == 1:
         rd = rd[:, None]
     if rig.n_wires != 1:

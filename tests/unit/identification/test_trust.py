@@ -266,6 +266,10 @@ def test_poses_that_alone_excited_a_parameter_are_removed_then_it_is_fixed():
         lambda m: calibrate(m).predicted_tcp_error(np.full((2, 6), np.nan)),
         lambda m: calibrate(m).predicted_tcp_error("q"),
         lambda m: plausibility(object()),
+        lambda m: PositionModel.build(m.robot, "q", m.points),
+        lambda m: PositionModel.build(m.robot, m.q, "points"),
+        lambda m: PositionModel.build(m.robot, m.q, m.points, sigma="0.1"),
+        lambda m: PositionModel.build("ur5", m.q, m.points),
     ],
 )  # fmt: skip
 def test_bad_arguments_raise_wirecal_errors(call):
