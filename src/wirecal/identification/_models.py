@@ -227,6 +227,29 @@ class ResidualModel:
                 out[:, :, self.layout.index(nm)] = -t[:3, axis]
         return out
 
+    def frame_motion(self, x: ArrayLike) -> Array:
+        """4×4 motion M taking the base frame of the robot at ``x`` to the base frame the
+        given (nominal) frame and instrument define: ``M = T(x0) · T(x)⁻¹`` for a placement
+        ``rig.*``, the shift ``p_o(x0) − p_o(x)`` of a single wire's anchor; the identity for
+        models that see no frame.
+
+        The frame carries what trades with the robot's base (``rig.z`` for ``j1.d``), so
+        ``M · FK(q)`` is the calibrated TCP where the instrument, placed as given, sees it.
+        """
+        xv = np.asarray(x, dtype=float)
+        out = np.eye(4)
+        if not self.frame_names or not all(f in self.layout for f in FRAME_NAMES):
+            return out
+        idx = [self.layout.index(f) for f in FRAME_NAMES]
+        t_id, t_nom = transform_from_pose(xv[idx]), transform_from_pose(self.x0[idx])
+        out = t_nom @ np.linalg.inv(t_id)
+        anchors = [n for n in self.frame_names if n not in FRAME_NAMES]
+        if anchors:
+            a_idx = [self.layout.index(n) for n in anchors]
+            shift = t_nom[:3, :3] @ (self.x0[a_idx] - xv[a_idx])
+            out[:3, 3] += shift
+        return out
+
     def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
         """``jacobian(x)[:, cols]`` (models skip the robot's part when no column needs it)."""
         return self.jacobian(x)[:, cols]

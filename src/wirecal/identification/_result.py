@@ -189,6 +189,18 @@ class CalibrationResult:
         jp = parameter_jacobian(robot, qa, self.model.robot_part(self.x))[:, :, robot_cols]
         return jp, cov
 
+    def tcp_in_given_frame(self, q: ArrayLike) -> Array:
+        """Calibrated TCP positions [m], shape (n, 3), in the base frame that the measurement
+        frame *as given* defines (``model.frame_motion``): the frame carries what trades with
+        the robot's base, so this is where the instrument, placed as given, sees the TCP —
+        the comparison to make with a truth in a simulation whose placement is the given one.
+        """
+        from wirecal.kinematics import tcp_positions
+
+        qa = self.model.robot.check_axes(q)
+        m = self.model.frame_motion(self.x)
+        return tcp_positions(self.robot, qa) @ m[:3, :3].T + m[:3, 3]
+
     def predicted_tcp_error(self, q: ArrayLike) -> Array:
         """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].
 

@@ -171,7 +171,9 @@ def evaluate_system(scn: PaperScenario, result: CalibrationResult, model: str) -
     q_val = scn.q_val
     truth = tcp_positions(scn.truth, q_val)
     nominal = tcp_positions(scn.nominal, q_val)
-    calibrated = tcp_positions(result.robot, q_val)
+    # the frame carries what trades with the base (j1.d, j1.theta): the calibrated TCP where
+    # the instrument, placed as in the scenario (the truth), sees it
+    calibrated = result.tcp_in_given_frame(q_val)
     registered = model in REGISTERED_MODELS
     pos_before = position_errors(nominal, truth)
     if registered:
