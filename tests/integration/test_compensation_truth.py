@@ -9,8 +9,10 @@ ISO 9283 cube. Two calibrations, each repeated over 40 noise seeds:
 * laser tracker, σ = 50 µm per coordinate, registered to the base (``position`` model with
   the tracker frame fixed);
 * 3-wire rig (S1), σ = 50 µm per reading, 5 readings averaged, ``wire`` model with the rig
-  placement and offsets identified (started from the true placement: rig.z and rig.rz are
-  not identifiable with the robot's j1.d and j1.theta, so the start defines the base).
+  placement and offsets identified, except rig.z and rig.rz: they enter only with the
+  robot's j1.d and j1.theta, whose side is then identified — the rig, placed as given (the
+  true placement), defines the base height and azimuth, which compensation in the base frame
+  needs. (Free, they would take the robot's errors of d1, θ1, d5 into the rig instead.)
 
 The predicted error at a pose is ``result.predicted_tcp_error(q)`` = sqrt(tr(J_p C J_pᵀ)),
 the RMS of the 3-D position error implied by the parameter covariance. Criteria:
@@ -70,7 +72,9 @@ def _wire(nominal, scn, seed):
         rng=np.random.default_rng(200 + seed),
     )
     q, readings, _, _ = average_rows(data)
-    return calibrate(build_model("wire", nominal, q, readings=readings, rig=rig))
+    return calibrate(
+        build_model("wire", nominal, q, readings=readings, rig=rig), fix=["rig.z", "rig.rz"]
+    )
 
 
 @pytest.mark.parametrize("calibration", [_tracker, _wire], ids=["tracker", "3-wire"])

@@ -118,15 +118,15 @@ def monte_carlo(setup: Setup) -> MonteCarlo:
     names: list[str] = []
     for seed in range(N_SEEDS):
         noise = np.random.default_rng(1000 + seed).normal(scale=SIGMA, size=tcp.shape)
-        # the frame starts at its true value: rig.z / rig.rz (not identifiable) then put the
-        # identified base frame where the true one is, so TCPs compare directly
+        # the frame starts at its true value; rig.z / rig.rz take what trades with the base
+        # (j1.d, j1.theta), so compare the TCP where the frame, placed as given, sees it
         model = PositionModel.build(
             setup.nominal, q, _to_frame(tcp + noise, rig2base), rig2base=rig2base, sigma=SIGMA
         )
         result = calibrate(model, free=setup.free)
         ident = result.identifiability.identifiable
         names = result.identified_names
-        err = tcp_positions(result.robot, q_val) - tcp_val
+        err = result.tcp_in_given_frame(q_val) - tcp_val
         rows["x"].append(result.x[ident])
         rows["std"].append(result.std[ident])
         rows["tcp"].append(np.sqrt(np.mean(np.sum(err**2, axis=1))))

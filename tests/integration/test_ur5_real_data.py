@@ -103,8 +103,10 @@ def test_identifiable_sets_are_the_derived_ones(runs):
     # the offset SMR and is identifiable here: 24 − 5 = 19; a free frame adds x, y, rx, ry
     ranks = {k: v[1]["identifiability"]["rank"] for k, v in runs.items()}
     assert ranks == {"frame-fixed": 19, "frame-free": 23, "hayati-frame-fixed": 21}
+    # the tool is free by default and identified as the tool: tool.x, tool.y, tool.z take
+    # the place of j6.a, j6.alpha (which moves the offset SMR along y6) and j6.d — same rank
     fixed = {f["name"] for f in runs["frame-fixed"][1]["identifiability"]["fixed"]}
-    assert fixed == {"j3.d", "j4.d", "j5.alpha", "j5.theta", "j6.theta"}
+    assert fixed == {"j3.d", "j4.d", "j5.alpha", "j5.theta", "j6.theta", "j6.a", "j6.d", "j6.alpha"}
     texts = [f["text"] for f in runs["frame-fixed"][1]["identifiability"]["fixed"]]
     assert "j3.d is not identifiable on its own: it enters only as j2.d + j3.d" in texts
 

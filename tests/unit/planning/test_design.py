@@ -20,7 +20,10 @@ def test_position_data_identify_12_of_the_20_dh_parameters_of_the_se4300(se4300)
     c = candidate_poses(se4300, None, 200, np.random.default_rng(0))
     d = design_jacobian("position", se4300, c.q)
     dh = [n for n in d.names if n.startswith("j") and not n.endswith(".beta")]
-    assert len(dh) == 12
+    # frame free (the default): j1.d and j1.theta trade with rig.z and rig.rz, whose side is
+    # identified, and j5.a with tool.x (the tool is free by default): 12 − 3 = 9 DH
+    assert len(dh) == 9
+    assert {"tool.x", "rig.z", "rig.rz"} <= set(d.names)
     assert d.blocks.shape == (200, 3, len(d.names))
     assert any("j1.a + j4.a" in m for m in d.messages)
 
@@ -53,7 +56,9 @@ def test_distance_models_are_planned_on_position_rows_and_assessed_on_pairs(se43
     a = assess_design(
         "distance", se4300, c.q[:40], None, 1e-4, c.q[40:], expected_names=d.model_names
     )
-    assert len([n for n in d.model_names if n.startswith("j")]) == 10  # DESIGN.md §4
+    # DESIGN.md §4: 10 DH with consecutive distances; j5.a now enters as the tool's tool.x
+    assert len([n for n in d.model_names if n.startswith("j")]) == 9
+    assert {"tool.x", "tool.y"} <= set(d.model_names)
     assert not any(n.startswith("rig.") for n in a.names) and not a.rank_deficient
 
 
