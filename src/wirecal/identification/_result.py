@@ -201,13 +201,14 @@ class CalibrationResult:
         m = self.model.frame_motion(self.x)
         return tcp_positions(self.robot, qa) @ m[:3, :3].T + m[:3, 3]
 
-    def predicted_tcp_error(self, q: ArrayLike) -> Array:
+    def predicted_tcp_error(self, q: ArrayLike, *, relative_to_frame: bool = False) -> Array:
         """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].
 
-        The TCP relative to the measurement frame (``model.tcp_jacobian``): the robot's
-        base-set parameters and the frame's, which carries what trades with the base
-        (``rig.z`` for ``j1.d``). Other instrument parameters (wire offsets) do not move
-        the TCP.
+        By default the TCP in the robot's base frame: only the robot's base-set parameters
+        enter (the accuracy of compensation in the base frame). With ``relative_to_frame``,
+        the TCP relative to the measurement frame (``model.tcp_jacobian``): the frame's
+        base-set parameters enter too — the error of :meth:`tcp_in_given_frame`, which is
+        what a comparison through the identified frame sees.
         """
         robot = self.model.robot
         try:
@@ -218,7 +219,10 @@ class CalibrationResult:
             raise DataError(f"q: expected axis values (n_poses, {robot.n_axes}): {exc}") from None
         if not np.all(np.isfinite(qa)):
             raise DataError("q: axis values must be finite numbers")
-        ident = np.flatnonzero(self.identifiability.identifiable)
-        jp = self.model.tcp_jacobian(self.x, qa)[:, :, ident]
-        var = np.einsum("nip,pq,niq->n", jp, self.covariance, jp)
+        if not relative_to_frame:
+            jp, cov = self.robot_covariance(qa)
+        else:
+            ident = np.flatnonzero(self.identifiability.identifiable)
+            jp, cov = self.model.tcp_jacobian(self.x, qa)[:, :, ident], self.covariance
+        var = np.einsum("nip,pq,niq->n", jp, cov, jp)
         return np.sqrt(np.maximum(var, 0.0))

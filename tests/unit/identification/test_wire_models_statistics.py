@@ -136,7 +136,9 @@ def monte_carlo(setup: Setup) -> MonteCarlo:
         rows["x"].append(result.x[ident])
         rows["std"].append(result.std[ident])
         rows["tcp"].append(np.sqrt(np.mean(np.sum(err**2, axis=1))))
-        rows["pred"].append(np.sqrt(np.mean(result.predicted_tcp_error(q_val) ** 2)))
+        rows["pred"].append(
+            np.sqrt(np.mean(result.predicted_tcp_error(q_val, relative_to_frame=True) ** 2))
+        )
         rows["chi2"].append(result.chi2["ratio"])
     mc = MonteCarlo(*(np.array(rows[k]) for k in ("x", "std", "tcp", "pred", "chi2")), names)
     _CACHE[setup.name] = mc
