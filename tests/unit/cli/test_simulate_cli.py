@@ -83,7 +83,10 @@ def test_tracker_campaign_feeds_calibrate(tmp_path, capsys):
         == 0
     )
     cal = tmp_path / "cal.yaml"
-    assert main(["calibrate", "se4300", str(data), "--model", "position", "-o", str(cal)]) == 0
+    # the tracker frame is the truth's base frame: a measured base puts what trades with it
+    # (j1.d, j1.theta, d5) into base.*, so the calibrated file compares with the truth directly
+    args = ["calibrate", "se4300", str(data), "--model", "position", "--base", "measured"]
+    assert main([*args, "-o", str(cal)]) == 0
     q = np.random.default_rng(0).uniform(-0.5, 0.5, (50, 4))
     true_p = tcp_positions(load_robot(truth), q)
     before = np.linalg.norm(tcp_positions(load_robot("se4300"), q) - true_p, axis=1)

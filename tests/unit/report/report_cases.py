@@ -54,7 +54,8 @@ def make_result(seed: int = 7, *, validation: bool = True, rig: bool = True) -> 
     if validation:
         truth = tcp_positions(robot, q_val, x_true)
         before = np.linalg.norm(tcp_positions(robot, q_val) - truth, axis=1)
-        after = np.linalg.norm(tcp_positions(result.robot, q_val) - truth, axis=1)
+        # through the identified frame (it carries what trades with the base: j1.d, j1.theta)
+        after = np.linalg.norm(result.tcp_in_given_frame(q_val) - truth, axis=1)
         d_true = np.linalg.norm(np.diff(truth, axis=0), axis=1)
         d_before = np.linalg.norm(np.diff(tcp_positions(robot, q_val), axis=0), axis=1) - d_true
         d_after = (

@@ -200,7 +200,7 @@ def test_importing_the_report_layer_does_not_import_matplotlib():
         ),
         (
             lambda d: d["correlation"].update(matrix=[[1.0]]),
-            r"results\[0\]: field 'correlation.matrix': expected 16 × 16",
+            r"results\[0\]: field 'correlation.matrix': expected 17 × 17",
         ),
         (
             lambda d: d["rig"].update(placement=[0, 0]),
