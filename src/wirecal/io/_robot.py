@@ -53,6 +53,7 @@ from wirecal.io._common import (
     resolve_builtin,
     to_si,
 )
+from wirecal.io._tolerances import robot_with_tolerances, tolerances_to_dict
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
 
 _TOP_KEYS = (
@@ -70,6 +71,7 @@ _TOP_KEYS = (
     "notes",
     "identification",
     "assumed",
+    "tolerances",
 )
 _LENGTH_FIELDS = {"a", "d"}
 
@@ -163,7 +165,7 @@ def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = N
         if problem is not None:
             raise top.error(*problem, at_key=True)
     try:
-        return RobotModel(
+        robot = RobotModel(
             name=name,
             convention=convention,
             joints=tuple(joints),
@@ -176,6 +178,7 @@ def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = N
         )
     except ModelError as exc:
         raise FileFormatError(f"{file}: {exc}") from None
+    return robot_with_tolerances(robot, top.get("tolerances"), lu, au, file)
 
 
 _OVERRIDE = "if they are meant, add 'check_units: false' to the file"
@@ -316,6 +319,8 @@ def robot_to_dict(
         tool=[conv(v, lu) for v in robot.tool],
         base=[*(conv(v, lu) for v in robot.base[:3]), *(conv(v, au) for v in robot.base[3:])],
     )
+    if robot.tolerances:
+        out["tolerances"] = tolerances_to_dict(robot, lu, au)
     for key in ("assumed", "notes", "identification"):
         if key in robot.metadata:
             out[key] = robot.metadata[key]
