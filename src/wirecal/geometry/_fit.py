@@ -25,35 +25,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry._checks import check_int, check_points, check_scalar
 
 Array = NDArray[np.float64]
 
 #: Relative singular-value threshold below which point sets count as degenerate.
 DEGENERACY_TOL = 1e-9
-
-
-def check_points(points: ArrayLike, name: str = "points", min_points: int = 1) -> Array:
-    """Validate a point array and return it as float64 of shape (n_points, 3).
-
-    Raises
-    ------
-    DataError
-        Wrong shape, non-finite values (naming the first bad row), or fewer than
-        ``min_points`` points.
-    """
-    try:
-        p = np.asarray(points, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise DataError(f"{name}: expected numbers with shape (n_points, 3), got {exc}") from None
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"{name}: expected shape (n_points, 3), got shape {p.shape}")
-    if p.shape[0] < min_points:
-        raise DataError(f"{name}: need at least {min_points} points, got {p.shape[0]}")
-    bad = ~np.all(np.isfinite(p), axis=1)
-    if bad.any():
-        row = int(np.flatnonzero(bad)[0])
-        raise DataError(f"{name}: row {row} is not finite: {p[row].tolist()}")
-    return p
 
 
 @dataclass(frozen=True)
@@ -205,6 +182,8 @@ def fit_circle(points: ArrayLike, *, max_iter: int = 50, tol: float = 1e-13) -> 
         Fewer than 3 points, coincident or collinear points.
     """
     p = check_points(points, "points", 3)
+    max_iter = check_int(max_iter, "max_iter", lo=1)
+    tol = check_scalar(tol, "tol", lo=0.0)
     plane = fit_plane(p)
     centroid, normal = plane.point, plane.normal
     # In-plane orthonormal basis (u, v) with u × v = normal.
@@ -254,7 +233,6 @@ __all__ = [
     "CircleFit",
     "LineFit",
     "PlaneFit",
-    "check_points",
     "fit_circle",
     "fit_line",
     "fit_plane",

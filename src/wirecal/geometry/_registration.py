@@ -14,8 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.geometry._fit import DEGENERACY_TOL, check_points
-from wirecal.geometry._se3 import transform_from_rotation_translation
+from wirecal.geometry._checks import check_array, check_points
+from wirecal.geometry._fit import DEGENERACY_TOL
 
 Array = NDArray[np.float64]
 
@@ -82,12 +82,10 @@ def fit_rigid_transform(
     if weights is None:
         w = np.full(n, 1.0 / n)
     else:
-        w = np.asarray(weights, dtype=float)
-        if w.shape != (n,):
-            raise DataError(f"weights: expected shape ({n},), got shape {w.shape}")
-        if not np.all(np.isfinite(w)) or np.any(w < 0):
-            row = int(np.flatnonzero(~(np.isfinite(w) & (w >= 0)))[0])
-            raise DataError(f"weights: row {row} must be finite and >= 0, got {w[row]}")
+        w = check_array(weights, "weights", (n,))
+        if np.any(w < 0):
+            row = int(np.flatnonzero(w < 0)[0])
+            raise DataError(f"weights: entry {row} must be >= 0, got {w[row]}")
         if w.sum() <= 0:
             raise DataError("weights: at least one weight must be positive")
         w = w / w.sum()
@@ -111,7 +109,9 @@ def fit_rigid_transform(
     else:
         scale = 1.0
     translation = mean_b - scale * rotation @ mean_a
-    a2b = transform_from_rotation_translation(scale * rotation, translation)
+    a2b = np.eye(4)  # with a scale the block is s R, not a rotation
+    a2b[:3, :3] = scale * rotation
+    a2b[:3, 3] = translation
     res = np.linalg.norm(b - (scale * a @ rotation.T + translation), axis=1)
     return RigidFit(a2b, rotation, translation, scale, res, float(np.sqrt(np.mean(res**2))))
 

@@ -12,13 +12,20 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry._checks import (
+    as_float_array,
+    check_array,
+    check_finite,
+    check_rotation,
+    check_transform,
+)
 
 Array = NDArray[np.float64]
 
 
 def rot_x(angle: ArrayLike) -> Array:
     """Rotation matrices about x, shape ``angle.shape + (3, 3)``; angle in radians."""
-    a = np.asarray(angle, dtype=float)
+    a = check_array(angle, "angle", unit="rad")
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*a.shape, 3, 3))
     out[..., 0, 0] = 1.0
@@ -31,7 +38,7 @@ def rot_x(angle: ArrayLike) -> Array:
 
 def rot_y(angle: ArrayLike) -> Array:
     """Rotation matrices about y, shape ``angle.shape + (3, 3)``; angle in radians."""
-    a = np.asarray(angle, dtype=float)
+    a = check_array(angle, "angle", unit="rad")
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*a.shape, 3, 3))
     out[..., 1, 1] = 1.0
@@ -44,7 +51,7 @@ def rot_y(angle: ArrayLike) -> Array:
 
 def rot_z(angle: ArrayLike) -> Array:
     """Rotation matrices about z, shape ``angle.shape + (3, 3)``; angle in radians."""
-    a = np.asarray(angle, dtype=float)
+    a = check_array(angle, "angle", unit="rad")
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*a.shape, 3, 3))
     out[..., 2, 2] = 1.0
@@ -57,14 +64,33 @@ def rot_z(angle: ArrayLike) -> Array:
 
 def matrix_from_euler_zyx(rx: ArrayLike, ry: ArrayLike, rz: ArrayLike) -> Array:
     """``Rz(rz) Ry(ry) Rx(rx)``, the rotation part of every 6-vector pose in wirecal files."""
-    return rot_z(rz) @ rot_y(ry) @ rot_x(rx)
+    angles = [check_array(v, n, unit="rad") for v, n in ((rx, "rx"), (ry, "ry"), (rz, "rz"))]
+    try:
+        np.broadcast_shapes(*(a.shape for a in angles))
+    except ValueError:
+        raise DataError(
+            f"rx, ry, rz: shapes {[a.shape for a in angles]} do not broadcast together"
+        ) from None
+    return rot_z(angles[2]) @ rot_y(angles[1]) @ rot_x(angles[0])
 
 
 def transform_from_rotation_translation(rotation: ArrayLike, translation: ArrayLike) -> Array:
-    """Stack rotations ``(..., 3, 3)`` and translations ``(..., 3)`` into ``(..., 4, 4)``."""
-    r = np.asarray(rotation, dtype=float)
-    t = np.asarray(translation, dtype=float)
-    shape = np.broadcast_shapes(r.shape[:-2], t.shape[:-1])
+    """Stack rotations ``(..., 3, 3)`` and translations ``(..., 3)`` [m] into ``(..., 4, 4)``.
+
+    The rotations must be proper rotation matrices (a scaled or sheared block is refused).
+    """
+    r = check_rotation(rotation, "rotation", batch=True)
+    t = check_finite(
+        as_float_array(translation, "translation", "shape (..., 3) [m]"), "translation"
+    )
+    if t.ndim < 1 or t.shape[-1] != 3:
+        raise DataError(f"translation: expected shape (..., 3) [m], got shape {t.shape}")
+    try:
+        shape = np.broadcast_shapes(r.shape[:-2], t.shape[:-1])
+    except ValueError:
+        raise DataError(
+            f"rotation {r.shape} and translation {t.shape}: batch shapes do not broadcast"
+        ) from None
     out = np.zeros((*shape, 4, 4))
     out[..., :3, :3] = r
     out[..., :3, 3] = t
@@ -84,9 +110,11 @@ def transform_from_pose(pose: ArrayLike) -> Array:
     ndarray, shape (4, 4) or (n, 4, 4)
         ``Trans(x, y, z) Rz(rz) Ry(ry) Rx(rx)``.
     """
-    p = np.asarray(pose, dtype=float)
+    expected = "6 values [x, y, z, rx, ry, rz] [m, rad], shape (6,) or (n, 6)"
+    p = as_float_array(pose, "pose", expected)
     if p.shape[-1:] != (6,):
-        raise DataError(f"Expected pose with 6 values [x, y, z, rx, ry, rz], got shape {p.shape}")
+        raise DataError(f"pose: expected {expected}, got shape {p.shape}")
+    check_finite(p, "pose", "m, rad")
     rotation = matrix_from_euler_zyx(p[..., 3], p[..., 4], p[..., 5])
     return transform_from_rotation_translation(rotation, p[..., :3])
 
@@ -94,13 +122,10 @@ def transform_from_pose(pose: ArrayLike) -> Array:
 def pose_from_transform(transform: ArrayLike) -> Array:
     """Inverse of :func:`transform_from_pose`: ``(..., 4, 4)`` -> ``(..., 6)`` [m, rad].
 
-    At the gimbal lock (ry = ±90°) rx is set to 0 and rz absorbs the rotation.
+    At the gimbal lock (ry = ±90°) rx is set to 0 and rz absorbs the rotation. The
+    transforms must be rigid (:func:`~wirecal.geometry.check_transform`).
     """
-    t = np.asarray(transform, dtype=float)
-    if t.shape[-2:] != (4, 4):
-        raise DataError(
-            f"Expected homogeneous transformation matrix with shape (4, 4), got shape {t.shape}"
-        )
+    t = check_transform(transform, "transform", batch=True)
     r = t[..., :3, :3]
     ry = np.arctan2(-r[..., 2, 0], np.hypot(r[..., 0, 0], r[..., 1, 0]))
     rz = np.arctan2(r[..., 1, 0], r[..., 0, 0])

@@ -111,7 +111,7 @@ def test_rigid_fit_rejects_collinear_points():
 
 def test_rigid_fit_names_a_negative_weight():
     a = np.eye(3)
-    with pytest.raises(DataError, match=r"weights: row 1 must be finite and >= 0, got -1"):
+    with pytest.raises(DataError, match=r"weights: entry 1 must be >= 0, got -1"):
         fit_rigid_transform(a, a, weights=[1.0, -1.0, 1.0])
 
 

@@ -85,7 +85,7 @@ def test_batched_poses_round_trip() -> None:
 
 
 def test_wrong_shapes_are_rejected_with_what_was_expected() -> None:
-    with pytest.raises(DataError, match=r"Expected pose with 6 values .*got shape \(5,\)"):
+    with pytest.raises(DataError, match=r"pose: expected 6 values .*got shape \(5,\)"):
         transform_from_pose(np.zeros(5))
-    with pytest.raises(DataError, match=r"shape \(4, 4\), got shape \(3, 4\)"):
+    with pytest.raises(DataError, match=r"transform: expected 4x4 .*got shape \(3, 4\)"):
         pose_from_transform(np.zeros((3, 4)))
