@@ -20,12 +20,19 @@ import itertools
 import numpy as np
 
 from wirecal._errors import ModelError
-from wirecal.geometry import pose_from_transform, rot_x, rot_y, transform_from_pose
+from wirecal.geometry import (
+    check_instance,
+    pose_from_transform,
+    rot_x,
+    rot_y,
+    transform_from_pose,
+)
 from wirecal.kinematics._model import Joint, RobotModel
 
 
 def mdh_from_dh(robot: RobotModel) -> RobotModel:
     """The modified-DH description of a standard-DH robot (same flange and TCP poses)."""
+    check_instance(robot, RobotModel, "robot")
     if robot.convention != "dh":
         raise ModelError(f"robot {robot.name!r} is already modified DH")
     js = robot.joints
@@ -48,6 +55,7 @@ def mdh_from_dh(robot: RobotModel) -> RobotModel:
 
 def dh_from_mdh(robot: RobotModel) -> RobotModel:
     """The standard-DH description of a modified-DH robot (same flange and TCP poses)."""
+    check_instance(robot, RobotModel, "robot")
     if robot.convention != "mdh":
         raise ModelError(f"robot {robot.name!r} is already standard DH")
     js = list(robot.joints)

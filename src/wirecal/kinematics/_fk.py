@@ -26,7 +26,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import ModelError
-from wirecal.geometry import matrix_from_euler_zyx, rot_x, rot_y, rot_z
+from wirecal.geometry import (
+    as_float_array,
+    check_finite,
+    check_instance,
+    matrix_from_euler_zyx,
+    rot_x,
+    rot_y,
+    rot_z,
+)
 from wirecal.kinematics._model import JOINT_FIELDS, RobotModel
 
 Array = NDArray[np.float64]
@@ -45,12 +53,18 @@ class _Params:
 
 
 def _unpack(robot: RobotModel, params: ArrayLike | None) -> _Params:
-    v = robot.parameter_vector() if params is None else np.asarray(params, dtype=float).ravel()
     n = robot.n_joints
-    if v.shape != (_NF * n + 9,):
-        raise ModelError(
-            f"robot {robot.name!r}: parameter vector must have {_NF * n + 9} values, got {v.shape}"
-        )
+    if params is None:
+        v = robot.parameter_vector()
+    else:
+        what = f"{_NF * n + 9} numbers in robot_parameter_names order [m, rad]"
+        v = as_float_array(params, "params", what).ravel()
+        if v.shape != (_NF * n + 9,):
+            raise ModelError(
+                f"robot {robot.name!r}: parameter vector must have {_NF * n + 9} values, "
+                f"got {v.shape}"
+            )
+        check_finite(v, "params", "m, rad")
     j = v[: _NF * n].reshape(n, _NF)
     return _Params(j[:, 0], j[:, 1], j[:, 2], j[:, 3], j[:, 4], v[_NF * n : _NF * n + 6], v[-3:])
 
@@ -68,6 +82,7 @@ class _Chain:
 
 
 def _chain(robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> _Chain:
+    check_instance(robot, RobotModel, "robot")
     qa = robot.check_axes(q)
     p = _unpack(robot, params)
     n_poses, nj = qa.shape[0], robot.n_joints
@@ -139,6 +154,7 @@ BLOCK = 4096
 
 
 def _blocked(fn, robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> Array:
+    check_instance(robot, RobotModel, "robot")
     qa = robot.check_axes(q)
     if qa.shape[0] <= BLOCK:
         return fn(robot, qa, params)

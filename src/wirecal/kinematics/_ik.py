@@ -13,7 +13,15 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
-from wirecal.kinematics._fk import axis_jacobian, flange_poses, tcp_poses
+from wirecal.geometry import (
+    as_float_array,
+    check_batch,
+    check_instance,
+    check_int,
+    check_rotation,
+    check_scalar,
+)
+from wirecal.kinematics._fk import _unpack, axis_jacobian, flange_poses, tcp_poses
 from wirecal.kinematics._model import RobotModel
 
 Array = NDArray[np.float64]
@@ -98,12 +106,11 @@ def ik_se4300(
     elbow : {1, -1}
         Sign of θ3; +1 is the configuration of Table 3 (θ3,offset = 138°).
     """
+    check_instance(robot, RobotModel, "robot")
     _check_se4300(robot)
-    if elbow not in (1, -1):
+    if isinstance(elbow, bool) or elbow not in (1, -1):
         raise DataError(f"elbow: expected +1 or -1, got {elbow!r}")
-    p = np.atleast_2d(np.asarray(positions, dtype=float))
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"expected target positions with shape (n, 3), got {np.shape(positions)}")
+    p = check_batch(positions, "positions", (3,), unit="m")
     j = robot.joints
     a1, a2, a3, a4 = (j[k].a for k in range(4))
     d1, d5 = j[0].d, j[4].d
@@ -194,7 +201,7 @@ def wrap_turns(robot: RobotModel, q: Array, reference: ArrayLike) -> Array:
 
 def _per_target(value: ArrayLike, n: int, what: str, shape: tuple[int, ...] = ()) -> Array:
     """``value`` as one entry per target (a single entry is repeated); a clear error else."""
-    v = np.asarray(value, dtype=float)
+    v = as_float_array(value, what, f"finite values of shape {(n, *shape)} (one per target)")
     if v.shape == shape:
         v = np.broadcast_to(v, (n, *shape))
     if v.shape != (n, *shape) or not np.all(np.isfinite(v)):
@@ -251,12 +258,12 @@ def ik_numeric(
         or ``not_converged`` (iteration cap hit while still improving). Revolute axes are
         returned within half a turn of the start (whole turns leave the pose unchanged).
     """
-    target = np.atleast_2d(np.asarray(positions, dtype=float))
-    if target.ndim != 2 or target.shape[1] != 3 or not np.all(np.isfinite(target)):
-        raise DataError(
-            f"expected finite target positions with shape (n, 3), got {np.shape(positions)}"
-        )
+    check_instance(robot, RobotModel, "robot")
+    target = check_batch(positions, "positions", (3,), unit="m")
     n = target.shape[0]
+    tol = check_scalar(tol, "tol", unit="m", lo=0.0, lo_open=True)
+    max_iter = check_int(max_iter, "max_iter", lo=1)
+    damping = check_scalar(damping, "damping", lo=0.0, lo_open=True)
     mode = "position"
     if rotations is not None:
         if robot.n_axes < 6:
@@ -264,7 +271,7 @@ def ik_numeric(
                 f"robot {robot.name!r} has {robot.n_axes} axes: a full orientation target "
                 "needs at least 6; give a flange yaw instead"
             )
-        r_target = _per_target(rotations, n, "rotations", (3, 3))
+        r_target = check_rotation(rotations, "rotations", n=n)
         mode = "rotation"
     elif yaw is not None:
         yaw_target = _per_target(yaw, n, "yaw")
@@ -274,13 +281,12 @@ def ik_numeric(
         centre = np.where(np.isfinite(lim).all(axis=1), lim.mean(axis=1), 0.0)
         q = np.tile(centre, (n, 1))
     else:
-        q = robot.check_axes(q0).copy()
-        if not np.all(np.isfinite(q)):
-            raise DataError("q0: start values must be finite")
+        q = robot.check_axes(q0, "q0 (start values)").copy()
         if q.shape[0] == 1 and n > 1:
             q = np.tile(q, (n, 1))
         if q.shape[0] != n:
             raise DataError(f"q0 must have {n} rows (one per target), got {q.shape[0]}")
+    _unpack(robot, params)  # the same checks as FK, before any iteration
     params_v = robot.parameter_vector() if params is None else np.asarray(params, dtype=float)
     q_start = q.copy()
 

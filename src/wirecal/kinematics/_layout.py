@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import ModelError
+from wirecal.geometry import as_float_array
 
 #: Quantities whose unit is an angle (everything else is a length) by the name's last part.
 ANGLE_FIELDS = frozenset({"alpha", "theta", "beta", "rx", "ry", "rz", "az", "el"})
@@ -83,8 +84,11 @@ class ParameterLayout:
 
     def pack(self, values: Mapping[str, float], default: ArrayLike | None = None) -> NDArray:
         """Flat vector from a ``{name: value}`` mapping; missing names from ``default``."""
+        what = f"{len(self.names)} numbers"
         out = (
-            np.zeros(len(self.names)) if default is None else np.array(default, dtype=float).copy()
+            np.zeros(len(self.names))
+            if default is None
+            else as_float_array(default, "default", what, ModelError).copy()
         )
         if out.shape != (len(self.names),):
             raise ModelError(f"default must have {len(self.names)} values, got {out.shape}")
@@ -93,8 +97,8 @@ class ParameterLayout:
         return out
 
     def unpack(self, vector: ArrayLike) -> dict[str, float]:
-        """``{name: value}`` from a flat vector."""
-        v = np.asarray(vector, dtype=float).ravel()
+        """``{name: value}`` from a flat vector (any values: a std vector may hold inf)."""
+        v = as_float_array(vector, "vector", f"{len(self.names)} numbers", ModelError).ravel()
         if v.shape != (len(self.names),):
             raise ModelError(f"vector must have {len(self.names)} values, got {v.shape}")
         return {n: float(x) for n, x in zip(self.names, v, strict=True)}

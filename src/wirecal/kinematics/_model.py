@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -28,6 +28,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import ModelError
+from wirecal.geometry import (
+    as_float_array,
+    check_array,
+    check_finite,
+    check_instance,
+    check_scalar,
+)
 
 Convention = Literal["dh", "mdh"]
 JointKind = Literal["revolute", "prismatic"]
@@ -56,10 +63,11 @@ class Joint:
                 f"joint {self.name!r}: kind must be 'revolute' or 'prismatic', got {self.kind!r}"
             )
         for f in JOINT_FIELDS:
-            value = getattr(self, f)
-            if not math.isfinite(float(value)):
-                raise ModelError(f"joint {self.name!r}: {f} must be a finite number, got {value!r}")
-            object.__setattr__(self, f, float(value))
+            unit = "m" if f in ("a", "d") else "rad"
+            value = check_scalar(
+                getattr(self, f), f"joint {self.name!r}: {f}", unit=unit, error=ModelError
+            )
+            object.__setattr__(self, f, value)
 
 
 @dataclass(frozen=True)
@@ -70,9 +78,10 @@ class Axis:
     limits: tuple[float, float] = (-math.inf, math.inf)
 
     def __post_init__(self) -> None:
-        lo, hi = (float(v) for v in self.limits)
-        if math.isnan(lo) or math.isnan(hi):
-            raise ModelError(f"axis {self.name!r}: limits must be numbers, got {self.limits!r}")
+        lim = check_array(
+            self.limits, f"axis {self.name!r}: limits", (2,), allow_inf=True, error=ModelError
+        )
+        lo, hi = float(lim[0]), float(lim[1])
         if lo > hi:
             raise ModelError(f"axis {self.name!r}: limits [lo, hi] need lo <= hi, got [{lo}, {hi}]")
         object.__setattr__(self, "limits", (lo, hi))
@@ -111,9 +120,16 @@ class RobotModel:
     def __post_init__(self) -> None:
         if self.convention not in ("dh", "mdh"):
             raise ModelError(f"convention must be 'dh' or 'mdh', got {self.convention!r}")
+        if isinstance(self.joints, (str, bytes)) or not isinstance(self.joints, Sequence):
+            raise ModelError(f"joints: expected a sequence of Joint, got {self.joints!r:.40}")
         joints = tuple(self.joints)
         if not joints:
             raise ModelError("a robot needs at least one joint")
+        for i, j in enumerate(joints):
+            if not isinstance(j, Joint):
+                raise ModelError(f"joints[{i}]: expected a Joint, got {j!r:.40}")
+        if isinstance(self.axes, (str, bytes)) or not all(isinstance(a, Axis) for a in self.axes):
+            raise ModelError(f"axes: expected a sequence of Axis, got {self.axes!r:.60}")
         object.__setattr__(self, "joints", joints)
         axes = tuple(self.axes) or tuple(Axis(j.name) for j in joints)
         object.__setattr__(self, "axes", axes)
@@ -121,7 +137,7 @@ class RobotModel:
         if len(set(names)) != len(names):
             raise ModelError(f"axis names must be unique, got {names}")
         coupling = self.coupling or _identity_coupling(len(joints), len(axes))
-        c = np.asarray(coupling, dtype=float)
+        c = as_float_array(coupling, "coupling", "numbers, shape (n_joints, n_axes)", ModelError)
         if c.shape != (len(joints), len(axes)):
             raise ModelError(
                 f"coupling must have shape (n_joints, n_axes) = ({len(joints)}, {len(axes)}), "
@@ -131,7 +147,7 @@ class RobotModel:
             raise ModelError("coupling coefficients must be finite numbers")
         object.__setattr__(self, "coupling", tuple(tuple(float(v) for v in row) for row in c))
         for attr, n in (("base", 6), ("tool", 3)):
-            v = np.asarray(getattr(self, attr), dtype=float).ravel()
+            v = as_float_array(getattr(self, attr), attr, f"{n} numbers", ModelError).ravel()
             if v.shape != (n,) or not np.all(np.isfinite(v)):
                 raise ModelError(f"{attr} must be {n} finite numbers, got {getattr(self, attr)!r}")
             object.__setattr__(self, attr, tuple(float(x) for x in v))
@@ -179,7 +195,7 @@ class RobotModel:
     def with_parameter_vector(self, vector: ArrayLike) -> RobotModel:
         """A new model whose kinematic quantities are ``vector`` (as from
         :meth:`parameter_vector`)."""
-        v = np.asarray(vector, dtype=float).ravel()
+        v = as_float_array(vector, "parameter vector", "numbers [m, rad]", ModelError).ravel()
         n = len(JOINT_FIELDS)
         expected = n * self.n_joints + 9
         if v.shape != (expected,):
@@ -193,17 +209,31 @@ class RobotModel:
             self, joints=joints, base=tuple(v[m : m + 6]), tool=tuple(v[m + 6 : m + 9])
         )
 
-    def check_axes(self, q: ArrayLike) -> NDArray[np.float64]:
-        """Validate axis values and return them as float array, shape (n_poses, n_axes)."""
-        arr = np.asarray(q, dtype=float)
+    def check_axes(self, q: ArrayLike, name: str = "axis values") -> NDArray[np.float64]:
+        """Validate axis values and return them as float array, shape (n_poses, n_axes).
+
+        One pose of shape (n_axes,) is a batch of one. This is the one check of axis values
+        in wirecal (FK, Jacobians, IK, identification call it).
+
+        Raises
+        ------
+        ModelError
+            A shape that does not fit the robot's axes.
+        DataError
+            Not numbers (None, strings …), or a value that is NaN or infinite.
+        """
+        what = f"axis values with shape (n_poses, {self.n_axes}) [rad or m]"
+        arr = as_float_array(q, name, what)
+        given = arr.shape
         if arr.ndim == 1:
             arr = arr[None, :]
         if arr.ndim != 2 or arr.shape[1] != self.n_axes:
+            label = "" if name == "axis values" else f"{name}: "
             raise ModelError(
-                f"robot {self.name!r}: expected axis values with shape (n_poses, {self.n_axes}), "
-                f"got shape {np.shape(q)}"
+                f"robot {self.name!r}: {label}expected axis values with shape "
+                f"(n_poses, {self.n_axes}), got shape {given}"
             )
-        return arr
+        return check_finite(arr, f"robot {self.name!r}: {name}", "rad or m")
 
     def within_limits(self, q: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_]:
         """True per pose where every axis lies within its limits, shape (n_poses,)."""
@@ -215,6 +245,7 @@ class RobotModel:
 def robot_parameter_names(robot: RobotModel) -> tuple[str, ...]:
     """Stable names of every kinematic quantity: ``j1.a … jN.beta, base.x … base.rz,
     tool.x … tool.z`` (joints numbered from 1 in chain order)."""
+    check_instance(robot, RobotModel, "robot")
     names = [f"j{i + 1}.{f}" for i in range(robot.n_joints) for f in JOINT_FIELDS]
     names += [f"base.{f}" for f in BASE_FIELDS]
     names += [f"tool.{f}" for f in TOOL_FIELDS]
@@ -225,9 +256,25 @@ def coupling_from_mapping(
     joint_names: Sequence[str], axis_names: Sequence[str], mapping: Sequence[dict[str, float]]
 ) -> tuple[tuple[float, ...], ...]:
     """Build the coupling matrix from per-joint ``{axis: coefficient}`` dicts."""
+    for what, names in (("joint_names", joint_names), ("axis_names", axis_names)):
+        if isinstance(names, (str, bytes)) or not isinstance(names, Sequence):
+            raise ModelError(f"{what}: expected a sequence of names, got {names!r:.40}")
+    if isinstance(mapping, (str, bytes)) or not isinstance(mapping, Sequence):
+        raise ModelError(
+            f"mapping: expected one {{axis: coefficient}} per joint, got {mapping!r:.40}"
+        )
+    if len(mapping) != len(joint_names):
+        raise ModelError(
+            f"mapping: expected one {{axis: coefficient}} per joint ({len(joint_names)}), "
+            f"got {len(mapping)}"
+        )
     index = {n: k for k, n in enumerate(axis_names)}
     rows = []
     for jname, row in zip(joint_names, mapping, strict=True):
+        if not isinstance(row, Mapping):
+            raise ModelError(
+                f"coupling of joint {jname!r}: expected {{axis: coefficient}}, got {row!r:.40}"
+            )
         r = [0.0] * len(axis_names)
         for axis, coef in row.items():
             if axis not in index:
@@ -235,6 +282,6 @@ def coupling_from_mapping(
                     f"coupling of joint {jname!r} refers to unknown axis {axis!r}; "
                     f"axes are {list(axis_names)}"
                 )
-            r[index[axis]] = float(coef)
+            r[index[axis]] = check_scalar(coef, f"coupling of joint {jname!r}", error=ModelError)
         rows.append(tuple(r))
     return tuple(rows)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from wirecal.geometry import check_instance, check_scalar
 from wirecal.kinematics._fk import joint_frames
 from wirecal.kinematics._model import RobotModel
 
@@ -20,6 +21,8 @@ def _joint_axes(robot: RobotModel) -> tuple[np.ndarray, np.ndarray]:
 
 def parallel_axis_pairs(robot: RobotModel, tol_rad: float = 1e-6) -> list[tuple[int, int]]:
     """Pairs (i, i+1) of consecutive joints (0-based) whose axes are parallel at zero."""
+    check_instance(robot, RobotModel, "robot")
+    tol_rad = check_scalar(tol_rad, "tol_rad", unit="rad", lo=0.0)
     z, _ = _joint_axes(robot)
     pairs = []
     for i in range(robot.n_joints - 1):
@@ -31,6 +34,7 @@ def parallel_axis_pairs(robot: RobotModel, tol_rad: float = 1e-6) -> list[tuple[
 
 def describe_structure(robot: RobotModel) -> list[str]:
     """Human-readable notes: parallel axes, passive/coupled joints, fixed joints."""
+    check_instance(robot, RobotModel, "robot")
     notes = []
     for i, k in parallel_axis_pairs(robot):
         ji, jk = robot.joints[i], robot.joints[k]
