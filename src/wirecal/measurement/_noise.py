@@ -18,12 +18,20 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
+from wirecal.geometry import (
+    as_float_array,
+    check_array,
+    check_instance,
+    check_int,
+    check_points,
+    check_scalar,
+)
 
 Array = NDArray[np.float64]
 
 
 def _per_wire(value: float | tuple[float, ...], n_wires: int, what: str) -> Array:
-    v = np.atleast_1d(np.asarray(value, dtype=float))
+    v = np.atleast_1d(as_float_array(value, what, f"one value or {n_wires} (one per wire)"))
     if v.shape == (1,):
         v = np.full(n_wires, v[0])
     if v.shape != (n_wires,):
@@ -52,15 +60,17 @@ class WireNoise:
     def __post_init__(self) -> None:
         for field in ("sigma", "linearity"):
             raw = getattr(self, field)
-            values = np.atleast_1d(np.asarray(raw, dtype=float))
+            what = "one value or one per wire [m]"
+            values = np.atleast_1d(as_float_array(raw, f"noise {field}", what, ModelError))
             if values.ndim != 1 or not np.all(np.isfinite(values)) or np.any(values < 0):
                 raise ModelError(f"noise {field}: expected finite values >= 0 m, got {raw!r}")
             object.__setattr__(
                 self, field, float(values[0]) if np.ndim(raw) == 0 else tuple(values.tolist())
             )
-        if not math.isfinite(self.resolution) or self.resolution < 0:
-            raise ModelError(f"noise resolution: expected >= 0 m, got {self.resolution!r}")
-        object.__setattr__(self, "resolution", float(self.resolution))
+        resolution = check_scalar(
+            self.resolution, "noise resolution", unit="m", lo=0.0, error=ModelError
+        )
+        object.__setattr__(self, "resolution", resolution)
 
     def sigma_per_wire(self, n_wires: int) -> Array:
         """σ of each wire including the linearity term (uniform ±a has σ = a/√3) [m]."""
@@ -72,7 +82,8 @@ class WireNoise:
 
 def quantise(readings: ArrayLike, resolution: float) -> Array:
     """Round readings to the sensor resolution [m]; NaN (not measured) stays NaN."""
-    x = np.asarray(readings, dtype=float)
+    x = check_array(readings, "readings", unit="m", allow_nan=True)
+    resolution = check_scalar(resolution, "resolution", unit="m", lo=0.0)
     if resolution <= 0:
         return x.copy()
     return np.round(x / resolution) * resolution
@@ -93,10 +104,9 @@ def add_reading_noise(
     -------
     ndarray, shape (n_points, n_wires) [m]
     """
+    check_instance(noise, WireNoise, "noise")
+    x = check_array(readings, "readings", ("n_points", "n_wires"), unit="m", allow_nan=True)
     gen = np.random.default_rng() if rng is None else rng
-    x = np.asarray(readings, dtype=float)
-    if x.ndim != 2:
-        raise DataError(f"readings: expected shape (n_points, n_wires), got {x.shape}")
     sigma = _per_wire(noise.sigma, x.shape[1], "noise sigma")
     lin = _per_wire(noise.linearity, x.shape[1], "noise linearity")
     noisy = x + gen.normal(size=x.shape) * sigma + gen.uniform(-1.0, 1.0, size=x.shape) * lin
@@ -122,12 +132,10 @@ def points_in_sphere(
     -------
     ndarray, shape (n_points, n_samples, 3) [m]
     """
+    c = check_points(centres, "centres", min_points=0)
+    radius = check_scalar(radius, "radius", unit="m", lo=0.0)
+    n_samples = check_int(n_samples, "n_samples", lo=1)
     gen = np.random.default_rng() if rng is None else rng
-    c = np.asarray(centres, dtype=float)
-    if c.ndim != 2 or c.shape[1] != 3:
-        raise DataError(f"centres: expected shape (n_points, 3), got {c.shape}")
-    if not math.isfinite(radius) or radius < 0 or n_samples < 1:
-        raise DataError(f"expected radius >= 0 m and n_samples >= 1, got {radius}, {n_samples}")
     direction = gen.normal(size=(c.shape[0], n_samples, 3))
     direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
     # the radius of a uniform point in a ball has density ∝ ρ², i.e. ρ = R·U^(1/3)

@@ -20,7 +20,16 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
-from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z
+from wirecal.geometry import (
+    check_array,
+    check_instance,
+    check_points,
+    check_scalar,
+    check_vector,
+    matrix_from_euler_zyx,
+    rot_y,
+    rot_z,
+)
 from wirecal.measurement._noise import WireNoise
 from wirecal.measurement._wire import (
     WIRE_FIELDS,
@@ -71,19 +80,34 @@ class WireRig:
     noise: WireNoise | None = None
 
     def __post_init__(self) -> None:
+        if isinstance(self.wires, (str, bytes)) or not isinstance(self.wires, Sequence):
+            raise ModelError(f"rig {self.name!r}: wires: expected a sequence of Wire")
         wires = tuple(self.wires)
         if not wires:
             raise ModelError(f"rig {self.name!r}: expected at least one wire")
+        for i, w in enumerate(wires):
+            if not isinstance(w, Wire):
+                raise ModelError(f"rig {self.name!r}: wires[{i}]: expected a Wire, got {w!r:.40}")
+        if self.noise is not None and not isinstance(self.noise, WireNoise):
+            raise ModelError(f"rig {self.name!r}: noise: expected a WireNoise or None")
         names = [w.name for w in wires]
         if len(set(names)) != len(names):
             raise ModelError(f"rig {self.name!r}: wire names must be unique, got {names}")
-        placement = np.asarray(self.rig2base, dtype=float)
-        if placement.shape != (6,) or not np.all(np.isfinite(placement)):
-            raise ModelError(
-                f"rig {self.name!r}: rig2base must be 6 finite numbers [x, y, z, rx, ry, rz], "
-                f"got {self.rig2base!r}"
-            )
-        lo, hi = (float(v) for v in self.reading_range)
+        placement = check_vector(
+            self.rig2base,
+            f"rig {self.name!r}: rig2base [x, y, z, rx, ry, rz]",
+            6,
+            unit="m, rad",
+            error=ModelError,
+        )
+        lo, hi = check_array(
+            self.reading_range,
+            f"rig {self.name!r}: reading range",
+            (2,),
+            unit="m",
+            allow_inf=True,
+            error=ModelError,
+        ).tolist()
         if not lo < hi:
             raise ModelError(f"rig {self.name!r}: reading range must be [min, max] with min < max")
         object.__setattr__(self, "wires", wires)
@@ -127,10 +151,8 @@ class WireRig:
 
     def with_parameters(self, values: ArrayLike) -> WireRig:
         """A new rig with every parameter replaced (order of :attr:`parameter_names`)."""
-        v = np.asarray(values, dtype=float)
         n = len(self.parameter_names)
-        if v.shape != (n,):
-            raise DataError(f"rig {self.name!r}: expected {n} parameter values, got {v.shape}")
+        v = check_vector(values, f"rig {self.name!r}: parameter values", n)
         k = len(WIRE_FIELDS)
         wires = tuple(
             w.with_parameters(v[6 + i * k : 6 + (i + 1) * k]) for i, w in enumerate(self.wires)
@@ -162,18 +184,13 @@ class WireRig:
         return _points(points_in_rig) @ self.rotation().T + np.asarray(self.rig2base[:3])
 
 
-def _points(points: ArrayLike) -> Array:
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"points: expected shape (n_points, 3), got {p.shape}")
-    if not np.all(np.isfinite(p)):
-        i = int(np.flatnonzero(~np.all(np.isfinite(p), axis=1))[0])
-        raise DataError(f"point {i}: expected finite coordinates, got {p[i].tolist()}")
-    return p
+def _points(points: ArrayLike, name: str = "points") -> Array:
+    return check_points(points, name, min_points=0)
 
 
 def _evaluate(rig: WireRig, tcp_in_base: ArrayLike):
-    p_rig = rig.to_rig(tcp_in_base)
+    check_instance(rig, WireRig, "rig")
+    p_rig = rig.to_rig(_points(tcp_in_base, "tcp_in_base"))
     anchors, axes, radii, offsets, scales = rig.arrays()
     ev = evaluate_wires(p_rig, anchors, axes, radii, offsets, scales)
     if np.any(ev.inside):
@@ -214,7 +231,10 @@ def rig_measurable(
     (three or more wires) — it lies at least ``min_height`` [m] on the declared side of the
     rig's xy-plane.
     """
-    p = _points(tcp_in_base)
+    check_instance(rig, WireRig, "rig")
+    p = _points(tcp_in_base, "tcp_in_base")
+    margin = check_scalar(margin, "margin", unit="m")
+    min_height = check_scalar(min_height, "min_height", unit="m")
     p_rig = rig.to_rig(p)
     anchors, axes, radii, offsets, scales = rig.arrays()
     ev = evaluate_wires(p_rig, anchors, axes, radii, offsets, scales)
@@ -293,18 +313,20 @@ def rig_nwire(
     names : sequence of str, default ``w1 … wk``
     sensors : sequence of str, default one sensor per wire
     """
-    a = np.asarray(anchors, dtype=float)
-    u = np.asarray(axes, dtype=float)
-    if a.ndim != 2 or a.shape[1] != 3 or u.shape != a.shape:
-        raise ModelError(f"anchors and axes: expected two (k, 3) arrays, got {a.shape}, {u.shape}")
+    a = check_array(anchors, "anchors", ("k", 3), unit="m", error=ModelError)
     k = a.shape[0]
+    u = check_array(axes, "axes", (k, 3), error=ModelError)
 
     def per(v: float | Sequence[float], what: str) -> list[float]:
-        arr = np.broadcast_to(np.asarray(v, dtype=float), (k,)) if np.ndim(v) == 0 else v
-        if len(arr) != k:
-            raise ModelError(f"{what}: expected {k} values, got {len(arr)}")
+        arr = check_array(v, what, error=ModelError)
+        if arr.ndim == 0:
+            arr = np.broadcast_to(arr, (k,))
+        if arr.shape != (k,):
+            raise ModelError(f"{what}: expected one value or {k} (one per wire), got {arr.shape}")
         return [float(x) for x in arr]
 
+    if isinstance(names, str) or isinstance(sensors, str):
+        raise ModelError(f"names and sensors: expected sequences of {k} names, not one string")
     names_ = list(names) if names is not None else [f"w{i + 1}" for i in range(k)]
     sensors_ = list(sensors) if sensors is not None else names_
     if len(names_) != k or len(sensors_) != k:
@@ -322,7 +344,8 @@ def rig_nwire(
             )
         )
     )
-    return WireRig(name, wires, tuple(rig2base), side, reading_range, noise)  # type: ignore[arg-type]
+    placement = check_vector(rig2base, "rig2base [x, y, z, rx, ry, rz]", 6, unit="m, rad")
+    return WireRig(name, wires, tuple(placement.tolist()), side, reading_range, noise)  # type: ignore[arg-type]
 
 
 def rig_1d(
@@ -342,6 +365,8 @@ def rig_1d(
     the x axis between robot and O is read without wrap. The rig frame is O with the base
     orientation.
     """
+    origin = check_vector(origin, "origin", 3, unit="m", error=ModelError)
+    check_scalar(radius, "radius", unit="m", lo=0.0, error=ModelError)
     return rig_nwire(
         [[0.0, 0.0, 0.0]],
         [axis],
@@ -372,6 +397,10 @@ def rig_3wire(
     +120° steps; each wire travels outward along the line O→Ai (the sensors sit near the
     centre), so the pulley plane contains O, Ai and the target, as in eq. (2).
     """
+    a = check_scalar(
+        a, "a (anchor circle radius)", unit="m", lo=0.0, lo_open=True, error=ModelError
+    )
+    radius = check_scalar(radius, "radius", unit="m", lo=0.0, error=ModelError)
     radial = _TRIAD.copy()
     return rig_nwire(
         a * radial,
@@ -406,6 +435,11 @@ def rig_multiplexed(
     routing is one wire with reference point Ai and axis ui, and the fixed length from A1 to
     Ai joins its offset: offset_1i = offset + (r φ + L of pulley 1 toward Ai).
     """
+    a = check_scalar(
+        a, "a (anchor circle radius)", unit="m", lo=0.0, lo_open=True, error=ModelError
+    )
+    radius = check_scalar(radius, "radius", unit="m", lo=0.0, error=ModelError)
+    offset = check_scalar(offset, "offset", unit="m", error=ModelError)
     radial = _TRIAD.copy()
     anchors = a * radial
     u1 = np.array([1.0, 0.0, 0.0])

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry import check_array, check_instance, check_int, check_points, check_scalar
 from wirecal.measurement._noise import WireNoise, add_reading_noise, points_in_sphere
 from wirecal.measurement._rig import WireRig, rig_readings
 
@@ -30,8 +31,15 @@ def rig_with_errors(
 
     ``scale`` is relative: a true scale of ``nominal · (1 + scale)``.
     """
+    check_instance(rig, WireRig, "rig")
     k = rig.n_wires
-    o, s, r = (np.broadcast_to(np.asarray(v, dtype=float), (k,)) for v in (offset, scale, radius))
+    per_wire = []
+    for v, what, unit in ((offset, "offset", "m"), (scale, "scale", ""), (radius, "radius", "m")):
+        arr = check_array(v, what, unit=unit)
+        if arr.shape not in ((), (1,), (k,)):
+            raise DataError(f"{what}: expected one value or {k} (one per wire), got {arr.shape}")
+        per_wire.append(np.broadcast_to(arr, (k,)))
+    o, s, r = per_wire
     wires = tuple(
         replace(w, offset=w.offset + o[i], scale=w.scale * (1.0 + s[i]), radius=w.radius + r[i])
         for i, w in enumerate(rig.wires)
@@ -48,6 +56,10 @@ def draw_rig_errors(
     rng: np.random.Generator | None = None,
 ) -> WireRig:
     """A true rig with Gaussian per-wire offset [m], relative scale and radius [m] errors."""
+    check_instance(rig, WireRig, "rig")
+    offset_sigma = check_scalar(offset_sigma, "offset_sigma", unit="m", lo=0.0)
+    scale_sigma = check_scalar(scale_sigma, "scale_sigma", lo=0.0)
+    radius_sigma = check_scalar(radius_sigma, "radius_sigma", unit="m", lo=0.0)
     gen = np.random.default_rng() if rng is None else rng
     k = rig.n_wires
     dr = gen.normal(size=k) * radius_sigma
@@ -83,12 +95,13 @@ def simulate_readings(
     -------
     ndarray, shape (n_points, n_wires) — mean readings [m]
     """
+    check_instance(rig, WireRig, "rig")
+    p = check_points(tcp_in_base, "tcp_in_base", min_points=0)
+    repeatability = check_scalar(repeatability, "repeatability", unit="m", lo=0.0)
+    n_repeats = check_int(n_repeats, "n_repeats", lo=1)
+    if noise is not None:
+        check_instance(noise, WireNoise, "noise")
     gen = np.random.default_rng() if rng is None else rng
-    p = np.asarray(tcp_in_base, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"tcp_in_base: expected shape (n_points, 3), got {p.shape}")
-    if n_repeats < 1:
-        raise DataError(f"n_repeats: expected >= 1, got {n_repeats}")
     noise = rig.noise if noise is None else noise
     occasions = np.asarray(rig.occasions)
     n_occ = int(occasions.max()) + 1

@@ -10,14 +10,21 @@ rig frame, placement = ``rig2base``) are both a PointSystem.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from wirecal._errors import DataError, ModelError
-from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z
+from wirecal._errors import ModelError
+from wirecal.geometry import (
+    check_instance,
+    check_points,
+    check_scalar,
+    check_vector,
+    matrix_from_euler_zyx,
+    rot_y,
+    rot_z,
+)
 from wirecal.measurement._rig import RIG_FIELDS, WireRig
 
 Array = NDArray[np.float64]
@@ -41,15 +48,18 @@ class PointSystem:
     sigma: float = 0.0
 
     def __post_init__(self) -> None:
-        p = np.asarray(self.frame2base, dtype=float)
-        if p.shape != (6,) or not np.all(np.isfinite(p)):
-            raise ModelError(
-                f"{self.name!r}: frame2base must be 6 finite numbers, got {self.frame2base!r}"
-            )
-        if not math.isfinite(self.sigma) or self.sigma < 0:
-            raise ModelError(f"{self.name!r}: sigma must be >= 0 m, got {self.sigma!r}")
+        p = check_vector(
+            self.frame2base,
+            f"{self.name!r}: frame2base [x, y, z, rx, ry, rz]",
+            6,
+            unit="m, rad",
+            error=ModelError,
+        )
+        sigma = check_scalar(
+            self.sigma, f"{self.name!r}: sigma", unit="m", lo=0.0, error=ModelError
+        )
         object.__setattr__(self, "frame2base", tuple(p.tolist()))
-        object.__setattr__(self, "sigma", float(self.sigma))
+        object.__setattr__(self, "sigma", sigma)
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -105,19 +115,18 @@ class PointSystem:
 
 
 def _points(points: ArrayLike) -> Array:
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"points: expected shape (n_points, 3), got {p.shape}")
-    return p
+    return check_points(points, min_points=0)
 
 
 def laser_tracker(
     tracker2base: ArrayLike = (0.0,) * 6, sigma: float = 15e-6, name: str = "tracker"
 ) -> PointSystem:
     """A laser tracker; the default σ = 15 µm is the paper's Leica AT901."""
-    return PointSystem(name, tuple(np.asarray(tracker2base, dtype=float)), "tracker", sigma)
+    placement = check_vector(tracker2base, "tracker2base [x, y, z, rx, ry, rz]", 6, unit="m, rad")
+    return PointSystem(name, tuple(placement.tolist()), "tracker", sigma)
 
 
 def rig_point_system(rig: WireRig, sigma: float = 0.0) -> PointSystem:
     """The located points of ``rig`` as a point system (rig frame, prefix ``rig``)."""
+    check_instance(rig, WireRig, "rig")
     return PointSystem(rig.name, rig.rig2base, "rig", sigma)

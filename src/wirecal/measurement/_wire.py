@@ -57,7 +57,6 @@ paper's formula (with β corrected) and compare it to :func:`wire_reading` over 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from typing import NamedTuple
 
@@ -65,6 +64,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
+from wirecal.geometry import (
+    check_array,
+    check_instance,
+    check_points,
+    check_scalar,
+    check_vector,
+)
 
 Array = NDArray[np.float64]
 
@@ -87,14 +93,20 @@ _WRAP_ROUNDING = 1e-9
 
 def axis_from_angles(az: ArrayLike, el: ArrayLike) -> Array:
     """Unit axis ``(cos el cos az, cos el sin az, sin el)``, shape ``az.shape + (3,)`` [rad]."""
-    az_, el_ = np.asarray(az, dtype=float), np.asarray(el, dtype=float)
+    az_, el_ = check_array(az, "az", unit="rad"), check_array(el, "el", unit="rad")
+    try:
+        np.broadcast_shapes(az_.shape, el_.shape)
+    except ValueError:
+        raise DataError(f"az {az_.shape} and el {el_.shape}: shapes do not broadcast") from None
     ce = np.cos(el_)
     return np.stack([ce * np.cos(az_), ce * np.sin(az_), np.sin(el_)], axis=-1)
 
 
 def angles_from_axis(axis: ArrayLike) -> tuple[Array, Array]:
     """Azimuth and elevation [rad] of unit axes ``(..., 3)`` (inverse of axis_from_angles)."""
-    u = np.asarray(axis, dtype=float)
+    u = check_array(axis, "axis")
+    if u.ndim < 1 or u.shape[-1] != 3:
+        raise DataError(f"axis: expected unit vectors of shape (..., 3), got shape {u.shape}")
     return np.arctan2(u[..., 1], u[..., 0]), np.arcsin(np.clip(u[..., 2], -1.0, 1.0))
 
 
@@ -130,18 +142,15 @@ class Wire:
     sensor: str = ""
 
     def __post_init__(self) -> None:
-        anchor = np.asarray(self.anchor, dtype=float)
-        axis = np.asarray(self.axis, dtype=float)
-        if anchor.shape != (3,) or not np.all(np.isfinite(anchor)):
-            raise ModelError(f"wire {self.name!r}: anchor must be 3 finite numbers, got {anchor}")
-        if axis.shape != (3,) or not np.all(np.isfinite(axis)):
-            raise ModelError(f"wire {self.name!r}: axis must be 3 finite numbers, got {axis}")
+        label = f"wire {self.name!r}"
+        anchor = check_vector(self.anchor, f"{label}: anchor", 3, unit="m", error=ModelError)
+        axis = check_vector(self.axis, f"{label}: axis", 3, error=ModelError)
         norm = float(np.linalg.norm(axis))
         if norm < 1e-12:
             raise ModelError(f"wire {self.name!r}: axis has zero length, got {axis.tolist()}")
         for field in ("radius", "offset", "scale"):
-            if not math.isfinite(float(getattr(self, field))):
-                raise ModelError(f"wire {self.name!r}: {field} must be finite")
+            value = check_scalar(getattr(self, field), f"{label}: {field}", error=ModelError)
+            object.__setattr__(self, field, value)
         if self.radius < 0:
             raise ModelError(f"wire {self.name!r}: radius must be >= 0 m, got {self.radius}")
         if self.scale <= 0:
@@ -168,9 +177,7 @@ class Wire:
 
     def with_parameters(self, values: ArrayLike) -> Wire:
         """A copy with the 8 parameters of :data:`WIRE_FIELDS` replaced."""
-        v = np.asarray(values, dtype=float)
-        if v.shape != (len(WIRE_FIELDS),):
-            raise DataError(f"wire {self.name!r}: expected 8 parameter values, got {v.shape}")
+        v = check_vector(values, f"wire {self.name!r}: parameter values", len(WIRE_FIELDS))
         return replace(
             self,
             anchor=tuple(v[:3]),
@@ -222,11 +229,20 @@ def evaluate_wires(
     WireEval
         Targets inside a pulley are flagged in ``inside`` (their tangent length is clipped
         to 0 so that solvers can step out again).
+
+    Raises
+    ------
+    DataError
+        Arguments of the wrong type or shape, or not finite (checked in O(n k)).
     """
-    p = np.asarray(points, dtype=float)[:, None, :]
-    a = np.asarray(anchors, dtype=float)[None]
-    u = np.asarray(axes, dtype=float)[None]
-    r = np.asarray(radii, dtype=float)[None]
+    pts = check_points(points, min_points=0)
+    a = check_array(anchors, "anchors", ("k", 3), unit="m")
+    k = a.shape[0]
+    u = check_array(axes, "axes", (k, 3))
+    r = check_array(radii, "radii", (k,), unit="m")
+    off = check_array(offsets, "offsets", (k,), unit="m")
+    sc = check_array(scales, "scales", (k,))
+    p, a, u, r = pts[:, None, :], a[None], u[None], r[None]
     d = p - a
     s = np.sum(d * u, axis=-1)
     w = d - s[..., None] * u
@@ -245,7 +261,7 @@ def evaluate_wires(
     cos_phi = (tangent * s - r * h) / safe**2
     sin_phi = (r * s + tangent * h) / safe**2
     direction = cos_phi[..., None] * u + sin_phi[..., None] * e
-    reading = np.asarray(offsets, dtype=float)[None] + np.asarray(scales, dtype=float)[None] * raw
+    reading = off[None] + sc[None] * raw
     return WireEval(reading, direction, raw, wrap, s, t, e, inside)
 
 
@@ -270,9 +286,8 @@ def wire_parameter_gradients(ev: WireEval, axes: ArrayLike, scales: ArrayLike) -
 
 
 def _single(wire: Wire, points: ArrayLike) -> tuple[Array, WireEval]:
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"points: expected shape (n_points, 3), got {p.shape}")
+    check_instance(wire, Wire, "wire")
+    p = check_points(points)
     ev = evaluate_wires(p, [wire.anchor], [wire.axis], [wire.radius], [wire.offset], [wire.scale])
     if np.any(ev.inside):
         i = int(np.flatnonzero(ev.inside[:, 0])[0])

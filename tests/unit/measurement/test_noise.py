@@ -113,7 +113,7 @@ def test_rig_errors_change_offsets_scales_and_radii():
     [
         ({"sigma": -1.0}, r"noise sigma: expected finite values >= 0"),
         ({"linearity": float("nan")}, r"noise linearity"),
-        ({"resolution": -1e-3}, r"noise resolution: expected >= 0"),
+        ({"resolution": -1e-3}, r"noise resolution: expected a number >= 0"),
     ],
 )
 def test_noise_model_rejects_bad_values(kwargs, message):
@@ -124,7 +124,7 @@ def test_noise_model_rejects_bad_values(kwargs, message):
 def test_noise_and_sampling_reject_bad_shapes():
     with pytest.raises(DataError, match=r"noise sigma: expected one value or 3"):
         add_reading_noise(np.ones((2, 3)), WireNoise(sigma=(1.0, 2.0)))
-    with pytest.raises(DataError, match=r"expected radius >= 0 m and n_samples >= 1"):
+    with pytest.raises(DataError, match=r"radius: expected a number >= 0"):
         points_in_sphere(np.zeros((1, 3)), -1.0)
-    with pytest.raises(DataError, match=r"n_repeats: expected >= 1"):
+    with pytest.raises(DataError, match=r"n_repeats: expected a whole number >= 1"):
         simulate_readings(rig_1d(), np.zeros((1, 3)), n_repeats=0)

@@ -143,8 +143,8 @@ def test_wire_with_zero_length_axis_is_rejected():
     [
         ({"radius": -0.01}, r"radius must be >= 0"),
         ({"scale": 0.0}, r"scale must be > 0"),
-        ({"offset": float("nan")}, r"offset must be finite"),
-        ({"anchor": (0.0, float("inf"), 0.0)}, r"anchor must be 3 finite numbers"),
+        ({"offset": float("nan")}, r"offset: expected a finite number"),
+        ({"anchor": (0.0, float("inf"), 0.0)}, r"anchor: entry 1 is not finite"),
     ],
 )
 def test_wire_rejects_bad_values(kwargs, message):
@@ -162,11 +162,11 @@ def test_target_inside_the_pulley_is_an_error_naming_point_and_wire():
 
 def test_points_with_wrong_shape_are_rejected():
     wire = Wire("w1", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
-    with pytest.raises(DataError, match=r"expected shape \(n_points, 3\), got \(3,\)"):
+    with pytest.raises(DataError, match=r"expected shape \(n_points, 3\), got shape \(3,\)"):
         wire_reading(wire, np.zeros(3))
 
 
 def test_with_parameters_rejects_a_wrong_length():
     wire = Wire("w1", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0))
-    with pytest.raises(DataError, match=r"expected 8 parameter values"):
+    with pytest.raises(DataError, match=r"parameter values: expected shape \(8,\)"):
         wire.with_parameters(np.zeros(5))
