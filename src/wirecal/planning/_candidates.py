@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry import check_array, check_instance, check_int, check_points, check_scalar
 from wirecal.kinematics import RobotModel, tcp_positions
 from wirecal.measurement import WireRig, evaluate_wires, rig_measurable
 
@@ -41,7 +42,10 @@ class MeasurableLimits:
     min_height: float = 0.2
 
     def __post_init__(self) -> None:
-        lo, hi = (float(v) for v in self.wrap_limits)
+        lo, hi = check_array(self.wrap_limits, "wrap limits", (2,), unit="rad").tolist()
+        for what in ("min_distance", "min_height"):
+            value = check_scalar(getattr(self, what), what, unit="m", lo=0.0)
+            object.__setattr__(self, what, value)
         if not 0.0 <= lo < hi <= 2 * np.pi:
             raise DataError(
                 f"wrap limits: expected 0 <= min < max <= 360 deg, got "
@@ -66,7 +70,11 @@ def measurable(
     tcp_in_base : ndarray, shape (n, 3) — TCP positions in the base frame [m]
     limits : MeasurableLimits, optional
     """
+    check_instance(rig, WireRig, "rig")
+    if limits is not None:
+        check_instance(limits, MeasurableLimits, "limits")
     lim = MeasurableLimits() if limits is None else limits
+    tcp_in_base = check_points(tcp_in_base, "tcp_in_base", min_points=0)
     # pulleys, sensor range and the declared side: the rig's own rule
     ok = rig_measurable(rig, tcp_in_base, margin=0.0, min_height=lim.min_height)
     p = rig.to_rig(tcp_in_base)
@@ -103,6 +111,7 @@ class Candidates:
 
 def draw_ranges(robot: RobotModel) -> Array:
     """Axis ranges poses are drawn from, shape (n_axes, 2): the limits, ±π when unlimited."""
+    check_instance(robot, RobotModel, "robot")
     lim = robot.limits.copy()
     lim[~np.isfinite(lim[:, 0]), 0] = -UNLIMITED_RANGE
     lim[~np.isfinite(lim[:, 1]), 1] = UNLIMITED_RANGE
@@ -137,14 +146,14 @@ def candidate_poses(
     DataError
         When fewer than ``n`` measurable poses are found within ``max_draws`` draws.
     """
-    gen = np.random.default_rng() if rng is None else rng
-    if n < 1:
-        raise DataError(f"number of candidates must be >= 1, got {n}")
     r = draw_ranges(robot)
+    if rig is not None:
+        check_instance(rig, WireRig, "rig")
+    n = check_int(n, "n (number of candidates)", lo=1)
+    max_draws = check_int(max_draws, "max_draws", lo=1)
+    gen = np.random.default_rng() if rng is None else rng
     if ranges is not None:
-        given = np.asarray(ranges, dtype=float)
-        if given.shape != r.shape:
-            raise DataError(f"ranges: expected shape {r.shape}, got {given.shape}")
+        given = check_array(ranges, "ranges", r.shape, unit="rad or m", allow_inf=True)
         r = np.stack([np.maximum(r[:, 0], given[:, 0]), np.minimum(r[:, 1], given[:, 1])], 1)
         if np.any(r[:, 0] > r[:, 1]):
             raise DataError("ranges: a draw range lies outside the axis limits")

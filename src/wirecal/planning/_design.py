@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
 from wirecal.evaluation import predicted_rms_error
+from wirecal.geometry import check_instance, check_scalar
 from wirecal.identification import (
     MODEL_KINDS,
     ResidualModel,
@@ -44,7 +45,10 @@ def simulated_model(
     kind: str, robot: RobotModel, q: ArrayLike, rig: WireRig | None = None
 ) -> ResidualModel:
     """``build_model(kind, …)`` on noise-free data of ``robot`` and ``rig`` at ``q``."""
-    if kind not in MODEL_KINDS:
+    check_instance(robot, RobotModel, "robot")
+    if rig is not None:
+        check_instance(rig, WireRig, "rig")
+    if not isinstance(kind, str) or kind not in MODEL_KINDS:
         raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
     qa = robot.check_axes(q)
     tcp = tcp_positions(robot, qa)
@@ -101,9 +105,9 @@ def design_jacobian(
     fix: Patterns = None,
 ) -> DesignJacobian:
     """Per-pose blocks of the scaled Jacobian of the identifiable parameters at ``q``."""
-    selection_kind = "position" if kind in PAIR_MODELS else kind
-    if kind not in MODEL_KINDS:
+    if not isinstance(kind, str) or kind not in MODEL_KINDS:
         raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
+    selection_kind = "position" if kind in PAIR_MODELS else kind
     model = simulated_model(selection_kind, robot, q, rig)
     jac = model.structural_jacobian(model.x0)
     ident = analyse_identifiability(jac, model.layout, free_mask(model, free, fix))
@@ -175,9 +179,9 @@ def assess_design(
     expected_names : iterable of str, optional — the candidates' identifiable set; fewer
         here sets ``rank_deficient``
     """
-    if not (np.isfinite(sigma) and sigma > 0):
-        raise DataError(f"sigma (stated noise per reading) must be > 0 m, got {sigma}")
+    sigma = check_scalar(sigma, "sigma (stated noise per reading)", unit="m", lo=0.0, lo_open=True)
     model = simulated_model(kind, robot, q, rig)
+    qv = robot.check_axes(q_validation, "q_validation")
     jac = model.structural_jacobian(model.x0)
     ident = analyse_identifiability(jac, model.layout, free_mask(model, free, fix))
     cols = np.flatnonzero(ident.identifiable)
@@ -190,7 +194,6 @@ def assess_design(
     cov = sigma**2 * inv_scaled * np.outer(units, units)
     std = np.sqrt(np.maximum(np.diag(cov), 0.0))
     robot_sel = cols < model.n_robot
-    qv = robot.check_axes(q_validation)
     jp = parameter_jacobian(robot, qv)[:, :, cols[robot_sel]]
     pred = predicted_rms_error(
         jp,

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry import as_float_array, check_array, check_finite
 
 Array = NDArray[np.float64]
 
@@ -41,8 +42,16 @@ def indices_from_eigenvalues(eigenvalues: ArrayLike, n_rows: ArrayLike) -> Array
     -------
     ndarray, shape (..., 5) — O1 … O5 (0 where J is rank-deficient)
     """
-    lam = np.sort(np.maximum(np.asarray(eigenvalues, dtype=float), 0.0), axis=-1)[..., ::-1]
-    m = np.asarray(n_rows, dtype=float)
+    ev = check_array(eigenvalues, "eigenvalues")
+    if ev.ndim < 1 or ev.shape[-1] < 1:
+        raise DataError(f"eigenvalues: expected shape (..., L) with L >= 1, got {ev.shape}")
+    m = check_finite(as_float_array(n_rows, "n_rows", "whole numbers >= 1"), "n_rows")
+    if m.shape not in ((), ev.shape[:-1]) or np.any(m < 1) or np.any(m != np.floor(m)):
+        raise DataError(
+            f"n_rows: expected whole numbers >= 1 of shape () or {ev.shape[:-1]}, "
+            f"got {m.tolist() if m.size <= 4 else m.shape}"
+        )
+    lam = np.sort(np.maximum(ev, 0.0), axis=-1)[..., ::-1]
     sv = np.sqrt(lam)
     s1, sl = sv[..., 0], sv[..., -1]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -81,11 +90,9 @@ def observability_indices(jacobian: ArrayLike) -> ObservabilityIndices:
     The caller scales the columns (:func:`wirecal.identification.parameter_units`) and keeps
     only identifiable parameters; a rank-deficient J gives O1 = O2 = O3 = O4 = O5 = 0.
     """
-    j = np.asarray(jacobian, dtype=float)
-    if j.ndim != 2 or j.shape[0] < 1 or j.shape[1] < 1:
+    j = check_array(jacobian, "jacobian", ("m", "L"))
+    if j.shape[0] < 1 or j.shape[1] < 1:
         raise DataError(f"jacobian: expected shape (m, L) with m, L >= 1, got {j.shape}")
-    if not np.all(np.isfinite(j)):
-        raise DataError("jacobian: expected finite values")
     sv = np.linalg.svd(j, compute_uv=False)
     full = np.zeros(j.shape[1])
     full[: sv.size] = sv

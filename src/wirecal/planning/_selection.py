@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry import as_float_array, check_instance, check_int, check_scalar
 from wirecal.measurement import WireRig
 from wirecal.planning._candidates import Candidates
 from wirecal.planning._design import DesignJacobian
@@ -62,7 +63,9 @@ class Selection:
     converged: bool
 
 
-def _check(design: DesignJacobian, n: int) -> None:
+def _check(design: DesignJacobian, n: int) -> int:
+    check_instance(design, DesignJacobian, "design")
+    n = check_int(n, "n (number of poses)")
     c, k, p = design.blocks.shape
     if not 1 <= n <= c:
         raise DataError(f"number of poses must be in 1..{c} (the candidates), got {n}")
@@ -71,6 +74,7 @@ def _check(design: DesignJacobian, n: int) -> None:
             f"{n} poses give {n * k} rows for {p} identifiable parameters; choose at least "
             f"{-(-p // k)} poses"
         )
+    return n
 
 
 def _logdet_gain(blocks: Array, m_inv: Array, sign: float) -> Array:
@@ -129,7 +133,7 @@ def _best_swap(
 
 def select_greedy(design: DesignJacobian, n: int) -> Index:
     """N poses added one at a time, each maximising ``log det(M + εI)`` (D-optimal)."""
-    _check(design, n)
+    n = _check(design, n)
     b = design.blocks
     c, _, p = b.shape
     grams = np.einsum("nki,nkj->nij", b, b)
@@ -171,13 +175,22 @@ def select_detmax(
         ``shortlist`` candidates of largest D-gain (all when there are no more candidates);
         O1 evaluates every swap
     """
-    if criterion not in CRITERIA:
+    if not isinstance(criterion, str) or criterion not in CRITERIA:
         raise DataError(f"criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}")
-    _check(design, n)
+    n = _check(design, n)
+    max_exchanges = check_int(max_exchanges, "max_exchanges", lo=0)
+    rtol = check_scalar(rtol, "rtol", lo=0.0)
+    shortlist = check_int(shortlist, "shortlist", lo=1)
     b = design.blocks
     c, k, _ = b.shape
     grams = np.einsum("nki,nkj->nij", b, b)
-    sel = select_greedy(design, n) if start is None else np.asarray(start, dtype=np.intp)
+    if start is None:
+        sel = select_greedy(design, n)
+    else:
+        given = as_float_array(start, "start", f"{n} candidate indices")
+        if given.shape != (n,) or not np.all(given == np.floor(given)):
+            raise DataError(f"start: expected {n} distinct candidate indices in 0..{c - 1}")
+        sel = given.astype(np.intp)
     if sel.shape != (n,) or np.unique(sel).size != n or sel.min() < 0 or sel.max() >= c:
         raise DataError(f"start: expected {n} distinct candidate indices in 0..{c - 1}")
     sel = sel.copy()
@@ -223,6 +236,8 @@ def select_detmax(
 
 def select_random(n_candidates: int, n: int, rng: np.random.Generator | None = None) -> Index:
     """N distinct candidates drawn uniformly (the baseline)."""
+    n_candidates = check_int(n_candidates, "n_candidates", lo=1)
+    n = check_int(n, "n (number of poses)")
     gen = np.random.default_rng() if rng is None else rng
     if not 1 <= n <= n_candidates:
         raise DataError(f"number of poses must be in 1..{n_candidates}, got {n}")
@@ -245,6 +260,9 @@ def low_sensitivity_pool(
     the rig's wires) is at most the median of that section. The paper: choose points where
     β is small; l and z not too small (which the median cut keeps: S falls with l and z).
     """
+    check_instance(candidates, Candidates, "candidates")
+    check_instance(rig, WireRig, "rig")
+    half_width = check_scalar(half_width, "half_width", unit="rad", lo=0.0, lo_open=True)
     _, beta, _ = map_coordinates(candidates.tcp, reference_direction(rig))
     s = rig_sensitivity(rig, candidates.tcp, radius=radius, n_samples=n_samples, rng=rng)
     with np.errstate(invalid="ignore"):
@@ -269,6 +287,7 @@ def select_low_sensitivity(
     n_samples: int = 10,
 ) -> Index:
     """The paper's rule: N poses drawn at random from :func:`low_sensitivity_pool`."""
+    n = check_int(n, "n (number of poses)", lo=1)
     gen = np.random.default_rng() if rng is None else rng
     pool = np.flatnonzero(
         low_sensitivity_pool(

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from wirecal._errors import DataError
+from wirecal.geometry import check_instance, check_int, check_points, check_scalar
 from wirecal.measurement import Wire, WireRig, evaluate_wires, points_in_sphere, wire_reading
 
 Array = NDArray[np.float64]
@@ -38,7 +38,8 @@ def wrap_error(wire: Wire, points: ArrayLike) -> Array:
 
     Raises :class:`~wirecal.DataError` for a target inside the pulley.
     """
-    p = np.asarray(points, dtype=float)
+    check_instance(wire, Wire, "wire")
+    p = check_points(points, min_points=0)
     straight = np.linalg.norm(p - np.asarray(wire.anchor), axis=-1)
     return (wire_reading(wire, p) - wire.offset) / wire.scale - straight
 
@@ -51,6 +52,12 @@ def _wrap_errors(rig: WireRig, points_in_rig: Array) -> Array:
     )
     straight = np.linalg.norm(points_in_rig[:, None, :] - anchors[None], axis=-1)
     return np.where(ev.inside, np.nan, ev.raw - straight)
+
+
+def _perturbation(radius: float, n_samples: int) -> tuple[float, int]:
+    """The perturbation sphere radius (> 0 m) and the number of samples (>= 1), checked."""
+    radius = check_scalar(radius, "radius (perturbation sphere)", unit="m", lo=0.0, lo_open=True)
+    return radius, check_int(n_samples, "n_samples", lo=1)
 
 
 def _coefficient(e0: Array, ek: Array, p: Array, samples: Array) -> Array:
@@ -88,9 +95,9 @@ def sensitivity_coefficient(
     DataError
         For points not of shape (n, 3), or a target or sample inside the pulley.
     """
-    p = np.asarray(points, dtype=float)
-    if p.ndim != 2 or p.shape[1] != 3:
-        raise DataError(f"points: expected shape (n, 3), got {p.shape}")
+    check_instance(wire, Wire, "wire")
+    p = check_points(points, min_points=0)
+    radius, n_samples = _perturbation(radius, n_samples)
     samples = points_in_sphere(p, radius, n_samples, rng)  # (n, K, 3)
     e0 = wrap_error(wire, p)
     ek = wrap_error(wire, samples.reshape(-1, 3)).reshape(p.shape[0], n_samples)
@@ -122,9 +129,9 @@ def rig_sensitivity(
     ndarray, shape (n, n_wires) — dimensionless; NaN where the target or a sample lies
     inside a pulley (no wire path reaches it).
     """
-    p = rig.to_rig(tcp_in_base)
-    if n_samples < 1 or not radius > 0:
-        raise DataError(f"expected radius > 0 m and n_samples >= 1, got {radius}, {n_samples}")
+    check_instance(rig, WireRig, "rig")
+    p = rig.to_rig(check_points(tcp_in_base, "tcp_in_base", min_points=0))
+    radius, n_samples = _perturbation(radius, n_samples)
     samples = points_in_sphere(p, radius, n_samples, rng)
     e0 = _wrap_errors(rig, p)
     ek = _wrap_errors(rig, samples.reshape(-1, 3)).reshape(p.shape[0], n_samples, rig.n_wires)

@@ -23,6 +23,7 @@ import scipy.stats
 from numpy.typing import NDArray
 
 from wirecal._errors import DataError
+from wirecal.geometry import check_array, check_instance, check_int, check_points, check_vector
 from wirecal.kinematics import RobotModel, tcp_positions
 from wirecal.measurement import WireRig, rig_1d
 from wirecal.planning._sensitivity import rig_sensitivity
@@ -65,14 +66,18 @@ def section_grid(
     ndarray, shape (n_sections · grid[0] · grid[1], n_axes) [rad]; further axes at 0 (or at
     the centre of their range when 0 is outside it). Section-major order.
     """
+    check_instance(robot, RobotModel, "robot")
     if robot.n_axes < 3:
         raise DataError(f"robot {robot.name!r}: the section map needs >= 3 axes")
     lim = robot.limits
     if not np.all(np.isfinite(lim[1:3])):
         raise DataError(f"robot {robot.name!r}: axes 2 and 3 need finite limits for the map")
-    if min(grid) < 2:
-        raise DataError(f"grid: expected >= 2 values per axis, got {grid}")
-    s = np.asarray(sections, dtype=float)
+    g = check_array(grid, "grid (values of axis 2 and axis 3)", (2,))
+    n2, n3 = (check_int(v, "grid (values per axis)", lo=2) for v in g)
+    grid = (n2, n3)
+    s = check_array(sections, "sections (axis-1 values)", ("n_sections",), unit="rad")
+    if s.size == 0:
+        raise DataError("sections (axis-1 values): expected at least one section, got none")
     a2 = np.linspace(lim[1, 0], lim[1, 1], grid[0])
     a3 = np.linspace(lim[2, 0], lim[2, 1], grid[1])
     g1, g2, g3 = np.meshgrid(s, a2, a3, indexing="ij")
@@ -88,8 +93,10 @@ def map_coordinates(tcp_in_base: Array, reference: Array) -> tuple[Array, Array,
     """Eq. (8): l = horizontal distance [m], β = angle in the xy plane from ``reference``
     (a horizontal direction, e.g. the swivel axis) to the target's position vector [rad],
     z [m]. Shapes (n,)."""
-    p = np.asarray(tcp_in_base, dtype=float)
-    ref = np.asarray(reference, dtype=float)
+    p = check_points(tcp_in_base, "tcp_in_base", min_points=0)
+    ref = check_vector(reference, "reference (horizontal direction)", 2)
+    if np.hypot(*ref) == 0.0:
+        raise DataError("reference (horizontal direction): expected a non-zero vector, got [0, 0]")
     l_ = np.hypot(p[:, 0], p[:, 1])
     beta = np.arctan2(p[:, 1], p[:, 0]) - np.arctan2(ref[1], ref[0])
     return l_, np.angle(np.exp(1j * beta)), p[:, 2]
@@ -99,6 +106,7 @@ def reference_direction(rig: WireRig) -> Array:
     """Horizontal direction of β = 0 for ``rig``: the swivel axis of its first wire
     projected into the base xy plane, oriented from the base origin toward the wire's
     reference point (for the paper, +x). Shape (2,)."""
+    check_instance(rig, WireRig, "rig")
     anchor = rig.to_base(np.asarray(rig.wires[0].anchor)[None])[0]
     axis = rig.rotation() @ np.asarray(rig.wires[0].axis)
     d = axis[:2]
@@ -152,7 +160,9 @@ def sensitivity_map(
 ) -> SensitivityMap:
     """The sensitivity map of ``rig`` over configurations ``q`` (default: the paper's
     10 701-configuration :func:`section_grid`). Vectorised: one FK call, one wire call."""
-    qa = section_grid(robot) if q is None else robot.check_axes(q)
+    check_instance(robot, RobotModel, "robot")
+    check_instance(rig, WireRig, "rig")
+    qa = section_grid(robot) if q is None else robot.check_axes(q, "q")
     tcp = tcp_positions(robot, qa)
     s = rig_sensitivity(rig, tcp, radius=radius, n_samples=n_samples, rng=rng)
     with np.errstate(invalid="ignore"):
@@ -196,6 +206,7 @@ def _spearman(a: Array, b: Array) -> float:
 
 def sensitivity_findings(smap: SensitivityMap) -> SensitivityFindings:
     """Per-section statistics and rank correlations of a map (see :class:`SensitivityFindings`)."""
+    check_instance(smap, SensitivityMap, "smap")
     ok = np.isfinite(smap.coefficient)
     if ok.sum() < 10:
         raise DataError(f"sensitivity map: only {ok.sum()} valid configurations")

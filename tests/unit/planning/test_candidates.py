@@ -68,9 +68,9 @@ def test_an_unreachable_rig_reports_how_few_poses_it_found(se4300):
 def test_bad_limits_and_counts_are_rejected(se4300):
     with pytest.raises(DataError, match="wrap limits: expected 0 <= min < max"):
         MeasurableLimits(wrap_limits=(1.0, 0.5))
-    with pytest.raises(DataError, match="must be >= 0 m"):
+    with pytest.raises(DataError, match=r"min_distance: expected a number >= 0 \[m\]"):
         MeasurableLimits(min_distance=-1.0)
-    with pytest.raises(DataError, match="number of candidates must be >= 1"):
+    with pytest.raises(DataError, match=r"n \(number of candidates\): expected a whole number >= 1"):
         candidate_poses(se4300, None, 0)
     with pytest.raises(DataError, match=r"ranges: expected shape \(4, 2\)"):
         candidate_poses(se4300, None, 5, ranges=np.zeros((3, 2)))

@@ -63,5 +63,5 @@ def test_design_arguments_are_checked(se4300):
         design_jacobian("tracker", se4300, q)
     with pytest.raises(DataError, match="needs a wire rig"):
         design_jacobian("wire", se4300, q)
-    with pytest.raises(DataError, match=r"sigma .* must be > 0 m"):
+    with pytest.raises(DataError, match=r"sigma .*: expected a number > 0 \[m\]"):
         assess_design("position", se4300, q, None, 0.0, q)

@@ -55,7 +55,7 @@ def test_indices_can_be_read_by_name():
 
 
 def test_bad_jacobians_are_rejected_with_their_shape():
-    with pytest.raises(DataError, match=r"expected shape \(m, L\).*got \(3,\)"):
+    with pytest.raises(DataError, match=r"expected shape \(m, L\).*got shape \(3,\)"):
         observability_indices(np.ones(3))
     with pytest.raises(DataError, match="finite"):
         observability_indices([[np.nan, 1.0]])

@@ -58,9 +58,9 @@ def test_rig_sensitivity_marks_targets_inside_a_pulley_and_the_wire_function_ref
 
 def test_sensitivity_arguments_are_checked():
     wire = Wire("w1", (0.0, 0.0, 0.0), (1.0, 0.0, 0.0), radius=0.015)
-    with pytest.raises(DataError, match=r"expected shape \(n, 3\)"):
+    with pytest.raises(DataError, match=r"expected shape \(n_points, 3\)"):
         sensitivity_coefficient(wire, np.ones(3))
-    with pytest.raises(DataError, match="radius > 0 m and n_samples >= 1"):
+    with pytest.raises(DataError, match="n_samples: expected a whole number >= 1"):
         rig_sensitivity(rig_1d(), [[1.0, 0.0, 0.5]], n_samples=0)
 
 

@@ -88,7 +88,7 @@ def test_the_full_map_takes_well_under_seconds(se4300):
 
 
 def test_the_map_needs_three_axes_with_finite_limits(se4300):
-    with pytest.raises(DataError, match="grid: expected >= 2 values"):
+    with pytest.raises(DataError, match=r"grid \(values per axis\): expected a whole number >= 2"):
         section_grid(se4300, grid=(1, 29))
     small = se4300.replace(axes=se4300.axes[:2], coupling=tuple(r[:2] for r in se4300.coupling))
     with pytest.raises(DataError, match="needs >= 3 axes"):

@@ -1,0 +1,75 @@
+"""Issue 13.10: every public function of geometry, kinematics, measurement and planning
+refuses NaN/inf, wrong shapes and wrong types with a WirecalError (a DataError or
+ModelError, which are ValueErrors too) whose message names the argument — never a raw
+TypeError/IndexError/LinAlgError and never a NaN result.
+
+The cases (api_cases_lower.py, api_cases_upper.py) list every name in those layers'
+``__all__`` that takes arguments; api_probe.py builds the bad variants of each argument.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import pytest
+from api_cases_lower import CHECKERS, GEOMETRY, KINEMATICS
+from api_cases_upper import MEASUREMENT, PLANNING
+from api_probe import has_nan
+
+from wirecal import geometry, kinematics, measurement, planning
+from wirecal._errors import WirecalError
+
+LAYERS = {
+    "geometry": GEOMETRY + CHECKERS,
+    "kinematics": KINEMATICS,
+    "measurement": MEASUREMENT,
+    "planning": PLANNING,
+}
+CASES = [(layer, c) for layer, cases in LAYERS.items() for c in cases]
+BAD = [
+    pytest.param(c, arg, label, value, id=f"{layer}.{c.name}-{arg}-{label}")
+    for layer, c in CASES
+    for arg, label, value in c.bad_calls()
+]
+
+
+@pytest.mark.parametrize("case", [c for _, c in CASES], ids=[f"{l}.{c.name}" for l, c in CASES])
+def test_the_valid_call_works_and_gives_finite_values(case):
+    result = case.call(**case.valid())
+    if case.name not in ("ik_se4300",):  # unreachable IK rows are NaN by contract
+        assert not has_nan(result)
+
+
+@pytest.mark.parametrize(("case", "arg", "label", "value"), BAD)
+def test_a_bad_argument_is_refused_with_a_wirecal_error_naming_it(case, arg, label, value):
+    kwargs = {**case.valid(), arg: value}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            result = case.call(**kwargs)
+        except WirecalError as exc:
+            assert isinstance(exc, ValueError)  # callers that catch ValueError keep working
+            assert "\n" not in str(exc)
+            return
+        except Exception as exc:
+            pytest.fail(f"raised {type(exc).__name__}: {exc}")
+    pytest.fail(f"accepted {label} for {arg}" + (" and returned NaN" if has_nan(result) else ""))
+
+
+def test_every_public_callable_is_probed():
+    probed = {c.name.split(".")[0] for _, c in CASES}
+    exempt = {"locate", "point_covariance"}  # measurement/_locate.py: the locate work
+    for module in (geometry, kinematics, measurement, planning):
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if not callable(obj) or name in exempt or name.isupper():
+                continue
+            if hasattr(obj, "__dataclass_fields__") and name not in probed:
+                # result types (IKResult, LineFit, Selection …) are outputs, not inputs
+                assert name.endswith(RESULT_SUFFIXES) or name in RESULT_TYPES, name
+                continue
+            assert name in probed, f"{module.__name__}.{name} has no bad-input case"
+
+
+RESULT_SUFFIXES = ("Fit", "Result", "Indices", "Map", "Findings", "Assessment", "Jacobian")
+RESULT_TYPES = {"Selection", "Candidates"}
