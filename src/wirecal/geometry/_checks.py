@@ -51,6 +51,8 @@ def as_float_array(
     value: ArrayLike, name: str, expected: str, error: type[WirecalError] = DataError
 ) -> Array:
     """``value`` as a float64 array; None, strings, booleans and non-numbers are refused."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value  # the fast path of hot loops
     if value is None or isinstance(value, (str, bytes)):
         raise error(f"{name}: expected {expected}, got {_got(value)}")
     try:
@@ -82,6 +84,8 @@ def check_finite(
     bad entry (``row i`` for a batch of rows)."""
     if allow_nan and allow_inf:
         return arr
+    if not allow_nan and np.isfinite(arr).all():
+        return arr  # the fast path: no index search
     if allow_nan:
         bad = np.isinf(arr)
     elif allow_inf:

@@ -23,43 +23,32 @@ from wirecal.geometry._checks import (
 Array = NDArray[np.float64]
 
 
-def rot_x(angle: ArrayLike) -> Array:
-    """Rotation matrices about x, shape ``angle.shape + (3, 3)``; angle in radians."""
-    a = check_array(angle, "angle", unit="rad")
+def _axis_rotation(a: Array, i: int) -> Array:
+    """Rotations by the angles ``a`` about coordinate axis ``i`` (0 = x, 1 = y, 2 = z)."""
+    j, k = (i + 1) % 3, (i + 2) % 3
     c, s = np.cos(a), np.sin(a)
     out = np.zeros((*a.shape, 3, 3))
-    out[..., 0, 0] = 1.0
-    out[..., 1, 1] = c
-    out[..., 1, 2] = -s
-    out[..., 2, 1] = s
-    out[..., 2, 2] = c
+    out[..., i, i] = 1.0
+    out[..., j, j] = c
+    out[..., j, k] = -s
+    out[..., k, j] = s
+    out[..., k, k] = c
     return out
+
+
+def rot_x(angle: ArrayLike) -> Array:
+    """Rotation matrices about x, shape ``angle.shape + (3, 3)``; angle in radians."""
+    return _axis_rotation(check_array(angle, "angle", unit="rad"), 0)
 
 
 def rot_y(angle: ArrayLike) -> Array:
     """Rotation matrices about y, shape ``angle.shape + (3, 3)``; angle in radians."""
-    a = check_array(angle, "angle", unit="rad")
-    c, s = np.cos(a), np.sin(a)
-    out = np.zeros((*a.shape, 3, 3))
-    out[..., 1, 1] = 1.0
-    out[..., 0, 0] = c
-    out[..., 0, 2] = s
-    out[..., 2, 0] = -s
-    out[..., 2, 2] = c
-    return out
+    return _axis_rotation(check_array(angle, "angle", unit="rad"), 1)
 
 
 def rot_z(angle: ArrayLike) -> Array:
     """Rotation matrices about z, shape ``angle.shape + (3, 3)``; angle in radians."""
-    a = check_array(angle, "angle", unit="rad")
-    c, s = np.cos(a), np.sin(a)
-    out = np.zeros((*a.shape, 3, 3))
-    out[..., 2, 2] = 1.0
-    out[..., 0, 0] = c
-    out[..., 0, 1] = -s
-    out[..., 1, 0] = s
-    out[..., 1, 1] = c
-    return out
+    return _axis_rotation(check_array(angle, "angle", unit="rad"), 2)
 
 
 def matrix_from_euler_zyx(rx: ArrayLike, ry: ArrayLike, rz: ArrayLike) -> Array:
@@ -71,7 +60,9 @@ def matrix_from_euler_zyx(rx: ArrayLike, ry: ArrayLike, rz: ArrayLike) -> Array:
         raise DataError(
             f"rx, ry, rz: shapes {[a.shape for a in angles]} do not broadcast together"
         ) from None
-    return rot_z(angles[2]) @ rot_y(angles[1]) @ rot_x(angles[0])
+    return (
+        _axis_rotation(angles[2], 2) @ _axis_rotation(angles[1], 1) @ _axis_rotation(angles[0], 0)
+    )
 
 
 def transform_from_rotation_translation(rotation: ArrayLike, translation: ArrayLike) -> Array:
@@ -115,8 +106,13 @@ def transform_from_pose(pose: ArrayLike) -> Array:
     if p.shape[-1:] != (6,):
         raise DataError(f"pose: expected {expected}, got shape {p.shape}")
     check_finite(p, "pose", "m, rad")
-    rotation = matrix_from_euler_zyx(p[..., 3], p[..., 4], p[..., 5])
-    return transform_from_rotation_translation(rotation, p[..., :3])
+    rotation = _axis_rotation(p[..., 5], 2) @ _axis_rotation(p[..., 4], 1)
+    rotation = rotation @ _axis_rotation(p[..., 3], 0)
+    out = np.zeros((*p.shape[:-1], 4, 4))
+    out[..., :3, :3] = rotation
+    out[..., :3, 3] = p[..., :3]
+    out[..., 3, 3] = 1.0
+    return out
 
 
 def pose_from_transform(transform: ArrayLike) -> Array:

@@ -26,15 +26,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import ModelError
-from wirecal.geometry import (
-    as_float_array,
-    check_finite,
-    check_instance,
-    matrix_from_euler_zyx,
-    rot_x,
-    rot_y,
-    rot_z,
-)
+from wirecal.geometry import as_float_array, check_finite, check_instance, rot_y, rot_z
+
+# FK's own rotations use the unchecked core: its angles are the model's or the parameter
+# vector's, checked once by _unpack, and the per-call checks would cost ~20 % of a one-pose FK.
+from wirecal.geometry._se3 import _axis_rotation
 from wirecal.kinematics._model import JOINT_FIELDS, RobotModel
 
 Array = NDArray[np.float64]
@@ -81,9 +77,14 @@ class _Chain:
     params: _Params
 
 
-def _chain(robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> _Chain:
-    check_instance(robot, RobotModel, "robot")
-    qa = robot.check_axes(q)
+def _chain(
+    robot: RobotModel, q: ArrayLike, params: ArrayLike | None, checked: bool = False
+) -> _Chain:
+    if checked:  # robot and q checked by the caller (_blocked), q is a float array
+        qa = np.asarray(q)
+    else:
+        check_instance(robot, RobotModel, "robot")
+        qa = robot.check_axes(q)
     p = _unpack(robot, params)
     n_poses, nj = qa.shape[0], robot.n_joints
     joint_var = qa @ robot.coupling_matrix.T  # (n, nj)
@@ -95,10 +96,11 @@ def _chain(robot: RobotModel, q: ArrayLike, params: ArrayLike | None) -> _Chain:
     origins = np.empty((n_poses, nj + 1, 3))
     aux_axis = np.empty((n_poses, nj, 3))
     aux_origin = np.empty((n_poses, nj, 3))
-    rots[:, 0] = matrix_from_euler_zyx(p.base[3], p.base[4], p.base[5])
+    rots[:, 0] = _axis_rotation(p.base[5], 2) @ _axis_rotation(p.base[4], 1)
+    rots[:, 0] = rots[:, 0] @ _axis_rotation(p.base[3], 0)
     origins[:, 0] = p.base[:3]
     mdh = robot.convention == "mdh"
-    consts = rot_x(p.alpha) @ rot_y(p.beta)  # K_i = Rx(α_i) Ry(β_i) of every joint at once
+    consts = _axis_rotation(p.alpha, 0) @ _axis_rotation(p.beta, 1)  # K_i = Rx(α_i) Ry(β_i)
     cos_t, sin_t = np.cos(theta), np.sin(theta)
     for i in range(nj):
         r_prev, o_prev = rots[:, i], origins[:, i]
@@ -169,7 +171,7 @@ def flange_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = Non
 
 
 def _flange_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
-    ch = _chain(robot, q, params)
+    ch = _chain(robot, q, params, checked=True)
     out = np.zeros((ch.tcp.shape[0], 4, 4))
     out[:, :3, :3] = ch.rotations[:, -1]
     out[:, :3, 3] = ch.origins[:, -1]
@@ -183,7 +185,7 @@ def tcp_poses(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) 
 
 
 def _tcp_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
-    ch = _chain(robot, q, params)
+    ch = _chain(robot, q, params, checked=True)
     out = np.zeros((ch.tcp.shape[0], 4, 4))
     out[:, :3, :3] = ch.rotations[:, -1]
     out[:, :3, 3] = ch.tcp
@@ -193,7 +195,7 @@ def _tcp_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
 
 def tcp_positions(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
     """TCP positions in the world frame, shape (n_poses, 3) [m]."""
-    return _blocked(lambda r, qq, pp: _chain(r, qq, pp).tcp, robot, q, params)
+    return _blocked(lambda r, qq, pp: _chain(r, qq, pp, checked=True).tcp, robot, q, params)
 
 
 def _joint_columns(robot: RobotModel, ch: _Chain) -> tuple[Array, Array]:
