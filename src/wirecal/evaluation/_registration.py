@@ -79,7 +79,7 @@ def check_single_axis_sweep(
         A row in which another axis changed (naming the row and the axes), the axis not
         moving at all, or non-finite values.
     """
-    qa = robot.check_axes(q)
+    qa = robot.check_axes(q, finite=False)
     names = robot.axis_names
     bad = ~np.all(np.isfinite(qa), axis=1)
     if bad.any():

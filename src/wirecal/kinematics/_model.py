@@ -27,11 +27,10 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from wirecal._errors import ModelError
+from wirecal._errors import DataError, ModelError
 from wirecal.geometry import (
     as_float_array,
     check_array,
-    check_finite,
     check_instance,
     check_scalar,
 )
@@ -209,7 +208,9 @@ class RobotModel:
             self, joints=joints, base=tuple(v[m : m + 6]), tool=tuple(v[m + 6 : m + 9])
         )
 
-    def check_axes(self, q: ArrayLike, name: str = "axis values") -> NDArray[np.float64]:
+    def check_axes(
+        self, q: ArrayLike, name: str = "axis values", *, finite: bool = True
+    ) -> NDArray[np.float64]:
         """Validate axis values and return them as float array, shape (n_poses, n_axes).
 
         One pose of shape (n_axes,) is a batch of one. This is the one check of axis values
@@ -220,7 +221,8 @@ class RobotModel:
         ModelError
             A shape that does not fit the robot's axes.
         DataError
-            Not numbers (None, strings …), or a value that is NaN or infinite.
+            Not numbers (None, strings …), or a value that is NaN or infinite (unless
+            ``finite=False``: for callers that name the bad row in their own terms).
         """
         what = f"axis values with shape (n_poses, {self.n_axes}) [rad or m]"
         arr = as_float_array(q, name, what)
@@ -233,7 +235,13 @@ class RobotModel:
                 f"robot {self.name!r}: {label}expected axis values with shape "
                 f"(n_poses, {self.n_axes}), got shape {given}"
             )
-        return check_finite(arr, f"robot {self.name!r}: {name}", "rad or m")
+        if finite and not np.isfinite(arr).all():
+            i = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
+            raise DataError(
+                f"robot {self.name!r}: {name} must be finite numbers [rad or m]; "
+                f"row {i} is {arr[i].tolist()}"
+            )
+        return arr
 
     def within_limits(self, q: ArrayLike, tol: float = 1e-9) -> NDArray[np.bool_]:
         """True per pose where every axis lies within its limits, shape (n_poses,)."""

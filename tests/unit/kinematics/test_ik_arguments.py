@@ -33,7 +33,9 @@ def test_elbow_is_plus_or_minus_one(se4300):
 
 def test_nan_start_is_refused(se4300):
     robot, q, p = se4300
-    with pytest.raises(DataError, match=r"q0 \(start values\): row 0 is not finite"):
+    with pytest.raises(
+        DataError, match=r"q0 \(start values\) must be finite numbers \[rad or m\]; row 0"
+    ):
         ik_numeric(robot, p, q0=np.full_like(q, np.nan))
 
 

@@ -153,12 +153,16 @@ def test_rig_rejects_duplicate_wire_names_and_bad_settings():
         WireRig("r", (w,), side="up")
     with pytest.raises(ModelError, match=r"reading range must be \[min, max\]"):
         WireRig("r", (w,), reading_range=(1.0, 1.0))
-    with pytest.raises(ModelError, match=r"rig2base \[x, y, z, rx, ry, rz\]: expected shape \(6,\)"):
+    with pytest.raises(
+        ModelError, match=r"rig2base \[x, y, z, rx, ry, rz\]: expected shape \(6,\)"
+    ):
         WireRig("r", (w,), rig2base=(0.0, 0.0, 0.0))
 
 
 def test_nwire_constructor_checks_sizes():
-    with pytest.raises(ModelError, match=r"offsets: expected one value or 2 \(one per wire\), got \(3,\)"):
+    with pytest.raises(
+        ModelError, match=r"offsets: expected one value or 2 \(one per wire\), got \(3,\)"
+    ):
         rig_nwire(np.zeros((2, 3)), [[1, 0, 0], [0, 1, 0]], R, offsets=[0, 0, 0])
     with pytest.raises(ModelError, match=r"axes: expected shape \(2, 3\), got shape \(3, 3\)"):
         rig_nwire(np.zeros((2, 3)), np.zeros((3, 3)), R)

@@ -70,7 +70,9 @@ def test_tracker_noise_has_the_stated_sigma():
 
 
 def test_point_system_rejects_bad_placement_and_points():
-    with pytest.raises(ModelError, match=r"frame2base \[x, y, z, rx, ry, rz\]: expected shape \(6,\)"):
+    with pytest.raises(
+        ModelError, match=r"frame2base \[x, y, z, rx, ry, rz\]: expected shape \(6,\)"
+    ):
         PointSystem("t", (0.0, 0.0))
     with pytest.raises(ModelError, match=r"sigma: expected a number >= 0"):
         PointSystem("t", sigma=-1.0)

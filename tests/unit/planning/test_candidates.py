@@ -70,7 +70,9 @@ def test_bad_limits_and_counts_are_rejected(se4300):
         MeasurableLimits(wrap_limits=(1.0, 0.5))
     with pytest.raises(DataError, match=r"min_distance: expected a number >= 0 \[m\]"):
         MeasurableLimits(min_distance=-1.0)
-    with pytest.raises(DataError, match=r"n \(number of candidates\): expected a whole number >= 1"):
+    with pytest.raises(
+        DataError, match=r"n \(number of candidates\): expected a whole number >= 1"
+    ):
         candidate_poses(se4300, None, 0)
     with pytest.raises(DataError, match=r"ranges: expected shape \(4, 2\)"):
         candidate_poses(se4300, None, 5, ranges=np.zeros((3, 2)))
