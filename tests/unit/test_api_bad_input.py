@@ -12,12 +12,12 @@ from __future__ import annotations
 import warnings
 
 import pytest
-from api_cases_lower import CHECKERS, GEOMETRY, KINEMATICS
+from api_cases_lower import CHECKERS, GEOMETRY, KINEMATICS, ur5
 from api_cases_upper import MEASUREMENT, PLANNING
 from api_probe import has_nan
 
 from wirecal import geometry, kinematics, measurement, planning
-from wirecal._errors import WirecalError
+from wirecal._errors import DataError, WirecalError
 
 LAYERS = {
     "geometry": GEOMETRY + CHECKERS,
@@ -73,3 +73,19 @@ def test_every_public_callable_is_probed():
 
 RESULT_SUFFIXES = ("Fit", "Result", "Indices", "Map", "Findings", "Assessment", "Jacobian")
 RESULT_TYPES = {"Selection", "Candidates"}
+
+
+def test_a_non_rigid_measured2base_is_refused_by_validate():
+    """The evaluation layer takes its frame through the same transform check: a 3x4 of
+    ones was accepted as ``measured2base`` before (and moved every point)."""
+    import numpy as np
+
+    from wirecal.evaluation import validate
+    from wirecal.kinematics import tcp_positions
+
+    robot = ur5()
+    q = np.random.default_rng(0).uniform(-1.0, 1.0, (5, 6))
+    points = tcp_positions(robot, q)
+    for bad in (np.ones((3, 4)), np.diag([2.0, 2.0, 2.0, 1.0])):
+        with pytest.raises(DataError, match="^measured2base: expected"):
+            validate(robot, robot, q, points, measured2base=bad)

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
 from wirecal.evaluation._stats import ErrorStats, distance_errors, error_stats
-from wirecal.geometry import fit_rigid_transform
+from wirecal.geometry import check_transform, fit_rigid_transform
 from wirecal.kinematics import RobotModel, tcp_positions
 
 Array = NDArray[np.float64]
@@ -100,8 +100,10 @@ def validate(
         raise DataError(
             f"validation: expected {qa.shape[0]} finite measured points, got shape {pts.shape}"
         )
-    t_after = None if measured2base is None else np.asarray(measured2base, dtype=float)
-    t_before = t_after if measured2base_before is None else np.asarray(measured2base_before)
+    t_after = None if measured2base is None else check_transform(measured2base, "measured2base")
+    t_before = t_after
+    if measured2base_before is not None:
+        t_before = check_transform(measured2base_before, "measured2base_before")
     before = _position_errors(nominal, qa, pts, t_before)
     after = _position_errors(calibrated, qa, pts, t_after)
     d_before = np.abs(distance_errors(tcp_positions(nominal, qa), pts, pairs))
