@@ -87,5 +87,5 @@ def test_a_non_rigid_measured2base_is_refused_by_validate():
     q = np.random.default_rng(0).uniform(-1.0, 1.0, (5, 6))
     points = tcp_positions(robot, q)
     for bad in (np.ones((3, 4)), np.diag([2.0, 2.0, 2.0, 1.0])):
-        with pytest.raises(DataError, match="^measured2base: expected"):
+        with pytest.raises(DataError, match=r"^measured2base: expected"):
             validate(robot, robot, q, points, measured2base=bad)
