@@ -196,6 +196,28 @@ def _rigid_rows(rot: Array, tol: float) -> NDArray[np.bool_]:
     return ortho & (np.linalg.det(rot) > 0.0)
 
 
+def _square_stack(
+    value: ArrayLike, name: str, size: int, batch: bool, what: str, plural: str
+) -> Array:
+    """A finite (size, size) matrix, or with ``batch`` a finite stack (..., size, size)."""
+    expected = f"{size}x{size} {plural}, shape (..., {size}, {size})"
+    if not batch:
+        expected = f"a {size}x{size} {what}"
+    m = as_float_array(value, name, expected)
+    square = (size, size)
+    if (m.shape != square) if not batch else (m.ndim < 2 or m.shape[-2:] != square):
+        raise DataError(f"{name}: expected {expected}, got shape {m.shape}")
+    return check_finite(m, name)
+
+
+def _refuse_first(bad: NDArray[np.bool_], flat: Array, name: str, stacked: bool, what: str):
+    """Raise for the first item where ``bad``, naming it in a stack."""
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        where = f" (item {i})" if stacked else ""
+        raise DataError(f"{name}{where}: expected {what}, got {np.round(flat[i], 6).tolist()}")
+
+
 def check_rotation(
     value: ArrayLike,
     name: str = "rotation",
@@ -209,20 +231,10 @@ def check_rotation(
     if n is not None:
         r = check_batch(value, name, (3, 3), n=n)
     else:
-        expected = "a 3x3 rotation matrix" if not batch else "rotation matrices (..., 3, 3)"
-        r = as_float_array(value, name, expected)
-        if (r.shape != (3, 3)) if not batch else (r.ndim < 2 or r.shape[-2:] != (3, 3)):
-            raise DataError(f"{name}: expected {expected}, got shape {r.shape}")
-        check_finite(r, name)
+        r = _square_stack(value, name, 3, batch, "rotation matrix", "rotation matrices")
     flat = r.reshape(-1, 3, 3)
-    bad = ~_rigid_rows(flat, tol)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        where = f" (item {i})" if r.ndim > 2 else ""
-        raise DataError(
-            f"{name}{where}: expected a rotation matrix (orthonormal, det = +1 within {tol:g}), "
-            f"got {np.round(flat[i], 6).tolist()}"
-        )
+    what = f"a rotation matrix (orthonormal, det = +1 within {tol:g})"
+    _refuse_first(~_rigid_rows(flat, tol), flat, name, r.ndim > 2, what)
     return r
 
 
@@ -235,20 +247,14 @@ def check_transform(
     A (3, 4) matrix, a scaled or sheared block or a projective last row is refused: a
     transform that is not rigid moves points to wrong places without any error later.
     """
-    expected = "a 4x4 transform" if not batch else "4x4 transforms, shape (..., 4, 4)"
-    t = as_float_array(value, name, expected)
-    if (t.shape != (4, 4)) if not batch else (t.ndim < 2 or t.shape[-2:] != (4, 4)):
-        raise DataError(f"{name}: expected {expected}, got shape {t.shape}")
-    tb = check_finite(t, name).reshape(-1, 4, 4)
-    last = np.all(np.abs(tb[:, 3] - [0.0, 0.0, 0.0, 1.0]) <= tol, axis=1)
-    bad = ~(last & _rigid_rows(tb[:, :3, :3], tol))
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        where = f" (item {i})" if t.ndim > 2 else ""
-        raise DataError(
-            f"{name}{where}: expected a rigid 4x4 transform (rotation block orthonormal with "
-            f"det = +1 within {tol:g}, last row 0 0 0 1), got {np.round(tb[i], 6).tolist()}"
-        )
+    t = _square_stack(value, name, 4, batch, "transform", "transforms")
+    flat = t.reshape(-1, 4, 4)
+    last = np.all(np.abs(flat[:, 3] - [0.0, 0.0, 0.0, 1.0]) <= tol, axis=1)
+    what = (
+        f"a rigid 4x4 transform (rotation block orthonormal with det = +1 within {tol:g}, "
+        "last row 0 0 0 1)"
+    )
+    _refuse_first(~(last & _rigid_rows(flat[:, :3, :3], tol)), flat, name, t.ndim > 2, what)
     return t
 
 
