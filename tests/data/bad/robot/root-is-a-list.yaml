@@ -1,0 +1,2 @@
+- name: ur5
+- joints: []

@@ -1,0 +1,99 @@
+"""Every file of the malformed corpus (tests/data/bad/) through the commands it applies to.
+
+The table in tests/data/bad/README.md is the manifest: file, defect, commands, right outcome.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+from pathlib import Path
+
+import pytest
+from fuzz_cases import CASES
+from fuzz_harness import check, digest, run_inprocess, run_subprocess
+
+BAD = Path(__file__).resolve().parent.parent / "data" / "bad"
+BY_NAME = {c.name: c for c in CASES}
+
+
+def manifest() -> list[dict]:
+    rows = []
+    for line in (BAD / "README.md").read_text(encoding="utf-8").splitlines():
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line)[1:-1]]
+        if len(cells) != 5 or cells[0] in ("file", "---") or set(cells[0]) <= {"-"}:
+            continue
+        file, defect, commands, outcome, run = cells
+        rows.append(
+            {
+                "file": file,
+                "defect": defect,
+                "commands": [c.strip() for c in commands.split(",")],
+                "codes": {int(x) for x in outcome.replace("\\", "").split("|")},
+                "subprocess": run == "sub",
+            }
+        )
+    return rows
+
+
+ROWS = manifest()
+PAIRS = [(row, name) for row in ROWS for name in row["commands"]]
+
+
+def test_manifest_matches_the_files():
+    """Every corpus file has a row, every row a file, every command a case of the right kind."""
+    listed = {row["file"] for row in ROWS}
+    present = {
+        str(p.relative_to(BAD))
+        for p in BAD.rglob("*")
+        if p.is_file() and p.name != "README.md" and p.parent.name != "yaml"
+    }
+    assert listed == present
+    for row in ROWS:
+        kind = {"csv": "csv", "robot": "yaml", "rig": "yaml", "result": "json"}[
+            row["file"].split("/")[0]
+        ]
+        for name in row["commands"]:
+            assert BY_NAME[name].kind == kind, (row["file"], name)
+
+
+def run_corpus_file(path: Path, case, seeds, tmp_path: Path, *, subprocess: bool, codes):
+    in_dir, out_dir = tmp_path / "in", tmp_path / "out"
+    in_dir.mkdir()
+    out_dir.mkdir()
+    # the seed's file name, so the command sees the extension it expects
+    bad = in_dir / path.name
+    shutil.copyfile(path, bad)
+    argv, outputs = case.argv(bad, out_dir, seeds)
+    before = digest(in_dir)
+    outcome = run_subprocess(argv) if subprocess else run_inprocess(argv)
+    check(outcome, out_dir=out_dir, outputs=outputs, in_dir=in_dir, before=before)
+    assert outcome.code in codes, (
+        f"{path.name} through {case.name}: exit {outcome.code}, the right outcome is "
+        f"{sorted(codes)}; stderr {outcome.err.strip()[:300]!r}; stdout tail "
+        f"{outcome.out.strip()[-300:]!r}"
+    )
+
+
+@pytest.mark.parametrize(
+    ("row", "name"), PAIRS, ids=[f"{r['file']}::{n}" for r, n in PAIRS]
+)  # fmt: skip
+def test_corpus_file(row, name, seeds, tmp_path):
+    run_corpus_file(
+        BAD / row["file"],
+        BY_NAME[name],
+        seeds,
+        tmp_path,
+        subprocess=row["subprocess"],
+        codes=row["codes"],
+    )
+
+
+YAML_SLICE = sorted((BAD / "yaml").glob("*")) if (BAD / "yaml").is_dir() else []
+
+
+@pytest.mark.parametrize("name", ["show-robot", "locate-rig"])
+@pytest.mark.parametrize("path", YAML_SLICE, ids=[p.name for p in YAML_SLICE])
+def test_yaml_slice_corpus(path, name, seeds, tmp_path):
+    """Hostile YAML files of the YAML slice, read as a robot and as a rig: the contract only."""
+    run_corpus_file(path, BY_NAME[name], seeds, tmp_path, subprocess=True, codes={0, 2})
