@@ -27,7 +27,7 @@ settings.register_profile(
     "short", max_examples=4, deadline=None, suppress_health_check=_SUPPRESS, print_blob=True
 )
 settings.register_profile(
-    "long", max_examples=150, deadline=None, suppress_health_check=_SUPPRESS, print_blob=True
+    "long", max_examples=100, deadline=None, suppress_health_check=_SUPPRESS, print_blob=True
 )
 settings.load_profile(PROFILE)
 

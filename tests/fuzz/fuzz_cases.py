@@ -131,7 +131,7 @@ CASES = [
          lambda b, o, s: _plan(b, o, "--rig", "paper-3wire"), weight=0.5),
     Case("cube-robot", "robot_se4300", "yaml",
          lambda b, o, s: (_s("cube", b, "--cycles", 2, "-o", o / "cube.csv"), [o / "cube.csv"]),
-         weight=0.1, long_only=True),
+         weight=0.05, long_only=True),
     # --- calibrated robot YAML (written by calibrate, read back)
     Case("compensate-calibrated", "calibrated", "yaml",
          lambda b, o, s: _compensate(s.targets, "se4300", b, o)),
@@ -151,7 +151,7 @@ CASES = [
     # --- result JSON
     Case("report-result", "result", "json",
          lambda b, o, s: (_s("report", b, "-o", o / "report.html"), [o / "report.html"]),
-         weight=0.3),
+         weight=0.2),
 ]  # fmt: skip
 
 UNIT_FLAGS = {

@@ -60,6 +60,9 @@ def outcomes() -> dict[str, int]:
 def _count(outcome: Outcome) -> Outcome:
     key = "exception" if outcome.exception is not None else f"exit {outcome.code}"
     _CODES[key] = _CODES.get(key, 0) + 1
+    log = os.environ.get("WIRECAL_FUZZ_LOG")
+    if log and _RUNS["n"] % 25 == 0:  # progress of a long run, readable while it runs
+        Path(log + ".count").write_text(json.dumps({"runs": _RUNS["n"], **outcomes()}))
     return outcome
 
 
@@ -184,8 +187,7 @@ def _finite_tree(obj, where: str) -> None:
 def check_csv_output(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     lines = text.splitlines()
-    if not lines or not _UNITS.match(lines[0]):
-        raise Violation("output without units", f"{path.name}: first line {lines[:1]!r}")
+    # values first: a NaN is the graver defect and must not hide behind a missing declaration
     for n, line in enumerate(lines, 1):
         if line.startswith("#"):
             continue
@@ -193,6 +195,8 @@ def check_csv_output(path: Path) -> None:
             c = cell.strip()
             if _NUMBER.match(c) and not math.isfinite(float(c)):
                 raise Violation("non-finite output", f"{path.name}: line {n}: {c!r}")
+    if not lines or not _UNITS.match(lines[0]):
+        raise Violation("output without units", f"{path.name}: first line {lines[:1]!r}")
 
 
 def check_yaml_output(path: Path) -> dict:

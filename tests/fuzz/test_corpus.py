@@ -10,7 +10,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from fuzz_cases import CASES
+from fuzz_cases import CASES, PROFILE
 from fuzz_harness import check, digest, run_inprocess, run_subprocess
 
 BAD = Path(__file__).resolve().parent.parent / "data" / "bad"
@@ -37,7 +37,12 @@ def manifest() -> list[dict]:
 
 
 ROWS = manifest()
-PAIRS = [(row, name) for row in ROWS for name in row["commands"]]
+#: short budget: each file through its first command; long: through every command of its row
+PAIRS = [
+    (row, name)
+    for row in ROWS
+    for name in (row["commands"] if PROFILE == "long" else row["commands"][:1])
+]
 
 
 def test_manifest_matches_the_files():
