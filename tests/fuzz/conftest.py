@@ -27,7 +27,11 @@ settings.register_profile(
     "short", max_examples=4, deadline=None, suppress_health_check=_SUPPRESS, print_blob=True
 )
 settings.register_profile(
-    "long", max_examples=100, deadline=None, suppress_health_check=_SUPPRESS, print_blob=True
+    "long",
+    max_examples=int(os.environ.get("WIRECAL_FUZZ_EXAMPLES", "100")),
+    deadline=None,
+    suppress_health_check=_SUPPRESS,
+    print_blob=True,
 )
 settings.load_profile(PROFILE)
 

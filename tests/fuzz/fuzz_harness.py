@@ -38,7 +38,8 @@ import yaml
 
 from wirecal.cli import main
 
-#: Seconds one in-process command may take before it counts as a hang.
+#: CPU seconds one in-process command may take before it counts as a hang (CPU time, not
+#: wall time, so that a loaded machine does not make a slow run look hung).
 TIME_LIMIT_S = float(os.environ.get("WIRECAL_FUZZ_TIME_LIMIT", "60"))
 #: Largest change of an identified parameter that passes without a plausibility flag.
 MAX_CHANGE = {"mm": 50.0, "deg": 5.0, "1": 0.05}
@@ -109,8 +110,8 @@ def run_inprocess(argv: Sequence[str]) -> Outcome:
     code: int | None = None
     exc: BaseException | None = None
     trace = ""
-    old = signal.signal(signal.SIGALRM, _alarm)
-    signal.setitimer(signal.ITIMER_REAL, TIME_LIMIT_S)
+    old = signal.signal(signal.SIGVTALRM, _alarm)
+    signal.setitimer(signal.ITIMER_VIRTUAL, TIME_LIMIT_S)
     try:
         with (
             warnings.catch_warnings(record=True) as caught,
@@ -123,14 +124,14 @@ def run_inprocess(argv: Sequence[str]) -> Outcome:
             except SystemExit as e:  # typer/click may still exit on their own
                 code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
             except _Timeout as e:
-                exc, trace = e, f"no answer within {TIME_LIMIT_S:g} s"
+                exc, trace = e, f"no answer within {TIME_LIMIT_S:g} s of CPU time"
             except Exception as e:  # the user would see a traceback
                 exc, trace = e, traceback.format_exc()
             except RecursionError as e:  # pragma: no cover - subclass of Exception anyway
                 exc, trace = e, traceback.format_exc()
     finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, old)
+        signal.setitimer(signal.ITIMER_VIRTUAL, 0)
+        signal.signal(signal.SIGVTALRM, old)
     # a warning reaches the user's terminal as a line on stderr
     err_text = err.getvalue() + "".join(
         warnings.formatwarning(w.message, w.category, w.filename, w.lineno) for w in caught
@@ -224,13 +225,18 @@ def check_html_output(path: Path) -> None:
 
 
 def check_calibration(result: dict) -> None:
-    """No identified parameter moved more than MAX_CHANGE unless the result says so."""
+    """No identified robot or sensor parameter moved more than MAX_CHANGE unless flagged.
+
+    The instrument frame (``rig.*``) is exempt: a tracker or rig may stand anywhere.
+    """
     plaus = result.get("plausibility")
     if isinstance(plaus, dict) and plaus.get("ok") is False:
         return
     for p in result.get("parameters", []):
         if p.get("status") != "identified" or p.get("exceeds_tolerance"):
             continue
+        if str(p.get("name", "")).startswith("rig."):
+            continue  # the instrument's frame: wherever the tracker or rig stands, not an error
         limit = MAX_CHANGE.get(p.get("unit"))
         change = p.get("error")
         if limit is not None and isinstance(change, (int, float)) and abs(change) > limit:
