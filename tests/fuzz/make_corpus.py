@@ -97,6 +97,9 @@ def main() -> None:
     tracker("duplicate-point-id-different-axes.csv", dup_point)
     tracker("axis-out-of-limits.csv", lambda c: set_col(c, "q1", lambda v: 171.0, rows={4}))
     tracker("point-1000x-one-row.csv", lambda c: set_col(c, "x", lambda v: v * 1000, rows={6}))
+    tracker("axis-sign-flipped-one-row.csv", lambda c: set_col(c, "q1", lambda v: -v, rows={0}))
+    tracker("axis-column-sign-flipped.csv", lambda c: set_col(c, "q2", lambda v: -v))
+    tracker("cell-minus-1e308.csv", lambda c: c.rows[7].__setitem__(c.header.index("x"), "-1e308"))
     tracker("nan-cell.csv", lambda c: c.rows[5].__setitem__(c.header.index("y"), "nan"))
     tracker("inf-cell.csv", lambda c: c.rows[5].__setitem__(c.header.index("z"), "inf"))
     tracker("huge-number-400-digits.csv", lambda c: c.rows[2].__setitem__(0, "9" * 400))
@@ -226,7 +229,7 @@ def main() -> None:
     )
 
     # --- result JSON (for report)
-    res = seeds.result.read_text()
+    res = seeds.result.read_text().replace(f"{seeds.folder}/", "")
     out["result/truncated.json"] = res[: len(res) // 2]
     out["result/wrong-format.json"] = res.replace('"wirecal-result/1"', '"wirecal-result/99"', 1)
     nan = re.sub(r'"value": [-0-9.e]+', '"value": NaN', res, count=1)
