@@ -170,6 +170,7 @@ def run_subprocess(argv: Sequence[str], *, memory_mb: int = 1000, timeout_s: flo
 
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^[+-]?(nan|inf|infinity)$", re.I)
 _UNITS = re.compile(r"^\ufeff?#.*\b(length_unit|angle_unit)\s*:", re.I)
+_TEXT_COLUMNS = {"point", "split", "status", "pose", "name"}
 _BAD_TOKEN = re.compile(r"(?<![\w.])[+-]?nan(?![\w])", re.I)
 
 
@@ -189,13 +190,19 @@ def check_csv_output(path: Path) -> None:
     text = path.read_text(encoding="utf-8")
     lines = text.splitlines()
     # values first: a NaN is the graver defect and must not hide behind a missing declaration
+    header: list[str] | None = None
     for n, line in enumerate(lines, 1):
         if line.startswith("#"):
             continue
-        for cell in re.split(r"[,;]", line):
-            c = cell.strip()
+        cells = [c.strip() for c in re.split(r"[,;]", line)]
+        if header is None:
+            header = cells
+            continue
+        for name, c in zip(header, cells, strict=False):
+            if name in _TEXT_COLUMNS:  # ids copied from the input, e.g. point '1e400'
+                continue
             if _NUMBER.match(c) and not math.isfinite(float(c)):
-                raise Violation("non-finite output", f"{path.name}: line {n}: {c!r}")
+                raise Violation("non-finite output", f"{path.name}: line {n}, {name}: {c!r}")
     if not lines or not _UNITS.match(lines[0]):
         raise Violation("output without units", f"{path.name}: first line {lines[:1]!r}")
 
