@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from fuzz_cases import PROFILE
 from fuzz_harness import outcomes, run_inprocess, runs
-from hypothesis import HealthCheck, settings
+from hypothesis import HealthCheck, Phase, settings
 
 _SUPPRESS = [
     HealthCheck.too_slow,
@@ -23,8 +23,15 @@ _SUPPRESS = [
     HealthCheck.filter_too_much,
     HealthCheck.differing_executors,
 ]
+# short: no shrinking (each variant is 1-3 named edits already), so a failing case costs at
+# most its 4 runs; long: hypothesis shrinks every failure to a minimal variant
 settings.register_profile(
-    "short", max_examples=4, deadline=None, suppress_health_check=_SUPPRESS, print_blob=True
+    "short",
+    max_examples=4,
+    deadline=None,
+    suppress_health_check=_SUPPRESS,
+    print_blob=True,
+    phases=[Phase.explicit, Phase.reuse, Phase.generate],
 )
 settings.register_profile(
     "long",
