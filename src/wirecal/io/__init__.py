@@ -6,6 +6,12 @@ loader returns SI models and arrays. Writers are atomic (temporary file, then re
 
 from __future__ import annotations
 
+from wirecal.io._columns import (
+    Expression,
+    load_column_mapping,
+    parse_column_mapping,
+    parse_expression,
+)
 from wirecal.io._common import (
     Fields,
     angle_factor,
@@ -15,12 +21,9 @@ from wirecal.io._common import (
     length_factor,
     read_yaml,
 )
+from wirecal.io._csv_table import read_header
 from wirecal.io._dataset import Dataset
-from wirecal.io._measurements import (
-    load_column_mapping,
-    parse_column_mapping,
-    read_measurements,
-)
+from wirecal.io._measurements import read_measurements
 from wirecal.io._measurements_write import write_measurements, write_points
 from wirecal.io._result import (
     calibrated_robot,
@@ -47,10 +50,13 @@ from wirecal.io._robot import (
     robot_to_dict,
     save_robot,
 )
+from wirecal.io._targets import Targets, read_axes, read_targets
 
 __all__ = [
     "Dataset",
+    "Expression",
     "Fields",
+    "Targets",
     "angle_factor",
     "atomic_open",
     "atomic_write",
@@ -67,7 +73,11 @@ __all__ = [
     "load_rig",
     "load_robot",
     "parse_column_mapping",
+    "parse_expression",
+    "read_axes",
+    "read_header",
     "read_measurements",
+    "read_targets",
     "read_yaml",
     "resolve_rig",
     "resolve_robot",

@@ -43,13 +43,16 @@ class Dataset:
     split : ndarray of str, shape (n_rows,)
         ``'calibration'``, ``'validation'`` or ``''`` (unmarked).
     rows : ndarray of int, shape (n_rows,)
-        Line number of each row in ``file`` (for messages); default ``1 … n_rows``.
+        Line of each row in ``file`` (1-based, counting comment and header lines: the line
+        an editor shows; for messages); default ``1 … n_rows``.
     file : str
         Where the data came from (``''`` in memory).
     axis_names : tuple of str
         Names of the columns of ``q``; default ``q1 … qn``.
     counts : ndarray of int, shape (n_rows,)
         Number of file rows behind each row (> 1 after :meth:`averaged`).
+    ignored_columns : tuple of str
+        Columns of the file the reader did not use (listed once by the commands).
     """
 
     q: NDArray[np.float64]
@@ -62,6 +65,7 @@ class Dataset:
     file: str = ""
     axis_names: tuple[str, ...] = ()
     counts: NDArray[np.int64] | None = field(default=None)
+    ignored_columns: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         q = np.asarray(self.q, dtype=float)
@@ -118,6 +122,7 @@ class Dataset:
                 raise DataError(f"Dataset: {name} must have shape ({n},), got {arr.shape}")
             set_(self, name, _frozen(arr, np.int64))
         set_(self, "file", str(self.file))
+        set_(self, "ignored_columns", tuple(str(c) for c in self.ignored_columns))
 
     # -- sizes ----------------------------------------------------------------------------
     @property
@@ -149,6 +154,7 @@ class Dataset:
                 "file",
                 "axis_names",
                 "counts",
+                "ignored_columns",
             )
         }
         values.update(changes)
@@ -228,13 +234,15 @@ class Dataset:
             k = int(np.argmax(disagree))
             j = int(first[group[k]])
             raise DataError(
-                f"{self.file or 'dataset'}: row {self.rows[k]}: point {self.point_ids[k].item()!r} "
-                f"is marked {str(self.split[k])!r} but its row {self.rows[j]} is "
-                f"marked {str(self.split[j])!r}"
+                f"{self.file or 'dataset'}: line {self.rows[k]}: point "
+                f"{self.point_ids[k].item()!r} is marked {str(self.split[k])!r} but its line "
+                f"{self.rows[j]} is marked {str(self.split[j])!r}"
             )
 
         def mean(a: NDArray) -> NDArray:
             # weighted by counts so that averaging averaged data gives the overall mean
+            if a.shape[1] == 0:  # e.g. a wire-only file has no axis columns
+                return np.empty((n_groups, 0))
             w = np.where(np.isfinite(a), self.counts[:, None].astype(float), 0.0)
             x = np.where(w > 0, a, 0.0) * w
             sums = np.stack([np.bincount(group, x[:, k], n_groups) for k in range(a.shape[1])], 1)

@@ -1,5 +1,5 @@
 """Measurement CSV files (DESIGN.md section 5): read into a :class:`Dataset` (the writers are
-in :mod:`wirecal.io._measurements_write`).
+in :mod:`wirecal.io._measurements_write`, axis lists and targets in :mod:`wirecal.io._targets`).
 
 A file has one header row, then one row per reading::
 
@@ -7,315 +7,273 @@ A file has one header row, then one row per reading::
     q1,q2,q3,q4,x,y,z,point,split
     10.5,20,-30,0,1200.25,35.5,800.125,p1,calibration
 
-* one column per robot axis, named as in the robot file (degrees or, for prismatic axes,
-  millimetres by default);
+* one column per robot axis, named as in the robot file;
 * then ``x, y, z`` (measured points) and/or one column per wire of the rig (readings; an
   empty cell means "not measured");
 * optional ``point`` (id; rows with the same id are repeated readings of one pose) and
   ``split`` (``calibration`` | ``validation`` | empty).
 
-Leading ``#`` lines are comments; ``length_unit: mm`` / ``angle_unit: deg`` in them declare
-the file's units (a loader argument that contradicts them is an error). Separators ``,`` or
-``;`` are detected from the header; decimal commas (``decimal=","``) need ``;``. Row numbers
-in error messages are line numbers of the file (the header is row 1 unless comments precede
-it), as a spreadsheet shows them.
+Other columns are ignored and listed in :attr:`Dataset.ignored_columns`. ``columns`` maps
+the names wirecal reads to columns of the file or to expressions of them
+(:mod:`wirecal.io._columns`: ``x = x_t - x_dif``); the pseudo-column ``validation`` marks
+the rows where its expression is not zero as validation rows, the others as calibration.
+
+Units — one rule for every CSV wirecal reads: the file's declaration (a leading ``#`` line
+such as ``# length_unit: mm, angle_unit: deg``), else the ``length_unit``/``angle_unit``
+argument, else an error that asks for the units of the columns the file has (no angle unit
+for a file without angle columns, no length unit for one without length columns). An
+argument that contradicts the declaration is an error, and so are two declarations that
+disagree. Values implausible for their unit, the robot or the rig are refused
+(:mod:`wirecal.io._plausibility`).
+
+Line numbers in messages are the lines of the file, 1-based, counting comment and header
+lines (``line 3`` is the first data row of a file with a unit comment and a header).
 """
 
 from __future__ import annotations
 
-import csv
+import difflib
 import math
 import os
-import re
 from collections.abc import Mapping, Sequence
-from itertools import compress
-from pathlib import Path
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from wirecal._errors import DataError, FileFormatError
-from wirecal.io._common import angle_factor, length_factor, read_yaml
+from wirecal.io._columns import (
+    Expression,
+    _check_mapping_values,
+    load_column_mapping,
+    parse_column_mapping,
+    source_expression,
+)
+from wirecal.io._common import angle_factor, length_factor
+from wirecal.io._csv_table import Table, check_sep
 from wirecal.io._dataset import SPLITS, Dataset
+from wirecal.io._plausibility import (
+    DEFAULT_REPEAT_TOLERANCE,
+    check_angle_units,
+    check_limits,
+    check_point_scale,
+    check_readings,
+    check_repeats,
+    nominal_readings,
+)
 from wirecal.kinematics import RobotModel
 
 POINT_NAMES = ("x", "y", "z")
-_UNIT_RE = re.compile(r"\b(length_unit|angle_unit)\s*[:=]\s*([A-Za-z]+)")
+VALIDATION = "validation"
+_check_sep = check_sep  # used by the writers
+
+__all__ = [
+    "POINT_NAMES",
+    "load_column_mapping",
+    "parse_column_mapping",
+    "read_measurements",
+]
 
 
-# -- column mappings (CLI --columns) ------------------------------------------------------
-def parse_column_mapping(text: str, where: str = "--columns") -> dict[str, str]:
-    """Parse ``"q1=shoulder_pan_joint,x=measurement_x"`` into ``{canonical: name in file}``."""
-    mapping: dict[str, str] = {}
-    for item in (s.strip() for s in text.split(",")):
-        if not item:
-            continue
-        key, eq, value = (s.strip() for s in item.partition("="))
-        if not eq or not key or not value:
-            raise DataError(
-                f"{where}: expected canonical=column pairs separated by ',', got {item!r}"
-            )
-        if key in mapping:
-            raise DataError(f"{where}: {key!r} is mapped twice")
-        mapping[key] = value
-    _check_mapping_values(mapping, where)
-    return mapping
+def to_si(values: NDArray[np.float64], unit: str) -> NDArray[np.float64]:
+    """File values in ``unit`` as SI (mm divided by 1000, so 9 mm is the float 0.009 m)."""
+    if unit == "mm":
+        return values / 1000.0
+    if unit == "deg":
+        return values * (math.pi / 180.0)
+    return values
 
 
-def load_column_mapping(spec: str | os.PathLike[str]) -> dict[str, str]:
-    """A column mapping from a YAML file (``q1: shoulder_pan_joint`` per line) or, if
-    ``spec`` is not an existing ``.yaml``/``.yml`` file, from ``"q1=a,q2=b"`` text."""
-    p = Path(spec)
-    if p.suffix.lower() not in (".yaml", ".yml"):
-        return parse_column_mapping(str(spec))
-    data = read_yaml(p)
-    if not isinstance(data, Mapping):
-        raise FileFormatError(
-            f"{p}: expected a mapping 'canonical: column name', got {type(data).__name__}"
-        )
-    mapping = {}
-    for key, value in data.items():
-        if not isinstance(value, str | int) or isinstance(value, bool):
-            raise FileFormatError(f"{p}: field {key!r}: expected a column name, got {value!r}")
-        mapping[str(key)] = str(value)
-    _check_mapping_values(mapping, str(p))
-    return mapping
+@dataclass
+class Columns:
+    """The sources of the canonical columns in one table, and the units they need."""
 
+    table: Table
+    exprs: dict[str, Expression]
+    labels: dict[str, str]
 
-def _check_mapping_values(mapping: Mapping[str, str], where: str) -> None:
-    seen: dict[str, str] = {}
-    for key, value in mapping.items():
-        if value in seen:
-            raise DataError(
-                f"{where}: column {value!r} is mapped to both {seen[value]!r} and {key!r}"
-            )
-        seen[value] = key
+    def has(self, c: str) -> bool:
+        return c in self.exprs
 
+    def used(self) -> set[str]:
+        return {n for e in self.exprs.values() for n in e.columns}
 
-# -- reading ------------------------------------------------------------------------------
-class _Table:
-    """The cells of a CSV file with the line number of each data row.
+    def ignored(self, extra: Sequence[str] = ()) -> tuple[str, ...]:
+        used = self.used() | set(extra)
+        return tuple(c for c in self.table.header if c not in used)
 
-    Plain files (no quotes) keep their data lines and go through numpy's C parser; the
-    column-wise Python path (``cells``) runs for quoted files, decimal commas, and to name
-    the cell at fault when the fast path fails.
-    """
-
-    def __init__(
-        self,
-        file: str,
-        header: list[str],
-        header_row: int,
-        rows: NDArray[np.int64],
-        decimal: str,
-        sep: str,
-        lines: list[str] | None,
-        records: list[list[str]] | None = None,
-    ) -> None:
-        self.file, self.header, self.header_row = file, header, header_row
-        self.rows, self.decimal, self.sep, self.lines = rows, decimal, sep, lines
-        self.index = {name: k for k, name in enumerate(header)}
-        self._records = records
-        self._columns: list[tuple[str, ...]] | None = None
-
-    def cells(self, name: str) -> tuple[str, ...]:
-        if self._columns is None:
-            records = self._records
-            if records is None:
-                records = [line.split(self.sep) for line in self.lines or []]
-            self._columns = list(zip(*records, strict=True))
-        return self._columns[self.index[name]]
-
-    def error(
-        self, message: str, k: int | None = None, column: str | None = None
-    ) -> FileFormatError:
-        where = f"row {self.header_row} (header)" if k is None else f"row {self.rows[k]}"
-        col = f", column {column!r}" if column is not None else ""
-        return FileFormatError(f"{self.file}: {where}{col}: {message}")
-
-    def _fast(self, names: Sequence[str], dtype: Any, fill: bool = False) -> NDArray | None:
-        if self.lines is None or (self.decimal != "." and dtype is float):
-            return None
-        lines = self.lines
-        if fill:  # empty cells -> nan, for the reading columns
-            sep = self.sep
-            text = "\n" + "\n".join(lines) + "\n"
-            text = text.replace("\n" + sep, "\nnan" + sep).replace(sep + "\n", sep + "nan\n")
-            pair = sep + sep
-            text = text.replace(pair, sep + "nan" + sep).replace(pair, sep + "nan" + sep)
-            lines = text[1:-1].split("\n")
-        try:
-            return np.loadtxt(
-                lines,
-                delimiter=self.sep,
-                usecols=[self.index[n] for n in names],
-                ndmin=2,
-                comments=None,
-                dtype=dtype,
-                quotechar=None,
-            )
-        except ValueError:
-            return None
-
-    def strings(self, name: str) -> NDArray[np.str_]:
-        fast = self._fast([name], str)
-        if fast is not None:
-            return np.char.strip(fast[:, 0])
-        return np.asarray([c.strip() for c in self.cells(name)], dtype=str)
-
-    def integers(self, name: str) -> NDArray[np.int64] | None:
-        fast = self._fast([name], np.int64)
-        if fast is not None:
-            return fast[:, 0]
-        cells = self.cells(name)
-        try:
-            return np.fromiter(map(int, cells), dtype=np.int64, count=len(cells))
-        except ValueError:
-            return None
-
-    def block(
-        self, names: Sequence[str], what: str | Sequence[str], allow_missing: bool = False
+    def values(
+        self, names: Sequence[str], whats: Sequence[str], missing: Sequence[bool]
     ) -> NDArray[np.float64]:
-        """Numeric columns, shape (n_rows, len(names)); empty cells are NaN where
-        ``allow_missing``, else errors. ``what`` names the quantity (per column or for all)."""
-        whats = [what] * len(names) if isinstance(what, str) else list(what)
-        values = self._fast(names, float, fill=allow_missing)
-        if values is not None and not np.any(np.isinf(values)):
-            if allow_missing or not np.any(np.isnan(values)):
-                return values
-        return np.stack(
-            [self.numbers(n, w, allow_missing) for n, w in zip(names, whats, strict=True)], axis=1
-        )
-
-    def numbers(self, name: str, what: str, allow_missing: bool) -> NDArray[np.float64]:
-        """The column as floats; empty cells are NaN where ``allow_missing``, else errors."""
-        cells = self.cells(name)
-        if self.decimal == ",":
-            for k, c in enumerate(cells):
-                if "." in c:
-                    raise self.error(
-                        f"expected a number with a decimal comma ({what}), got {c.strip()!r}",
-                        k,
-                        name,
+        """The canonical columns ``names`` as floats in file units (n_rows, len(names)),
+        parsing every file column once; NaN only where ``missing``."""
+        base: dict[str, tuple[str, bool]] = {}
+        for c, w, m in zip(names, whats, missing, strict=True):
+            for col in self.exprs[c].columns:
+                w0, m0 = base.get(col, (w, True))
+                base[col] = (w0, m0 and m)
+        cols = list(base)
+        raw = self.table.floats(cols, [base[c][0] for c in cols], [base[c][1] for c in cols])
+        by_name = {c: raw[:, k] for k, c in enumerate(cols)}
+        if all(self.exprs[c].is_column for c in names):
+            idx = [cols.index(self.exprs[c].columns[0]) for c in names]
+            return raw if idx == list(range(len(cols))) else raw[:, idx]
+        out = np.empty((self.table.n_rows, len(names)))
+        for k, (c, m) in enumerate(zip(names, missing, strict=True)):
+            v = self.exprs[c].evaluate(by_name.__getitem__)
+            out[:, k] = v
+            if not self.exprs[c].is_column:
+                bad = np.isinf(v) | (np.isnan(v) & (not m))
+                if m:  # NaN from an empty operand is "not measured"; inf is an error
+                    bad |= np.isnan(v) & ~np.any(
+                        [np.isnan(by_name[n]) for n in self.exprs[c].columns], axis=0
                     )
-            cells = tuple(c.replace(",", ".") for c in cells)
-        try:
-            if allow_missing:
-                cells = tuple(c or "nan" for c in cells)
-            values = np.fromiter(map(float, cells), dtype=float, count=len(cells))
-        except ValueError:
-            values = np.empty(len(cells))
-            for k, c in enumerate(cells):
-                try:
-                    values[k] = float(c) if c.strip() or not allow_missing else math.nan
-                except ValueError:
-                    shown = c.strip().replace(".", ",") if self.decimal == "," else c.strip()
-                    got = repr(shown) if shown else "an empty cell"
-                    raise self.error(f"expected a number ({what}), got {got}", k, name) from None
-        bad = np.isinf(values) | (np.isnan(values) & (not allow_missing))
-        if np.any(bad):
-            k = int(np.argmax(bad))
-            need = "a finite number" if allow_missing else "a number (NaN is not allowed)"
-            raise self.error(f"expected {need} ({what}), got {cells[k].strip()!r}", k, name)
-        return values
+                if np.any(bad):
+                    i = int(np.argmax(bad))
+                    raise self.table.error(
+                        f"column {self.labels[c]}: the expression gives {v[i]!r}", i
+                    )
+        return out
 
 
-def _read_table(path: Path, sep: str | None, decimal: str) -> tuple[_Table, dict[str, tuple]]:
-    file = str(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise FileFormatError(f"{file}: file not found") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{file}: not a UTF-8 text file") from None
-    except OSError as exc:
-        raise FileFormatError(f"{file}: cannot read ({exc.strerror})") from None
-    lines = text.splitlines()
-    declared: dict[str, tuple[str, int]] = {}
-    start = 0
-    while start < len(lines) and (
-        not lines[start].strip() or lines[start].lstrip().startswith("#")
-    ):
-        for key, value in _UNIT_RE.findall(lines[start]):
-            declared[key] = (value, start + 1)
-        start += 1
-    if start == len(lines):
-        raise FileFormatError(f"{file}: empty file; expected a header row with the axis columns")
-    header_line = lines[start]
-    if sep is None:
-        counts = {s: header_line.count(s) for s in (";", ",", "\t")}
-        sep = max(counts, key=counts.__getitem__) if any(counts.values()) else ","
-        if decimal == "," and sep == ",":
-            raise FileFormatError(
-                f"{file}: row {start + 1} (header): decimal commas need ';' as the separator, "
-                "but the header is separated by ','"
+def resolve_columns(
+    table: Table,
+    mapping: Mapping[str, str],
+    canonical: Sequence[str],
+) -> Columns:
+    """The expression of every canonical column the file has (mapped or by its own name)."""
+    for key in mapping:
+        if key not in canonical:
+            raise DataError(
+                f"columns: {key!r} is not a column wirecal reads here; expected one of "
+                f"{', '.join(canonical)}"
             )
-    header = [h.strip() for h in next(csv.reader([header_line], delimiter=sep))]
-    body = lines[start + 1 :]
-    blank = sep + " \t"
-    keep = [bool(t) and t[0] != "#" for t in (line.strip(blank) for line in body)]
-    rows = np.flatnonzero(keep) + start + 2
-    plain = list(compress(body, keep))
-    records = None
-    if '"' in text:
-        # quoted cells may hold separators: let the csv module split, one line per record
-        records = list(csv.reader(plain, delimiter=sep))
-        lengths = np.fromiter(map(len, records), dtype=np.int64, count=len(records))
-    else:
-        lengths = np.fromiter((line.count(sep) + 1 for line in plain), np.int64, len(plain))
-    table = _Table(
-        file,
-        header,
-        start + 1,
-        rows.astype(np.int64),
-        decimal,
-        sep,
-        None if records is not None else plain,
-        records,
-    )
-    for k, name in enumerate(header):
-        if not name:
-            raise table.error(f"column {k + 1} has no name")
-        if header.index(name) != k:
-            raise table.error(
-                f"column {name!r} appears twice (columns {header.index(name) + 1} and {k + 1})"
-            )
-    if not plain:
-        raise table.error("no data rows after the header")
-    bad = np.flatnonzero(lengths != len(header))
-    if bad.size:
-        k = int(bad[0])
-        raise table.error(
-            f"expected {len(header)} cells as in the header (separator {sep!r}), got {lengths[k]}",
-            k,
+    _check_mapping_values(mapping, "columns")
+    exprs: dict[str, Expression] = {}
+    labels: dict[str, str] = {}
+    for c in canonical:
+        if c in mapping:
+            e = source_expression(mapping[c], table.index, f"columns: {c}")
+            for n in e.columns:
+                if n not in table.index:
+                    raise table.error(
+                        f"column {n!r} (mapped to {c!r}) is not in the file; file columns: "
+                        f"{', '.join(table.header)}"
+                    )
+            exprs[c] = e
+            labels[c] = f"{e.text!r} (for {c!r})" if e.text != c else repr(c)
+        elif c in table.index:
+            exprs[c] = Expression(c, ("col", c), (c,))
+            labels[c] = repr(c)
+    return Columns(table, exprs, labels)
+
+
+def _close(name: str, candidates: Sequence[str]) -> str:
+    near = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    near += [c for c in candidates if c.lower() == name.lower() and c not in near]
+    return f" (is {near[0]!r} meant?)" if near else ""
+
+
+def resolve_units(
+    table: Table,
+    length_unit: str | None,
+    angle_unit: str | None,
+    needs: Mapping[str, Sequence[str]],
+) -> dict[str, str]:
+    """``{key: unit}`` for the unit keys in ``needs`` (``{key: columns that need it}``) with
+    columns: the declaration, else the argument, else an error naming what is missing."""
+    given = {"length_unit": length_unit, "angle_unit": angle_unit}
+    out: dict[str, str] = {}
+    missing: list[str] = []
+    for key, arg in given.items():
+        if key in table.declared:
+            value, line = table.declared[key]
+            if arg is not None and arg != value:
+                raise FileFormatError(
+                    f"{table.file}: line {line}: the file declares {key} {value!r}, but "
+                    f"{key}={arg!r} was given"
+                )
+            check = length_factor if key == "length_unit" else angle_factor
+            check(value, f"{table.file}: line {line}: {key}")
+            out[key] = value
+        elif arg is not None:
+            check = length_factor if key == "length_unit" else angle_factor
+            check(arg, key)
+            out[key] = arg
+        elif needs.get(key):
+            missing.append(key)
+    if missing:
+        # DESIGN.md §3: a file declares its units, or the user gives them; never a default
+        what = " and ".join(
+            f"{k} (for {', '.join(needs[k][:4])}{', …' if len(needs[k]) > 4 else ''})"
+            for k in missing
         )
-    return table, declared
-
-
-def _unit(
-    arg: str | None, declared: dict[str, tuple[str, int]], key: str, default: str, file: str
-) -> str:
-    if key not in declared:
-        if arg is None:
-            # DESIGN.md §3: a file declares its units; a loader rejects one without them
-            raise FileFormatError(
-                f"{file}: {key} not declared: start the file with a comment line "
-                f"'# length_unit: mm, angle_unit: deg' or give the unit (--{key.replace('_', '-')})"
-            )
-        return arg
-    value, line = declared[key]
-    if arg is not None and arg != value:
+        example = ", ".join(f"{k}: {'mm' if k == 'length_unit' else 'deg'}" for k in missing)
+        flags = " or ".join(f"--{k.replace('_', '-')}" for k in missing)
         raise FileFormatError(
-            f"{file}: row {line}: the file declares {key} {value!r}, but {key}={arg!r} was given"
+            f"{table.file}: line 1: units not declared: {what}; start the file with a comment "
+            f"line '# {example}' or give the unit ({flags})"
         )
-    return value
+    return out
+
+
+def _robot_axes(robot: Any) -> tuple[tuple[str, ...], NDArray[np.bool_], RobotModel | None]:
+    if isinstance(robot, RobotModel):
+        return robot.axis_names, robot.revolute_axes, robot
+    if isinstance(robot, str):
+        raise DataError(f"robot: expected a RobotModel or a list of axis names, got {robot!r}")
+    axes = tuple(str(a) for a in robot)
+    return axes, np.ones(len(axes), dtype=bool), None
+
+
+def read_axis_block(
+    cols: Columns,
+    axes: Sequence[str],
+    revolute: NDArray[np.bool_],
+    units: Mapping[str, str],
+    model: RobotModel | None,
+    extra: Sequence[str] = (),
+    extra_whats: Sequence[str] = (),
+    extra_missing: Sequence[bool] = (),
+    allow_out_of_limits: bool = False,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The axis values (SI, checked for units and limits) and the ``extra`` canonical
+    columns in file units, parsed in one pass."""
+    table = cols.table
+    values = cols.values(
+        [*axes, *extra],
+        ["axis value"] * len(axes) + list(extra_whats),
+        [False] * len(axes) + list(extra_missing),
+    )
+    raw_q = values[:, : len(axes)]
+    labels = [cols.labels[a] for a in axes]
+    if revolute.any() and model is not None:  # a plain list of axis names is not checked
+        unit = units["angle_unit"]
+        lim = model.limits[revolute]
+        check_angle_units(
+            table.file,
+            raw_q[:, revolute],
+            table.lines,
+            [lb for lb, r in zip(labels, revolute, strict=True) if r],
+            unit,
+            table.header_line,
+            lim,
+        )
+    q = np.empty_like(raw_q)
+    if revolute.any():
+        q[:, revolute] = to_si(raw_q[:, revolute], units["angle_unit"])
+    if (~revolute).any():
+        q[:, ~revolute] = to_si(raw_q[:, ~revolute], units["length_unit"])
+    if model is not None and not allow_out_of_limits:
+        check_limits(table.file, q, table.lines, labels, model.limits, revolute, model.name)
+    return q, values[:, len(axes) :]
 
 
 def read_measurements(
     path: str | os.PathLike[str],
     robot: RobotModel | Sequence[str],
-    wire_names: Sequence[str] | None = None,
+    wire_names: Sequence[str] | Any | None = None,
     *,
     sep: str | None = None,
     decimal: str = ".",
@@ -326,133 +284,143 @@ def read_measurements(
     point_column: str = "point",
     ignore_columns: Sequence[str] = (),
     require_measurements: bool = True,
+    allow_out_of_limits: bool = False,
+    repeat_tolerance: tuple[float, float] | None = DEFAULT_REPEAT_TOLERANCE,
 ) -> Dataset:
     """Read a measurement CSV file into a :class:`Dataset` (SI units).
 
     Parameters
     ----------
     path : path-like
-        The CSV file (module docstring: format).
+        The CSV file (module docstring: format, units, line numbers).
     robot : RobotModel or sequence of str
-        Gives the axis column names (and which axes are prismatic); a plain list of names
-        means revolute axes only.
-    wire_names : sequence of str, optional
-        The rig's wires; columns of these names are readings [length unit]. Without it only
-        ``x, y, z`` measurements are read.
+        Gives the axis column names, which axes are prismatic, the axis limits and the
+        forward kinematics for the plausibility checks; a plain list of names means revolute
+        axes only, unchecked.
+    wire_names : sequence of str, or WireRig, optional
+        The rig's wires; columns of these names are readings [length unit]. With a
+        ``WireRig`` the readings are also checked against its sensor range and against the
+        readings of the nominal robot and rig. Without it only ``x, y, z`` are read.
     sep : str, optional
         Cell separator; default: detected from the header (``,``, ``;`` or tab).
     decimal : {'.', ','}
         Decimal mark; ``','`` needs ``;`` (or tab) separators.
     length_unit, angle_unit : str, optional
-        Units of the file (``mm``/``m``, ``deg``/``rad``). Default: as declared in the file's
-        comment lines, else ``mm`` and ``deg``. Contradicting the file is an error.
+        Units of the file (``mm``/``m``, ``deg``/``rad``) where it declares none.
     columns : mapping, optional
-        ``{canonical name: name in the file}``, e.g. ``{"q1": "shoulder_pan_joint"}``.
+        ``{canonical name: column or expression}``, e.g. ``{"x": "x_t - x_dif"}``.
     split_column, point_column : str
         Canonical names of the optional split and point-id columns.
     ignore_columns : sequence of str
-        Columns of the file to skip (any other unknown column is an error).
+        Columns not to list as ignored (every column wirecal does not read is ignored).
     require_measurements : bool
         With ``False`` a file of axis values only (poses to run, targets) is accepted.
+    allow_out_of_limits : bool
+        Accept axis values outside the robot's axis limits.
+    repeat_tolerance : (float, float) or None
+        Largest axis difference [rad, m] between rows of one point id; None: no check.
 
     Raises
     ------
     FileFormatError
-        One line naming the file, the row (line number) and the column.
+        One line naming the file, the line and the column.
     """
-    _check_sep(sep, decimal)
-    p = Path(path)
-    file = str(p)
-    if isinstance(robot, RobotModel):
-        axes, revolute = robot.axis_names, robot.revolute_axes
-    elif isinstance(robot, str):
-        raise DataError(f"robot: expected a RobotModel or a list of axis names, got {robot!r}")
-    else:
-        axes = tuple(str(a) for a in robot)
-        revolute = np.ones(len(axes), dtype=bool)
+    check_sep(sep, decimal)
+    axes, revolute, model = _robot_axes(robot)
+    rig = None
+    if wire_names is not None and hasattr(wire_names, "reading_range"):
+        rig, wire_names = wire_names, wire_names.wire_names
     wires = tuple(wire_names) if wire_names is not None else ()
-    canonical = (*axes, *POINT_NAMES, *wires, point_column, split_column)
+    canonical = (*axes, *POINT_NAMES, *wires, point_column, split_column, VALIDATION)
     mapping = dict(columns or {})
-    for key in mapping:
-        if key not in canonical:
-            raise DataError(
-                f"columns: {key!r} is not a column wirecal reads; expected one of "
-                f"{', '.join(canonical)}"
-            )
-    _check_mapping_values(mapping, "columns")
-    table, declared = _read_table(p, sep, decimal)
-    lf = length_factor(
-        _unit(length_unit, declared, "length_unit", "mm", file), f"{file}: length_unit"
-    )
-    af = angle_factor(_unit(angle_unit, declared, "angle_unit", "deg", file), f"{file}: angle_unit")
+    table = Table(path, sep, decimal)
+    cols = resolve_columns(table, mapping, canonical)
+    file = table.file
 
-    def name(c: str) -> str:
-        return mapping.get(c, c)
-
-    def label(c: str) -> str:
-        return f"{name(c)!r} (for {c!r})" if name(c) != c else repr(c)
-
-    for c, target in mapping.items():
-        if target not in table.index and c not in axes:
-            raise table.error(f"column {target!r} (mapped to {c!r}) is not in the file")
     for a in axes:
-        if name(a) not in table.index:
+        if not cols.has(a):
             raise table.error(
-                f"missing axis column {label(a)}; robot axes: {', '.join(axes)}; "
-                f"file columns: {', '.join(table.header)}"
+                f"missing axis column {a!r}{_close(a, table.header)}; robot axes: "
+                f"{', '.join(axes)}; file columns: {', '.join(table.header)}"
             )
-    used = {name(c) for c in canonical if name(c) in table.index} | set(ignore_columns)
-    for col in table.header:
-        if col not in used:
-            hint = f"a wire of the rig ({', '.join(wires)})" if wires else "a wire (no rig given)"
-            raise table.error(
-                f"column {col!r} is not an axis ({', '.join(axes)}), x/y/z, "
-                f"{point_column}, {split_column} or {hint}"
-            )
-
-    present = [c for c in POINT_NAMES if name(c) in table.index]
+    present = [c for c in POINT_NAMES if cols.has(c)]
     if present and len(present) != 3:
         missing = [c for c in POINT_NAMES if c not in present]
         raise table.error(f"points need all of x, y, z; missing {', '.join(missing)}")
-    # one pass over the file for the axes and the points
-    values = table.block(
-        [name(c) for c in (*axes, *present)],
-        ["axis value"] * len(axes) + ["point coordinate"] * len(present),
-    )
-    q = values[:, : len(axes)] * np.where(revolute, af, lf)
-    points = values[:, len(axes) :] * lf if present else None
-    readings = None
-    present = [k for k, w in enumerate(wires) if name(w) in table.index]
-    if present:
-        readings = np.full((len(table.rows), len(wires)), np.nan)
-        readings[:, present] = lf * table.block(
-            [name(wires[k]) for k in present], "wire reading", allow_missing=True
+    have_wires = [w for w in wires if cols.has(w)]
+    if have_wires and len(have_wires) != len(wires):
+        w = next(w for w in wires if not cols.has(w))
+        raise table.error(
+            f"missing wire column {w!r}{_close(w, cols.ignored())}; rig wires: {', '.join(wires)}"
         )
-    if points is None and readings is None and require_measurements:
+    if not present and not have_wires and require_measurements:
         expected = f"x, y, z or wire columns ({', '.join(wires)})" if wires else "x, y, z"
-        raise table.error(f"no measurement columns; expected {expected}")
+        hint = ""
+        if wires:
+            hint = "".join(_close(w, cols.ignored()) for w in wires[:1])
+        raise table.error(f"no measurement columns; expected {expected}{hint}")
 
-    point_ids = None
-    if name(point_column) in table.index:
-        point_ids = table.integers(name(point_column))
-        if point_ids is None:
-            point_ids = table.strings(name(point_column))
-            empty = point_ids == ""
-            if np.any(empty):
-                k = int(np.argmax(empty))
-                raise table.error("empty point id", k, name(point_column))
-    split = None
-    if name(split_column) in table.index:
-        raw = table.strings(name(split_column))
-        split = np.char.lower(raw)
-        bad = ~np.isin(split, SPLITS)
-        if np.any(bad):
-            k = int(np.argmax(bad))
-            raise table.error(
-                f"expected 'calibration', 'validation' or empty, got {str(raw[k])!r}",
-                k,
-                name(split_column),
-            )
+    needs = {
+        "angle_unit": [a for a, r in zip(axes, revolute, strict=True) if r],
+        "length_unit": [a for a, r in zip(axes, revolute, strict=True) if not r]
+        + present
+        + have_wires,
+    }
+    units = resolve_units(table, length_unit, angle_unit, needs)
+    q, rest = read_axis_block(
+        cols,
+        axes,
+        revolute,
+        units,
+        model,
+        [*present, *have_wires],
+        ["point coordinate"] * len(present) + ["wire reading"] * len(have_wires),
+        [False] * len(present) + [True] * len(have_wires),
+        allow_out_of_limits,
+    )
+    lunit = units.get("length_unit", "mm")
+    points = to_si(rest[:, : len(present)], lunit) if present else None
+    readings = to_si(rest[:, len(present) :], lunit) if have_wires else None
+    del rest
+
+    if model is not None and points is not None:
+        from wirecal.kinematics import tcp_positions
+
+        check_point_scale(
+            file,
+            points,
+            lambda rows: tcp_positions(model, q[rows]),
+            table.header_line,
+            ", ".join(cols.labels[c] for c in POINT_NAMES),
+            lunit,
+        )
+    if readings is not None:
+        wlabels = [cols.labels[w] for w in wires]
+        predicted = nominal_readings(model, rig, q) if model is not None and rig else None
+        check_readings(
+            file,
+            readings,
+            table.lines,
+            wlabels,
+            lunit,
+            table.header_line,
+            rig.reading_range if rig is not None else None,
+            predicted,
+            rig.name if rig is not None else "",
+        )
+
+    point_ids = _point_ids(cols, point_column)
+    split = _split(cols, split_column)
+    if point_ids is not None and repeat_tolerance is not None:
+        check_repeats(
+            file,
+            q,
+            point_ids,
+            table.lines,
+            [cols.labels[a] for a in axes],
+            revolute,
+            repeat_tolerance,
+        )
     return Dataset(
         q=q,
         points=points,
@@ -460,18 +428,56 @@ def read_measurements(
         wire_names=wires if readings is not None else (),
         point_ids=point_ids,
         split=split,
-        rows=table.rows,
+        rows=table.lines,
         file=file,
         axis_names=axes,
+        ignored_columns=cols.ignored(ignore_columns),
     )
 
 
-def _check_sep(sep: str | None, decimal: str) -> None:
-    if decimal not in (".", ","):
-        raise DataError(f"decimal: expected '.' or ',', got {decimal!r}")
-    if sep is None:
-        return
-    if len(sep) != 1 or sep in '"#\r\n .0123456789' or (sep == "," and decimal == ","):
+def _point_ids(cols: Columns, point_column: str) -> NDArray | None:
+    if not cols.has(point_column):
+        return None
+    table, e = cols.table, cols.exprs[point_column]
+    if not e.is_column:
+        v = cols.values([point_column], ["point id"], [False])[:, 0]
+        return v.astype(np.int64) if np.all(v == np.round(v)) else v
+    ids = table.strings(e.columns[0])
+    try:
+        return ids.astype(np.int64)
+    except (ValueError, OverflowError):
+        pass
+    empty = ids == ""
+    if np.any(empty):
+        raise table.error("empty point id", int(np.argmax(empty)), e.columns[0])
+    return ids
+
+
+def _split(cols: Columns, split_column: str) -> NDArray | None:
+    table = cols.table
+    if cols.has(VALIDATION):
+        if cols.has(split_column):
+            raise table.error(
+                f"give either a {split_column!r} column or a 'validation' expression, not both"
+            )
+        v = cols.values([VALIDATION], ["validation mark"], [False])[:, 0]
+        return np.where(v != 0, "validation", "calibration")
+    if not cols.has(split_column):
+        return None
+    e = cols.exprs[split_column]
+    if not e.is_column:
         raise DataError(
-            f"sep: expected one character such as ',' or ';' (';' with decimal commas), got {sep!r}"
+            f"columns: {split_column!r} must name a column; use 'validation=<expression>' to "
+            "mark validation rows by an expression"
         )
+    raw = table.strings(e.columns[0])
+    split = np.char.lower(raw)
+    bad = ~np.isin(split, SPLITS)
+    if np.any(bad):
+        k = int(np.argmax(bad))
+        raise table.error(
+            f"expected 'calibration', 'validation' or empty, got {str(raw[k])!r}",
+            k,
+            e.columns[0],
+        )
+    return split

@@ -136,7 +136,7 @@ def test_averaged_rejects_a_point_marked_both_ways():
     )
     with pytest.raises(
         DataError,
-        match=r"m\.csv: row 9: point 'p' is marked 'validation' but its row 4 is marked 'cal",
+        match=r"m\.csv: line 9: point 'p' is marked 'validation' but its line 4 is marked 'cal",
     ):
         d.averaged()
 

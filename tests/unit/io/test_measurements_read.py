@@ -33,9 +33,11 @@ def read_measurements(path, *args, **kwargs):
 
 def test_a_file_without_declared_units_is_refused_unless_the_caller_gives_them(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\n")
-    with pytest.raises(FileFormatError, match=err(path, "length_unit not declared")):
+    both = r"line 1: units not declared: length_unit \(for x, y, z\) and angle_unit \(for q1, q2\)"
+    with pytest.raises(FileFormatError, match=err(path, both)):
         _read_measurements(path, AXES)
-    with pytest.raises(FileFormatError, match=err(path, "angle_unit not declared")):
+    only_angle = r"line 1: units not declared: angle_unit "
+    with pytest.raises(FileFormatError, match=err(path, only_angle)):
         _read_measurements(path, AXES, length_unit="mm")
     d = _read_measurements(path, AXES, length_unit="m", angle_unit="rad")
     np.testing.assert_allclose(d.points, [[3.0, 4.0, 5.0]], atol=0)  # [m]
@@ -67,10 +69,10 @@ def test_points_file_is_converted_from_mm_and_degrees_to_si(tmp_path):
 
 
 def test_wire_readings_keep_rig_order_and_empty_cells_are_nan(tmp_path):
-    path = write(tmp_path, "q1,q2,w2,w1\n1,2,1500,\n3,4,,2000.25\n")
+    path = write(tmp_path, "q1,q2,w2,w3,w1\n1,2,1500,,\n3,4,,,2000.25\n")
     d = read_measurements(path, AXES, ["w1", "w2", "w3"])
     assert d.wire_names == ("w1", "w2", "w3")
-    # w3 has no column at all: never measured
+    # w3 has an empty column: never measured
     expected = np.array([[np.nan, 1.5, np.nan], [2.00025, np.nan, np.nan]])
     np.testing.assert_allclose(d.readings, expected, atol=1e-15)
     assert d.points is None
@@ -211,14 +213,14 @@ def test_empty_file_is_reported(tmp_path):
 
 def test_header_without_rows_is_reported(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 1 \(header\): no data rows")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 1 \(header\): no data rows")):
         read_measurements(path, AXES)
 
 
 def test_missing_axis_column_is_named(tmp_path):
     path = write(tmp_path, "q1,x,y,z\n1,2,3,4\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"row 1 \(header\): missing axis column 'q2'")
+        FileFormatError, match=err(path, r"line 1 \(header\): missing axis column 'q2'")
     ):
         read_measurements(path, AXES)
 
@@ -227,7 +229,7 @@ def test_missing_mapped_axis_column_names_both_names(tmp_path):
     path = write(tmp_path, "q1,x,y,z\n1,2,3,4\n")
     with pytest.raises(
         FileFormatError,
-        match=err(path, r"row 1 \(header\): missing axis column 'elbow' \(for 'q2'\)"),
+        match=err(path, r"line 1 \(header\): column 'elbow' \(mapped to 'q2'\) is not in the file"),
     ):
         read_measurements(path, AXES, columns={"q2": "elbow"})
 
@@ -236,21 +238,21 @@ def test_non_numeric_axis_cell_names_row_and_column(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\n1,abc,3,4,5\n")
     with pytest.raises(
         FileFormatError,
-        match=err(path, r"row 3, column 'q2': expected a number \(axis value\), got 'abc'"),
+        match=err(path, r"line 3, column 'q2': expected a number \(axis value\), got 'abc'"),
     ):
         read_measurements(path, AXES)
 
 
 def test_empty_axis_cell_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\n1,,3,4,5\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 3, column 'q2': .*empty cell")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 3, column 'q2': .*empty cell")):
         read_measurements(path, AXES)
 
 
 def test_nan_in_an_axis_column_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\nnan,2,3,4,5\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"row 3, column 'q1': expected a number \(NaN")
+        FileFormatError, match=err(path, r"line 3, column 'q1': expected a number \(NaN")
     ):
         read_measurements(path, AXES)
 
@@ -258,60 +260,59 @@ def test_nan_in_an_axis_column_is_an_error(tmp_path):
 def test_infinite_wire_reading_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,w1\n1,2,inf\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"row 2, column 'w1': expected a finite number")
+        FileFormatError, match=err(path, r"line 2, column 'w1': expected a finite number")
     ):
         read_measurements(path, AXES, ["w1"])
 
 
 def test_non_numeric_wire_reading_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,w1\n1,2,12mm\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 2, column 'w1': .*got '12mm'")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 2, column 'w1': .*got '12mm'")):
         read_measurements(path, AXES, ["w1"])
 
 
 def test_empty_point_coordinate_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 2, column 'z': .*empty cell")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 2, column 'z': .*empty cell")):
         read_measurements(path, AXES)
 
 
 def test_bad_cell_in_a_quoted_file_is_named(tmp_path):
     path = write(tmp_path, 'q1,q2,x,y,z,point\n1,2,3,4,5,"a"\n1,2,3,"x4",5,"b"\n')
-    with pytest.raises(FileFormatError, match=err(path, r"row 3, column 'y': .*got 'x4'")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 3, column 'y': .*got 'x4'")):
         read_measurements(path, AXES)
 
 
-def test_wire_column_not_in_the_rig_is_an_error(tmp_path):
-    path = write(tmp_path, "q1,q2,w1,w9\n1,2,3,4\n")
+def test_a_misspelled_wire_column_is_an_error_naming_the_close_match(tmp_path):
+    # issue 13.5: a misspelled or missing wire column is an error, not an extra column
+    path = write(tmp_path, "q1,q2,w1,W2\n1,2,3,4\n")
     with pytest.raises(
         FileFormatError,
-        match=err(
-            path, r"row 1 \(header\): column 'w9' is not an axis .*wire of the rig \(w1, w2\)"
-        ),
+        match=err(path, r"line 1 \(header\): missing wire column 'w2' \(is 'W2' meant\?\); rig"),
     ):
         read_measurements(path, AXES, ["w1", "w2"])
 
 
-def test_unknown_column_without_a_rig_is_an_error(tmp_path):
-    path = write(tmp_path, "q1,q2,x,y,z,temp\n1,2,3,4,5,20\n")
-    with pytest.raises(
-        FileFormatError, match=err(path, r"row 1 \(header\): column 'temp' is not an axis")
-    ):
-        read_measurements(path, AXES)
+def test_unknown_columns_are_ignored_and_listed(tmp_path):
+    # issue 13.1: real files carry more columns than wirecal reads
+    path = write(tmp_path, "q1,step,q2,x,y,z,temp\n1,0,2,3,4,5,20\n")
+    d = read_measurements(path, AXES)
+    assert d.ignored_columns == ("step", "temp")
+    np.testing.assert_allclose(d.points, [[0.003, 0.004, 0.005]], atol=1e-15)
 
 
 def test_file_with_neither_points_nor_readings_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,point\n1,2,3\n")
     with pytest.raises(
         FileFormatError,
-        match=err(path, r"row 1 \(header\): no measurement columns; expected x, y, z or wire"),
+        match=err(path, r"line 1 \(header\): no measurement columns; expected x, y, z or wire"),
     ):
         read_measurements(path, AXES, ["w1"])
 
 
 def test_incomplete_point_columns_are_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y\n1,2,3,4\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 1 \(header\): .*missing z")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 1 \(header\): .*missing z")):
         read_measurements(path, AXES)
 
 
@@ -321,7 +322,7 @@ def test_unknown_split_value_is_an_error(tmp_path):
         FileFormatError,
         match=err(
             path,
-            r"row 3, column 'split': expected 'calibration', 'validation' or empty, got 'test'",
+            r"line 3, column 'split': expected 'calibration', 'validation' or empty, got 'test'",
         ),
     ):
         read_measurements(path, AXES)
@@ -329,34 +330,35 @@ def test_unknown_split_value_is_an_error(tmp_path):
 
 def test_empty_point_id_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z,point\n1,2,3,4,5,a\n1,2,3,4,5,\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 3, column 'point': empty point id")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 3, column 'point': empty point id")):
         read_measurements(path, AXES)
 
 
 def test_row_with_too_few_cells_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\n1,2,3,4\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 3: expected 5 cells .* got 4")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 3: expected 5 cells .* got 4")):
         read_measurements(path, AXES)
 
 
 def test_duplicate_column_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z,q1\n1,2,3,4,5,6\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"row 1 \(header\): column 'q1' appears twice")
+        FileFormatError, match=err(path, r"line 1 \(header\): column 'q1' appears twice")
     ):
         read_measurements(path, AXES)
 
 
 def test_unnamed_column_is_an_error(tmp_path):
     path = write(tmp_path, "q1,q2,,x,y,z\n1,2,0,3,4,5\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 1 \(header\): column 3 has no name")):
+    no_name = r"line 1 \(header\): column 3 has no name"
+    with pytest.raises(FileFormatError, match=err(path, no_name)):
         read_measurements(path, AXES)
 
 
 def test_decimal_commas_with_comma_separators_are_rejected(tmp_path):
     path = write(tmp_path, "q1,q2,x,y,z\n1,2,3,4,5\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"row 1 \(header\): decimal commas need ';'")
+        FileFormatError, match=err(path, r"line 1 \(header\): decimal commas need ';'")
     ):
         read_measurements(path, AXES, decimal=",")
 
@@ -365,21 +367,21 @@ def test_decimal_point_in_a_decimal_comma_file_is_an_error(tmp_path):
     path = write(tmp_path, "q1;q2;x;y;z\n1,5;2;3;4;5\n1;2.5;3;4;5\n")
     with pytest.raises(
         FileFormatError,
-        match=err(path, r"row 3, column 'q2': expected a number with a decimal comma"),
+        match=err(path, r"line 3, column 'q2': expected a number with a decimal comma"),
     ):
         read_measurements(path, AXES, decimal=",")
 
 
 def test_non_numeric_cell_in_a_decimal_comma_file_is_shown_as_written(tmp_path):
     path = write(tmp_path, "q1;q2;x;y;z\n1,5;2;3;4;5,x\n")
-    with pytest.raises(FileFormatError, match=err(path, r"row 2, column 'z': .*got '5,x'")):
+    with pytest.raises(FileFormatError, match=err(path, r"line 2, column 'z': .*got '5,x'")):
         read_measurements(path, AXES, decimal=",")
 
 
 def test_unit_argument_contradicting_the_file_is_an_error(tmp_path):
     path = write(tmp_path, "# angle_unit: rad\nq1,q2,x,y,z\n1,2,3,4,5\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"row 1: the file declares angle_unit 'rad'")
+        FileFormatError, match=err(path, r"line 1: the file declares angle_unit 'rad'")
     ):
         read_measurements(path, AXES, angle_unit="deg")
 
@@ -387,7 +389,7 @@ def test_unit_argument_contradicting_the_file_is_an_error(tmp_path):
 def test_unknown_declared_unit_is_an_error(tmp_path):
     path = write(tmp_path, "# length_unit: inch\nq1,q2,x,y,z\n1,2,3,4,5\n")
     with pytest.raises(
-        FileFormatError, match=err(path, r"length_unit: expected 'mm' or 'm', got 'inch'")
+        FileFormatError, match=err(path, r"line 1: length_unit: expected 'mm' or 'm', got 'inch'")
     ):
         read_measurements(path, AXES)
 
@@ -397,7 +399,7 @@ def test_mapped_column_absent_from_the_file_is_an_error(tmp_path):
     with pytest.raises(
         FileFormatError,
         match=err(
-            path, r"row 1 \(header\): column 'pose' \(mapped to 'point'\) is not in the file"
+            path, r"line 1 \(header\): column 'pose' \(mapped to 'point'\) is not in the file"
         ),
     ):
         read_measurements(path, AXES, columns={"point": "pose"})

@@ -150,7 +150,8 @@ def datasets(draw: st.DrawFn) -> Dataset:
 def test_write_then_read_gives_the_dataset_back(tmp_path_factory, d, units):
     path = tmp_path_factory.mktemp("rt") / "m.csv"
     write_measurements(path, d, length_unit=units[0], angle_unit=units[1])
-    back = read_measurements(path, d.axis_names, d.wire_names or None)
+    # random ids repeat with other axis values: no repeated-pose check on this synthetic data
+    back = read_measurements(path, d.axis_names, d.wire_names or None, repeat_tolerance=None)
     # unit conversion m -> mm -> m and rad -> deg -> rad costs at most a few ulp
     np.testing.assert_allclose(back.q, d.q, rtol=1e-14, atol=1e-300)
     if d.points is None:

@@ -1,0 +1,259 @@
+"""The cells of a CSV file, with the file line of every data row: the one low-level reader
+behind every CSV wirecal reads (measurements, axis lists, targets).
+
+A file is: leading blank or ``#`` comment lines (which may declare ``length_unit: mm|m`` and
+``angle_unit: deg|rad``), one header row, then data rows; blank rows and ``#`` rows among
+the data are skipped. Line numbers in messages are 1-based and count every line of the file
+(comments and the header included), as an editor shows them: ``line 5``.
+
+Plain files (no quote characters) are parsed by numpy's C parser in one pass over the
+numeric columns; quoted files, decimal commas, and the search for the cell at fault when
+the fast pass fails go through Python, column by column.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import re
+from collections.abc import Sequence
+from itertools import compress
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import DataError, FileFormatError
+
+UNIT_KEYS = ("length_unit", "angle_unit")
+_UNIT_RE = re.compile(r"\b(length_unit|angle_unit)\s*[:=]\s*([A-Za-z]*)")
+
+
+def declared_units(comment_lines: Sequence[tuple[int, str]], file: str) -> dict[str, tuple]:
+    """``{key: (value, line)}`` of the unit declarations in comment lines ``(line, text)``;
+    a key declared twice with different values is an error naming both lines."""
+    found: dict[str, tuple[str, int]] = {}
+    for line, text in comment_lines:
+        for key, value in _UNIT_RE.findall(text):
+            if not value:
+                raise FileFormatError(f"{file}: line {line}: {key} declared without a value")
+            if key in found and found[key][0] != value:
+                raise FileFormatError(
+                    f"{file}: line {line}: declares {key} {value!r}, but line {found[key][1]} "
+                    f"declares {found[key][0]!r}"
+                )
+            found.setdefault(key, (value, line))
+    return found
+
+
+def _read_text(path: Path) -> str:
+    file = str(path)
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise FileFormatError(f"{file}: file not found") from None
+    except IsADirectoryError:
+        raise FileFormatError(f"{file}: is a folder, not a CSV file") from None
+    except UnicodeDecodeError as exc:
+        raise FileFormatError(
+            f"{file}: not a UTF-8 text file (byte {exc.start + 1} cannot be decoded)"
+        ) from None
+    except OSError as exc:
+        raise FileFormatError(f"{file}: cannot read ({exc.strerror})") from None
+
+
+def _detect_sep(header_line: str) -> str:
+    counts = {s: header_line.count(s) for s in (";", ",", "\t")}
+    return max(counts, key=counts.__getitem__) if any(counts.values()) else ","
+
+
+def check_sep(sep: str | None, decimal: str) -> None:
+    if decimal not in (".", ","):
+        raise DataError(f"decimal: expected '.' or ',', got {decimal!r}")
+    if sep is None:
+        return
+    if len(sep) != 1 or sep in '"#\r\n .0123456789' or (sep == "," and decimal == ","):
+        raise DataError(
+            f"sep: expected one character such as ',' or ';' (';' with decimal commas), got {sep!r}"
+        )
+
+
+def read_header(path: str | os.PathLike[str], sep: str | None = None) -> list[str]:
+    """The column names of a CSV file (its first line that is not blank or a comment)."""
+    p = Path(path)
+    try:
+        with p.open(encoding="utf-8-sig", newline="") as fh:
+            for line in fh:
+                if line.strip() and not line.lstrip().startswith("#"):
+                    delim = sep or _detect_sep(line)
+                    return [c.strip() for c in next(csv.reader([line], delimiter=delim))]
+    except (FileNotFoundError, IsADirectoryError):
+        raise FileFormatError(f"{p}: file not found") from None
+    except UnicodeDecodeError:
+        raise FileFormatError(f"{p}: not a UTF-8 text file") from None
+    raise FileFormatError(f"{p}: empty file; expected a header row")
+
+
+class Table:
+    """The data rows of a CSV file; ``lines[k]`` is the file line of data row ``k``."""
+
+    def __init__(self, path: str | os.PathLike[str], sep: str | None, decimal: str) -> None:
+        check_sep(sep, decimal)
+        p = Path(path)
+        self.file = file = str(p)
+        self.decimal = decimal
+        text = _read_text(p)
+        lines = text.split("\n")
+        if lines and lines[-1] == "":
+            lines.pop()
+        if "\r" in text:
+            lines = [s.rstrip("\r") for s in lines]
+        start = 0
+        comments = []
+        while start < len(lines) and (
+            not lines[start].strip() or lines[start].lstrip().startswith("#")
+        ):
+            comments.append((start + 1, lines[start]))
+            start += 1
+        self.declared = declared_units(comments, file)
+        if start == len(lines):
+            raise FileFormatError(f"{file}: empty file; expected a header row")
+        self.header_line = start + 1
+        header_text = lines[start]
+        if sep is None:
+            sep = _detect_sep(header_text)
+            if decimal == "," and sep == ",":
+                raise self.error(
+                    "decimal commas need ';' as the separator, but the header is separated by ','"
+                )
+        self.sep = sep
+        self.header = [h.strip() for h in next(csv.reader([header_text], delimiter=sep))]
+        body = lines[start + 1 :]
+        blank = sep + " \t"
+        keep = [bool(t) and t[0] != "#" for t in (s.strip(blank) for s in body)]
+        self.lines: NDArray[np.int64] = (np.flatnonzero(keep) + start + 2).astype(np.int64)
+        plain = list(compress(body, keep)) if not all(keep) else body
+        del lines, body, keep
+        self.index = {name: k for k, name in enumerate(self.header)}
+        for k, name in enumerate(self.header):
+            if not name:
+                raise self.error(f"column {k + 1} has no name")
+            if self.index[name] != k:
+                j = self.header.index(name)
+                raise self.error(f"column {name!r} appears twice (columns {j + 1} and {k + 1})")
+        if not plain:
+            raise self.error("no data rows after the header")
+        self._records: list[list[str]] | None = None
+        self._plain: list[str] | None = plain
+        if '"' in text.split("\n", start + 1)[-1]:
+            # quoted cells may hold separators: the csv module splits, one line per record
+            self._records = list(csv.reader(plain, delimiter=sep))
+            self._plain = None
+            lengths = np.fromiter(map(len, self._records), np.int64, len(self._records))
+        else:
+            lengths = np.fromiter((s.count(sep) + 1 for s in plain), np.int64, len(plain))
+        bad = np.flatnonzero(lengths != len(self.header))
+        if bad.size:
+            k = int(bad[0])
+            raise self.error(
+                f"expected {len(self.header)} cells as in the header (separator {sep!r}), "
+                f"got {lengths[k]}",
+                k,
+            )
+        self._columns: dict[int, tuple[str, ...]] = {}
+
+    @property
+    def n_rows(self) -> int:
+        return len(self.lines)
+
+    def error(
+        self, message: str, k: int | None = None, column: str | None = None
+    ) -> FileFormatError:
+        where = f"line {self.header_line} (header)" if k is None else f"line {self.lines[k]}"
+        col = f", column {column!r}" if column is not None else ""
+        return FileFormatError(f"{self.file}: {where}{col}: {message}")
+
+    # -- cells ----------------------------------------------------------------------------
+    def cells(self, name: str) -> tuple[str, ...]:
+        """The raw cells of one column (stripped)."""
+        j = self.index[name]
+        if j not in self._columns:
+            if self._records is not None:
+                col = [r[j] for r in self._records]
+            else:
+                sep = self.sep
+                col = [s.split(sep)[j] for s in self._plain or ()]
+            self._columns[j] = tuple(c.strip() for c in col)
+        return self._columns[j]
+
+    def strings(self, name: str) -> NDArray[np.str_]:
+        return np.asarray(self.cells(name), dtype=str)
+
+    def floats(
+        self, names: Sequence[str], whats: Sequence[str], missing: Sequence[bool]
+    ) -> NDArray[np.float64]:
+        """Numeric columns, shape (n_rows, len(names)); an empty cell is NaN where
+        ``missing`` is true for its column, else an error; infinities are errors."""
+        if not names:
+            return np.empty((self.n_rows, 0))
+        values = self._fast(names, any(missing))
+        miss = np.asarray(missing, dtype=bool)
+        if values is not None:
+            bad = np.isinf(values) | (np.isnan(values) & ~miss)
+            if not np.any(bad):
+                return values
+        # the slow path names the first cell at fault (in column order)
+        return np.stack(
+            [self._numbers(n, w, m) for n, w, m in zip(names, whats, missing, strict=True)],
+            axis=1,
+        )
+
+    def _fast(self, names: Sequence[str], fill: bool) -> NDArray[np.float64] | None:
+        lines = self._plain
+        if lines is None or self.decimal != ".":
+            return None
+        if fill:  # empty cells -> nan
+            sep = self.sep
+            text = "\n" + "\n".join(lines) + "\n"
+            if sep + sep in text or "\n" + sep in text or sep + "\n" in text:
+                text = text.replace("\n" + sep, "\nnan" + sep).replace(sep + "\n", sep + "nan\n")
+                pair = sep + sep
+                text = text.replace(pair, sep + "nan" + sep).replace(pair, sep + "nan" + sep)
+                lines = text[1:-1].split("\n")
+            del text
+        try:
+            return np.loadtxt(
+                lines,
+                delimiter=self.sep,
+                usecols=[self.index[n] for n in names],
+                ndmin=2,
+                comments=None,
+                dtype=float,
+                quotechar=None,
+            )
+        except ValueError:
+            return None
+
+    def _numbers(self, name: str, what: str, missing: bool) -> NDArray[np.float64]:
+        cells = self.cells(name)
+        if self.decimal == ",":
+            for k, c in enumerate(cells):
+                if "." in c:
+                    raise self.error(
+                        f"expected a number with a decimal comma ({what}), got {c!r}", k, name
+                    )
+            cells = tuple(c.replace(",", ".") for c in cells)
+        values = np.empty(len(cells))
+        for k, c in enumerate(cells):
+            try:
+                values[k] = float(c) if c or not missing else math.nan
+            except ValueError:
+                shown = c.replace(".", ",") if self.decimal == "," else c
+                got = repr(shown) if shown else "an empty cell"
+                raise self.error(f"expected a number ({what}), got {got}", k, name) from None
+            v = values[k]
+            if math.isinf(v) or (v != v and not missing):
+                need = "a finite number" if missing else "a number (NaN is not allowed)"
+                raise self.error(f"expected {need} ({what}), got {c!r}", k, name)
+        return values
