@@ -12,54 +12,25 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from wirecal._errors import DataError, FileFormatError, ModelError
+from wirecal._errors import DataError, ModelError
 from wirecal.cli._app import app
 from wirecal.cli._common import (
     ANGLE_HELP,
     COLUMNS_HELP,
     DECIMAL_HELP,
     LENGTH_HELP,
+    LIMITS_HELP,
     SEP_HELP,
     check_decimal,
     column_mapping,
     console,
     fmt,
     out_path,
+    print_ignored,
     table,
 )
 
 POINT_MODELS = ("position", "distance", "distance-all")
-_UNIT_RE = re.compile(r"\b(length_unit|angle_unit)\s*[:=]")
-
-
-def _declared_units(path: Path) -> set[str]:
-    """Unit keys declared in the leading comment lines of a CSV (DESIGN.md §3: a file
-    declares its units; the CLI accepts the declaration or a flag, never a silent default)."""
-    found: set[str] = set()
-    try:
-        with path.open(encoding="utf-8-sig") as fh:
-            for line in fh:
-                if line.strip() and not line.lstrip().startswith("#"):
-                    break
-                found.update(_UNIT_RE.findall(line))
-    except (FileNotFoundError, IsADirectoryError):
-        raise FileFormatError(f"{path}: file not found") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a UTF-8 text file") from None
-    return found
-
-
-def _check_units(path: Path, length_unit: str | None, angle_unit: str | None) -> None:
-    declared = _declared_units(path)
-    for key, flag, value in (
-        ("length_unit", "--length-unit", length_unit),
-        ("angle_unit", "--angle-unit", angle_unit),
-    ):
-        if key not in declared and value is None:
-            raise FileFormatError(
-                f"{path}: row 1: units not declared: expected a comment line such as "
-                f"'# length_unit: mm, angle_unit: deg' before the header, or {flag}"
-            )
 
 
 def _patterns(values: list[str] | None) -> list[str] | None:
@@ -116,6 +87,7 @@ def calibrate(
     angle_unit: str | None = typer.Option(None, "--angle-unit", help=ANGLE_HELP),
     length_unit: str | None = typer.Option(None, "--length-unit", help=LENGTH_HELP),
     columns: str | None = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    allow_out_of_limits: bool = typer.Option(False, "--allow-out-of-limits", help=LIMITS_HELP),
     output: Path | None = typer.Option(None, "-o", "--output", help="calibrated robot YAML"),
     json_out: Path | None = typer.Option(None, "--json", help="result JSON"),
 ) -> None:
@@ -148,18 +120,19 @@ def calibrate(
     nominal = load_robot(robot)
     the_rig = load_rig(rig) if rig else None
     decimal = check_decimal(decimal)
-    _check_units(data, length_unit, angle_unit)
     ds = read_measurements(
         data,
         nominal,
-        the_rig.wire_names if the_rig else None,
+        the_rig,
         sep=sep,
         decimal=decimal,
         length_unit=length_unit,
         angle_unit=angle_unit,
         columns=column_mapping(columns),
         split_column=split_column,
+        allow_out_of_limits=allow_out_of_limits,
     )
+    print_ignored(ds)
     if repeats == "average":
         ds = ds.averaged()
     cal, val = ds.calibration(), ds.validation()

@@ -1,8 +1,9 @@
 """``wirecal compensate``: corrected axis values and filtered Cartesian targets for a list of
 targets, with the calibrated model (DESIGN.md §4 "Compensation").
 
-Targets file (CSV, ``,`` or ``;``; leading ``#`` lines are comments and may declare
-``length_unit: mm|m`` and ``angle_unit: deg|rad``, default mm and deg)::
+Targets file (CSV, ``,`` or ``;``; read by :func:`wirecal.io.read_targets`; leading ``#``
+lines are comments and declare ``length_unit: mm|m`` and ``angle_unit: deg|rad``, else
+``--length-unit``/``--angle-unit`` give them, else the command refuses)::
 
     # length_unit: mm, angle_unit: deg
     point,x,y,z,yaw
@@ -14,7 +15,7 @@ Targets file (CSV, ``,`` or ``;``; leading ``#`` lines are comments and may decl
   without them the nominal solution's orientation is kept;
 * optional columns named as the robot's axes: the taught axis values, which seed the
   nominal solve (they fix the configuration of a 6-axis arm); optional ``point`` (id,
-  copied to the output). Other columns are ignored.
+  copied to the output). Other columns are ignored (listed once in the summary).
 
 Output (written atomically, mm and deg): ``row`` (line of the target in its file),
 ``point`` (if given), the corrected axis values, the filtered target ``x, y, z`` (and
@@ -33,137 +34,27 @@ column, and writes nothing.
 
 from __future__ import annotations
 
-import csv
-import math
-import re
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import typer
 
-from wirecal._errors import DataError, FileFormatError
+from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import SEP_HELP, check_decimal, console, fmt, out_path
+from wirecal.cli._common import (
+    ANGLE_HELP,
+    LENGTH_HELP,
+    LIMITS_HELP,
+    SEP_HELP,
+    check_decimal,
+    console,
+    fmt,
+    out_path,
+    print_ignored,
+)
 
-_UNIT_RE = re.compile(r"\b(length_unit|angle_unit)\s*[:=]\s*([A-Za-z]+)")
 _POSITION = ("x", "y", "z")
 _ROTATION = ("rx", "ry", "rz")
-
-
-@dataclass(frozen=True)
-class _Targets:
-    positions: np.ndarray  # (n, 3) [m]
-    rotations: np.ndarray | None  # (n, 3) rx, ry, rz [rad]
-    yaw: np.ndarray | None  # (n,) [rad]
-    q0: np.ndarray | None  # (n, n_axes) [rad or m]
-    point: list[str] | None
-    rows: list[int]
-
-
-def _read_targets(path: Path, robot, sep: str | None, decimal: str) -> _Targets:
-    from wirecal.io import angle_factor, length_factor
-
-    file = str(path)
-    try:
-        lines = path.read_text(encoding="utf-8-sig").splitlines()
-    except FileNotFoundError:
-        raise FileFormatError(f"{file}: file not found") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{file}: not a UTF-8 text file") from None
-    units = {"length_unit": "mm", "angle_unit": "deg"}
-    start = 0
-    while start < len(lines) and (not lines[start].strip() or lines[start].lstrip()[:1] == "#"):
-        for key, value in _UNIT_RE.findall(lines[start]):
-            units[key] = value
-        start += 1
-    if start == len(lines):
-        raise FileFormatError(f"{file}: empty file; expected a header row with x, y, z")
-    lf = length_factor(units["length_unit"], f"{file}: length_unit")
-    af = angle_factor(units["angle_unit"], f"{file}: angle_unit")
-    header_line = lines[start]
-    if sep is None:
-        sep = max((";", ",", "\t"), key=header_line.count)
-    header = [h.strip() for h in next(csv.reader([header_line], delimiter=sep))]
-    where = f"{file}: row {start + 1} (header)"
-    col = {name: k for k, name in enumerate(header)}
-    missing = [c for c in _POSITION if c not in col]
-    if missing:
-        raise FileFormatError(
-            f"{where}: missing column(s) {', '.join(missing)}; a target needs x, y, z "
-            f"[{units['length_unit']}] in the base frame"
-        )
-    rot_cols = [c for c in _ROTATION if c in col]
-    if rot_cols and len(rot_cols) < 3:
-        raise FileFormatError(
-            f"{where}: orientation needs all of rx, ry, rz; missing "
-            f"{', '.join(c for c in _ROTATION if c not in col)}"
-        )
-    if rot_cols and "yaw" in col:
-        raise FileFormatError(f"{where}: give either rx, ry, rz or yaw, not both")
-    axis_cols = [a for a in robot.axis_names if a in col]
-    if axis_cols and len(axis_cols) < robot.n_axes:
-        absent = [a for a in robot.axis_names if a not in col]
-        raise FileFormatError(
-            f"{where}: start axis values need every axis of robot {robot.name!r}; "
-            f"missing {', '.join(absent)}"
-        )
-    body = [
-        (k + 1, cells)
-        for k, cells in enumerate(csv.reader(lines, delimiter=sep))
-        if k > start and cells and any(c.strip() for c in cells) and cells[0].lstrip()[:1] != "#"
-    ]
-    if not body:
-        raise FileFormatError(f"{where}: no data rows after the header")
-
-    def number(row: int, cells: list[str], name: str, what: str) -> float:
-        text = cells[col[name]].strip()
-        if decimal == ",":
-            text = text.replace(",", ".")
-        try:
-            value = float(text)
-        except ValueError:
-            got = repr(cells[col[name]].strip()) if text else "an empty cell"
-            raise FileFormatError(
-                f"{file}: row {row}, column {name!r}: expected a number ({what}), got {got}"
-            ) from None
-        if not math.isfinite(value):
-            raise FileFormatError(
-                f"{file}: row {row}, column {name!r}: expected a finite number ({what}), "
-                f"got {text!r}"
-            )
-        return value
-
-    pos, rot, yaw, q0, point = [], [], [], [], []
-    revolute = robot.revolute_axes
-    for row, cells in body:
-        if len(cells) != len(header):
-            raise FileFormatError(
-                f"{file}: row {row}: expected {len(header)} cells as in the header "
-                f"(separator {sep!r}), got {len(cells)}"
-            )
-        pos.append([number(row, cells, c, "target position") * lf for c in _POSITION])
-        if rot_cols:
-            rot.append([number(row, cells, c, "target orientation") * af for c in _ROTATION])
-        if "yaw" in col:
-            yaw.append(number(row, cells, "yaw", "target flange yaw") * af)
-        if axis_cols:
-            q0.append(
-                [
-                    number(row, cells, a, "start axis value") * (af if revolute[k] else lf)
-                    for k, a in enumerate(robot.axis_names)
-                ]
-            )
-        if "point" in col:
-            point.append(cells[col["point"]].strip())
-    return _Targets(
-        positions=np.array(pos),
-        rotations=np.array(rot) if rot_cols else None,
-        yaw=np.array(yaw) if "yaw" in col else None,
-        q0=np.array(q0) if axis_cols else None,
-        point=point if "point" in col else None,
-        rows=[row for row, _ in body],
-    )
 
 
 def _cells(values: np.ndarray, ok: np.ndarray) -> list[list[str]]:
@@ -174,7 +65,7 @@ def _cells(values: np.ndarray, ok: np.ndarray) -> list[list[str]]:
     ]
 
 
-def _write(path: Path, robot, targets: _Targets, comp, sep: str) -> None:
+def _write(path: Path, robot, targets, comp, sep: str) -> None:
     from wirecal.geometry import pose_from_transform, transform_from_rotation_translation
     from wirecal.io import atomic_write_text
 
@@ -225,6 +116,9 @@ def compensate(
     ),
     sep: str | None = typer.Option(None, "--sep", help=SEP_HELP),
     decimal: str = typer.Option(".", "--decimal", help="decimal mark of TARGETS: '.' or ','"),
+    angle_unit: str | None = typer.Option(None, "--angle-unit", help=ANGLE_HELP),
+    length_unit: str | None = typer.Option(None, "--length-unit", help=LENGTH_HELP),
+    allow_out_of_limits: bool = typer.Option(False, "--allow-out-of-limits", help=LIMITS_HELP),
 ) -> None:
     """Corrected axis values (calibrated IK) and filtered Cartesian targets (nominal FK).
 
@@ -233,7 +127,7 @@ def compensate(
     """
     from wirecal.evaluation import compensate as compensate_targets
     from wirecal.geometry import matrix_from_euler_zyx
-    from wirecal.io import load_robot
+    from wirecal.io import load_robot, read_targets
 
     check_decimal(decimal)
     if decimal == "," and sep in (None, ","):
@@ -241,7 +135,16 @@ def compensate(
     out_path(output, "-o")
     nom = load_robot(nominal)
     cal = load_robot(calibrated)
-    t = _read_targets(targets, nom, sep, decimal)
+    t = read_targets(
+        targets,
+        nom,
+        sep=sep,
+        decimal=decimal,
+        length_unit=length_unit,
+        angle_unit=angle_unit,
+        allow_out_of_limits=allow_out_of_limits,
+    )
+    print_ignored(t)
     rotations = None
     if t.rotations is not None:
         if nom.n_axes < 6:

@@ -29,7 +29,6 @@ Registration of the measured points into the base frame (``--registration``):
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import numpy as np
@@ -48,23 +47,12 @@ from wirecal.cli._common import (
     console,
     fmt,
     out_path,
+    print_ignored,
     table,
 )
 
 REGISTRATIONS = ("none", "best-fit", "axis", "identified")
 MM = 1e3
-
-
-def _header(path: Path, sep: str | None) -> list[str]:
-    try:
-        with path.open(encoding="utf-8-sig", newline="") as fh:
-            for line in fh:
-                if line.strip() and not line.lstrip().startswith("#"):
-                    delim = sep or max((";", ",", "\t"), key=line.count)
-                    return [c.strip() for c in next(csv.reader([line], delimiter=delim))]
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: file not found") from None
-    raise FileFormatError(f"{path}: empty file; expected a header row")
 
 
 def _group_cycles(ds, axis_tol: np.ndarray, revolute: np.ndarray) -> tuple[list, np.ndarray, int]:
@@ -101,13 +89,15 @@ def _group_cycles(ds, axis_tol: np.ndarray, revolute: np.ndarray) -> tuple[list,
 
 def _sweeps(path: Path, robot, opts: dict, still_tol: float):
     """(q1, p1, q2, p2) of the two single-axis sweeps, with per-row errors."""
-    from wirecal.io import read_measurements
+    from wirecal.io import read_header, read_measurements
 
-    if "sweep" not in _header(path, opts["sep"]):
+    if "sweep" not in read_header(path, opts["sep"]):
         raise FileFormatError(
             f"{path}: missing column 'sweep' (1 = axis 1 moves alone, 2 = axis 2 moves alone)"
         )
-    ds = read_measurements(path, robot, point_column="sweep", ignore_columns=("point",), **opts)
+    ds = read_measurements(
+        path, robot, point_column="sweep", ignore_columns=("point",), repeat_tolerance=None, **opts
+    )
     if ds.points is None:
         raise FileFormatError(f"{path}: the sweeps need measured points x, y, z")
     out = []
@@ -258,7 +248,10 @@ def evaluate(
         "length_unit": length_unit,
         "columns": column_mapping(columns),
     }
-    ds = read_measurements(data, before, the_rig.wire_names if the_rig else None, **opts)
+    # rows of one point id are the cycles of one commanded pose: same axis values (--axis-tol)
+    tol = (float(np.radians(axis_tol_deg)), axis_tol_deg * 1e-3)
+    ds = read_measurements(data, before, the_rig, repeat_tolerance=tol, **opts)
+    print_ignored(ds)
     if np.any(ds.split == "validation"):
         ds = ds.validation()
     if ds.points is not None:

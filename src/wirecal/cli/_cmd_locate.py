@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 from typing import Annotated
 
@@ -21,22 +20,10 @@ from wirecal.cli._common import (
     column_mapping,
     console,
     out_path,
+    print_ignored,
 )
 
 _SPECIAL = ("x", "y", "z", "point", "split")
-
-
-def _header(path: Path, sep: str | None) -> list[str]:
-    """Column names of a CSV file (first line that is not a ``#`` comment)."""
-    try:
-        with path.open(encoding="utf-8-sig", newline="") as fh:
-            for line in fh:
-                if line.strip() and not line.lstrip().startswith("#"):
-                    delim = sep or next((c for c in (";", "\t", ",") if c in line), ",")
-                    return [c.strip() for c in next(csv.reader([line], delimiter=delim))]
-    except FileNotFoundError:
-        raise DataError(f"{path}: file not found") from None
-    raise DataError(f"{path}: no header row")
 
 
 def _fmt(values: np.ndarray) -> list[str]:
@@ -70,7 +57,14 @@ def locate(
     Rows with the same point id are averaged first (a multiplexed rig reads its routings on
     separate visits). Writes the axes, x, y, z and residual (mm), status and point id.
     """
-    from wirecal.io import atomic_write_text, load_rig, load_robot, read_measurements
+    from wirecal.io import (
+        atomic_write_text,
+        load_rig,
+        load_robot,
+        parse_expression,
+        read_header,
+        read_measurements,
+    )
     from wirecal.measurement import locate as locate_points
 
     if frame not in ("rig", "base"):
@@ -86,12 +80,15 @@ def locate(
     if robot is not None:
         axes_spec: object = load_robot(robot)
     else:
-        taken = set(the_rig.wire_names) | set(_SPECIAL) | set((mapping or {}).values())
-        axes_spec = [c for c in _header(data, sep) if c not in taken]
+        header = read_header(data, sep)
+        taken = set(the_rig.wire_names) | set(_SPECIAL)
+        for source in (mapping or {}).values():  # a column, or the columns of an expression
+            taken |= {source} if source in header else set(parse_expression(source).columns)
+        axes_spec = [c for c in header if c not in taken]
     ds = read_measurements(
         data,
         axes_spec,  # type: ignore[arg-type]
-        the_rig.wire_names,
+        the_rig,
         sep=sep,
         decimal=decimal,
         length_unit=length_unit,
@@ -100,6 +97,7 @@ def locate(
     )
     if ds.readings is None:
         raise DataError(f"{data}: no wire columns ({', '.join(the_rig.wire_names)})")
+    print_ignored(ds)
     merged = ds.averaged()
     res = locate_points(the_rig, merged.readings, rows=merged.rows.tolist(), source=str(data))
     pts = res.points if frame == "base" else res.points_in_rig

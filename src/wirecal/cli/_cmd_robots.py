@@ -6,26 +6,23 @@ mm and degrees exist here (the CLI edge) only; the library is called in SI units
 from __future__ import annotations
 
 import csv
-import io
 import math
 from pathlib import Path
 from typing import IO, Annotated
 
 import numpy as np
 import typer
-from numpy.typing import NDArray
 from rich.console import Console
 from rich.table import Table
 
-from wirecal._errors import DataError, FileFormatError
 from wirecal.cli._app import app
+from wirecal.cli._common import ANGLE_HELP, LENGTH_HELP, LIMITS_HELP, print_ignored
 from wirecal.geometry import pose_from_transform
-from wirecal.io import atomic_write, builtin_robot_names, load_robot
+from wirecal.io import atomic_write, builtin_robot_names, load_robot, read_axes
 from wirecal.kinematics import RobotModel, describe_structure, tcp_poses, tcp_positions
 
 _MM = 1e-3  # m per mm
 _DEG = math.pi / 180.0  # rad per degree
-_ANGLE_UNITS = {"deg": _DEG, "rad": 1.0}
 _POSE_COLUMNS = ("x", "y", "z", "rx", "ry", "rz")
 _RobotArg = Annotated[str, typer.Argument(help="Built-in robot name or path to a robot YAML file.")]
 
@@ -153,65 +150,6 @@ def show_command(
     console.print(f"TCP at all axes zero [mm]: ({', '.join(_fixed(v, 3) for v in tcp)})")
 
 
-def _read_axes_csv(
-    path: Path, robot: RobotModel, angle_unit: str
-) -> tuple[NDArray[np.float64], list[int]]:
-    """Axis values from a CSV with one column per axis name, shape (n_poses, n_axes) [SI],
-    and the file line of every row. ``,`` or ``;`` separated; revolute axes in
-    ``angle_unit``, prismatic axes in mm."""
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise FileFormatError(f"{path}: file not found") from None
-    except UnicodeDecodeError:
-        raise FileFormatError(f"{path}: not a UTF-8 text file") from None
-    lines = [
-        (k + 1, line)
-        for k, line in enumerate(text.splitlines())
-        if line.strip() and not line.lstrip().startswith("#")
-    ]
-    if not lines:
-        raise FileFormatError(f"{path}: empty file; expected a header row with the axis names")
-    delimiter = ";" if ";" in lines[0][1] else ","
-    rows = list(csv.reader(io.StringIO("\n".join(line for _, line in lines)), delimiter=delimiter))
-    header = [cell.strip() for cell in rows[0]]
-    duplicates = sorted({h for h in header if header.count(h) > 1})
-    if duplicates:
-        raise FileFormatError(f"{path}: header (line {lines[0][0]}): repeated columns {duplicates}")
-    missing = [a for a in robot.axis_names if a not in header]
-    if missing:
-        raise FileFormatError(
-            f"{path}: header (line {lines[0][0]}): missing column '{missing[0]}' for axis "
-            f"{missing[0]} of robot {robot.name}; expected columns {list(robot.axis_names)}, "
-            f"got {header}"
-        )
-    if len(rows) < 2:
-        raise FileFormatError(f"{path}: no data rows after the header")
-    columns = [header.index(a) for a in robot.axis_names]
-    factors = np.where(robot.revolute_axes, _ANGLE_UNITS[angle_unit], _MM)
-    units = [angle_unit if rev else "mm" for rev in robot.revolute_axes]
-    q = np.empty((len(rows) - 1, robot.n_axes))
-    for r, (row, (line_no, _)) in enumerate(zip(rows[1:], lines[1:], strict=True)):
-        if len(row) != len(header):
-            raise FileFormatError(
-                f"{path}: row {r + 1} (line {line_no}): expected {len(header)} cells as in the "
-                f"header, got {len(row)}"
-            )
-        for k, col in enumerate(columns):
-            cell = row[col].strip()
-            try:
-                value = float(cell)
-            except ValueError:
-                value = math.nan
-            if not math.isfinite(value):
-                raise FileFormatError(
-                    f"{path}: row {r + 1} (line {line_no}), column '{header[col]}': expected a "
-                    f"number [{units[k]}], got {cell!r}"
-                )
-            q[r, k] = value * factors[k]
-    return q, [n for n, _ in lines[1:]]
-
-
 @app.command("fk")
 def fk_command(
     robot: _RobotArg,
@@ -222,21 +160,30 @@ def fk_command(
         ),
     ],
     output: Annotated[Path, typer.Option("-o", "--output", help="Poses CSV to write.")],
-    angle_unit: Annotated[
-        str, typer.Option("--angle-unit", help="Unit of the revolute axis columns: deg or rad.")
-    ] = "deg",
+    angle_unit: Annotated[str | None, typer.Option("--angle-unit", help=ANGLE_HELP)] = None,
+    length_unit: Annotated[str | None, typer.Option("--length-unit", help=LENGTH_HELP)] = None,
+    allow_out_of_limits: Annotated[
+        bool, typer.Option("--allow-out-of-limits", help=LIMITS_HELP)
+    ] = False,
 ) -> None:
     """Forward kinematics: TCP position x, y, z in mm and flange orientation rx, ry, rz in
     degrees (Trans·Rz·Ry·Rx) for every row of AXES.csv. Prismatic axis columns are in mm."""
-    if angle_unit not in _ANGLE_UNITS:
-        raise DataError(f"--angle-unit: expected 'deg' or 'rad', got {angle_unit!r}")
     model = load_robot(robot)
-    q, _ = _read_axes_csv(axes_csv, model, angle_unit)
+    axes = read_axes(
+        axes_csv,
+        model,
+        angle_unit=angle_unit,
+        length_unit=length_unit,
+        allow_out_of_limits=allow_out_of_limits,
+    )
+    print_ignored(axes)
+    q = axes.q
     pose = pose_from_transform(tcp_poses(model, q))
     pose[:, :3] /= _MM
     pose[:, 3:] /= _DEG
 
     def write(fh: IO[str]) -> None:
+        fh.write("# length_unit: mm, angle_unit: deg\n")  # every CSV wirecal writes says so
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(_POSE_COLUMNS)
         writer.writerows([[_fixed(v, 6) for v in row] for row in pose])

@@ -14,7 +14,7 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, dataset_of, out_path
+from wirecal.cli._common import LIMITS_HELP, console, dataset_of, out_path
 
 
 def parse_errors(spec: str) -> tuple[float, float]:
@@ -65,7 +65,10 @@ def simulate(
         help="draw the true robot: 'length=<σ mm>,angle=<σ deg>' on every DH parameter, "
         "or 'paper' (the SE4300 of the paper's Table 2); default length=0.5,angle=0.05",
     ),
-    poses: Path | None = typer.Option(None, "--poses", help="CSV of axis values [deg]"),
+    poses: Path | None = typer.Option(
+        None, "--poses", help="CSV of axis values (units declared in the file)"
+    ),
+    allow_out_of_limits: bool = typer.Option(False, "--allow-out-of-limits", help=LIMITS_HELP),
     n: int = typer.Option(50, "-n", help="random calibration poses (without --poses)"),
     n_validation: int = typer.Option(0, "--validation", help="random validation poses"),
     sigma_mm: float = typer.Option(0.05, "--sigma", help="Gaussian reading noise σ [mm]"),
@@ -88,7 +91,7 @@ def simulate(
     from wirecal.io import (
         load_rig,
         load_robot,
-        read_measurements,
+        read_axes,
         save_rig,
         save_robot,
         write_measurements,
@@ -144,7 +147,7 @@ def simulate(
             the_rig, offset_sigma=offset_error_mm * 1e-3, scale_sigma=scale_error, rng=rng
         )
     if poses is not None:
-        ds = read_measurements(poses, nominal, require_measurements=False)
+        ds = read_axes(poses, nominal, allow_out_of_limits=allow_out_of_limits)
         q_cal = ds.q[ds.split != "validation"]
         q_val = ds.q[ds.split == "validation"]
     else:

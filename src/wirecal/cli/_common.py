@@ -20,11 +20,23 @@ err_console = Console(stderr=True, highlight=False, markup=False)
 
 SEP_HELP = "cell separator of the CSV (default: detected, ',' or ';')"
 DECIMAL_HELP = "decimal mark of the CSV: '.' or ',' (decimal commas need ';' separators)"
-ANGLE_HELP = "angle unit of the axis columns: deg or rad (default: as the file declares, else deg)"
-LENGTH_HELP = "length unit of the CSV: mm or m (default: as the file declares, else mm)"
-COLUMNS_HELP = (
-    "column names in the file: 'q1=shoulder_pan,x=meas_x,…' or a YAML file of such a mapping"
+# one unit rule for every CSV a command reads: the file's declaration (a leading comment
+# line '# length_unit: mm, angle_unit: deg'), else the flag, else the command refuses and
+# asks for the units of the columns the file has
+ANGLE_HELP = (
+    "angle unit of the CSV's angle columns, deg or rad; used only when the file declares no "
+    "angle_unit (a '# angle_unit: deg' line): then a file with angle columns needs this flag"
 )
+LENGTH_HELP = (
+    "length unit of the CSV's length columns, mm or m; used only when the file declares no "
+    "length_unit (a '# length_unit: mm' line): then a file with length columns needs this flag"
+)
+COLUMNS_HELP = (
+    "where the file's columns are: 'q1=joint_1,x=x_t-x_dif,…' (a column name, or an expression "
+    "of columns and numbers with + - * / % and parentheses; 'validation=EXPR' marks the rows "
+    "where EXPR is not 0 as validation rows), or a YAML file of that mapping"
+)
+LIMITS_HELP = "accept axis values outside the robot's axis limits (deliberate use)"
 
 
 def column_mapping(spec: str | None) -> dict[str, str] | None:
@@ -36,6 +48,14 @@ def column_mapping(spec: str | None) -> dict[str, str] | None:
     if Path(spec).suffix in (".yaml", ".yml") or Path(spec).is_file():
         return load_column_mapping(spec)
     return parse_column_mapping(spec)
+
+
+def print_ignored(read) -> None:
+    """One summary line listing the columns of a file the reader did not use."""
+    cols = getattr(read, "ignored_columns", ())
+    if cols:
+        shown = ", ".join(cols[:12]) + (f" and {len(cols) - 12} more" if len(cols) > 12 else "")
+        console.print(f"{read.file}: ignored columns (not read): {shown}")
 
 
 def check_decimal(decimal: str) -> str:
@@ -98,6 +118,7 @@ __all__ = [
     "err_console",
     "fmt",
     "out_path",
+    "print_ignored",
     "table",
     "typer",
 ]

@@ -254,6 +254,6 @@ class Table:
                 raise self.error(f"expected a number ({what}), got {got}", k, name) from None
             v = values[k]
             if math.isinf(v) or (v != v and not missing):
-                need = "a finite number" if missing else "a number (NaN is not allowed)"
+                need = "a finite number" if math.isinf(v) else "a number (NaN is not allowed)"
                 raise self.error(f"expected {need} ({what}), got {c!r}", k, name)
         return values

@@ -357,7 +357,10 @@ def read_measurements(
         expected = f"x, y, z or wire columns ({', '.join(wires)})" if wires else "x, y, z"
         hint = ""
         if wires:
-            hint = "".join(_close(w, cols.ignored()) for w in wires[:1])
+            hint = "".join(_close(w, table.header) for w in wires[:1])
+        elif cols.ignored():
+            shown = ", ".join(cols.ignored()[:6])
+            hint = f"; other columns ({shown}) are read as wire readings only with a rig"
         raise table.error(f"no measurement columns; expected {expected}{hint}")
 
     needs = {

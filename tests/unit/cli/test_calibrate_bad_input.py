@@ -60,7 +60,11 @@ def test_missing_axis_column(good_csv, tmp_path, capsys):
 
     bad = _edit(good_csv, tmp_path, drop_q3)
     fails(
-        capsys, tmp_path, "se4300", bad, match=rf"{bad}: row 2 \(header\): missing axis column 'q3'"
+        capsys,
+        tmp_path,
+        "se4300",
+        bad,
+        match=rf"{bad}: line 2 \(header\): missing axis column 'q3'",
     )
 
 
@@ -71,24 +75,30 @@ def test_non_numeric_cell(good_csv, tmp_path, capsys):
         tmp_path,
         "se4300",
         bad,
-        match=rf"{bad}: row 7, column 'q2': expected a number \(axis value\), got '12.5deg'",
+        match=rf"{bad}: line 7, column 'q2': expected a number \(axis value\), got '12.5deg'",
     )
 
 
 def test_nan_in_a_measured_point(good_csv, tmp_path, capsys):
     bad = _edit(good_csv, tmp_path, lambda ln: _set_cell(ln, 9, "y", "nan"))
-    fails(capsys, tmp_path, "se4300", bad, match=rf"{bad}: row 9, column 'y': .*NaN is not allowed")
+    fails(
+        capsys, tmp_path, "se4300", bad, match=rf"{bad}: line 9, column 'y': .*NaN is not allowed"
+    )
 
 
 def test_empty_axis_cell(good_csv, tmp_path, capsys):
     bad = _edit(good_csv, tmp_path, lambda ln: _set_cell(ln, 4, "q1", ""))
-    fails(capsys, tmp_path, "se4300", bad, match=rf"{bad}: row 4, column 'q1': .*empty cell")
+    fails(capsys, tmp_path, "se4300", bad, match=rf"{bad}: line 4, column 'q1': .*empty cell")
 
 
 def test_units_not_declared(good_csv, tmp_path, capsys):
     bad = _edit(good_csv, tmp_path, lambda ln: ln[1:])
     fails(
-        capsys, tmp_path, "se4300", bad, match=rf"{bad}: row 1: units not declared: .*--length-unit"
+        capsys,
+        tmp_path,
+        "se4300",
+        bad,
+        match=rf"{bad}: line 1: units not declared: .*--length-unit",
     )
 
 
@@ -105,13 +115,13 @@ def test_units_contradicting_the_file(good_csv, tmp_path, capsys):
         good_csv,
         "--length-unit",
         "m",
-        match=rf"{good_csv}: row 1: the file declares length_unit 'mm', but length_unit='m'",
+        match=rf"{good_csv}: line 1: the file declares length_unit 'mm', but length_unit='m'",
     )
 
 
 def test_unknown_unit(good_csv, tmp_path, capsys):
     bad = _edit(good_csv, tmp_path, lambda ln: ["# length_unit: inch, angle_unit: deg", *ln[1:]])
-    fails(capsys, tmp_path, "se4300", bad, match=rf"{bad}: length_unit.*'inch'")
+    fails(capsys, tmp_path, "se4300", bad, match=rf"{bad}: line 1: length_unit.*'inch'")
 
 
 def test_fewer_poses_than_identifiable_parameters(tmp_path, capsys):
@@ -148,14 +158,21 @@ def test_wire_column_not_in_the_rig(tmp_path, capsys):
         "paper-3wire",
         "--model",
         "wire",
-        match=rf"{bad}: row 2 \(header\): column 'w9' is not an axis .* a wire of the rig "
-        r"\(w1, w2, w3\)",
+        match=rf"{bad}: line 2 \(header\): missing wire column 'w3'; rig wires: w1, w2, w3",
     )
 
 
 def test_wire_readings_without_a_rig(tmp_path, capsys):
     data = write(tmp_path / "wires.csv", wire_dataset("paper-3wire"))
-    fails(capsys, tmp_path, "se4300", data, "--model", "wire", match=r"column 'w1' is not an axis")
+    fails(
+        capsys,
+        tmp_path,
+        "se4300",
+        data,
+        "--model",
+        "wire",
+        match=r"no measurement columns; .*\(w1, w2, w3\) are read as wire readings only",
+    )
 
 
 def test_wire_model_on_tracker_points(good_csv, tmp_path, capsys):
@@ -217,7 +234,7 @@ def test_decimal_commas_with_comma_separators(good_csv, tmp_path, capsys):
         good_csv,
         "--decimal",
         ",",
-        match=rf"{good_csv}: row 2 \(header\): decimal commas need ';' as the separator",
+        match=rf"{good_csv}: line 2 \(header\): decimal commas need ';' as the separator",
     )
 
 

@@ -13,6 +13,7 @@ from wirecal.io import load_robot, save_robot
 from wirecal.simulation import robot_with_errors
 
 DELTA_DEG = 0.3  # waist zero offset of the "calibrated" robot
+MM_DEG = ("--length-unit", "mm", "--angle-unit", "deg")  # for target files without a unit line
 
 
 @pytest.fixture()
@@ -74,7 +75,8 @@ def test_a_six_axis_target_with_orientation_writes_rx_ry_rz(tmp_path, capsys):
     # Nominal = calibrated UR5: the filtered target is the target itself, orientation too.
     targets = _write(tmp_path / "t.csv", "x,y,z,rx,ry,rz\n300,-200,400,180,0,30\n")
     out = tmp_path / "out.csv"
-    rc, stdout, _ = _run(capsys, targets, "--nominal", "ur5", "--calibrated", "ur5", "-o", out)
+    args = (targets, "--nominal", "ur5", "--calibrated", "ur5", "-o", out, *MM_DEG)
+    rc, stdout, _ = _run(capsys, *args)
     assert rc == 0 and "(orientation)" in stdout
     (row,) = _rows(out)
     assert row["status"] == "ok"
@@ -88,7 +90,7 @@ def test_a_six_axis_target_with_orientation_writes_rx_ry_rz(tmp_path, capsys):
 def test_unreachable_rows_are_written_with_status_and_warned_about(tmp_path, calibrated, capsys):
     targets = _write(tmp_path / "t.csv", "x,y,z\n1500,300,500\n9000,0,0\n")
     out = tmp_path / "out.csv"
-    args = (targets, "--nominal", "se4300", "--calibrated", calibrated, "-o", out)
+    args = (targets, "--nominal", "se4300", "--calibrated", calibrated, "-o", out, *MM_DEG)
     rc, _, err = _run(capsys, *args)
     assert rc == 0
     assert "warning: 1 of 2 targets could not be compensated (rows 3 (unreachable))" in err
@@ -127,15 +129,18 @@ def test_units_declared_in_metres_and_radians_and_decimal_commas_are_read(tmp_pa
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("x,y\n1,2\n", r"t.csv: row 1 \(header\): missing column\(s\) z; a target needs x, y, z"),
-        ("x,y,z\n1500,0,500\n1500,a,500\n", r"t.csv: row 3, column 'y': expected a number "),
-        ("x,y,z\n1500,,500\n", r"row 2, column 'y': expected a number \(target position\), got an"),
-        ("x,y,z\n1500,0,500,7\n", r"row 2: expected 3 cells as in the header"),
+        ("x,y\n1,2\n", r"t.csv: line 1 \(header\): missing column\(s\) z; a target needs x, y, z"),
+        ("x,y,z\n1500,0,500\n1500,a,500\n", r"t.csv: line 3, column 'y': expected a number "),
+        (
+            "x,y,z\n1500,,500\n",
+            r"line 2, column 'y': expected a number \(target position\), got an",
+        ),
+        ("x,y,z\n1500,0,500,7\n", r"line 2: expected 3 cells as in the header"),
         ("x,y,z,rx,ry\n1,2,3,4,5\n", r"orientation needs all of rx, ry, rz; missing rz"),
         ("x,y,z,rx,ry,rz,yaw\n1,2,3,4,5,6,7\n", r"give either rx, ry, rz or yaw, not both"),
         ("x,y,z,rx,ry,rz\n1500,0,500,0,0,0\n", r"robot 'se4300' has 4 axes, a full orientation"),
         ("x,y,z,q1\n1500,0,500,0\n", r"start axis values need every axis .*missing q2, q3, q4"),
-        ("x,y,z\n1500,inf,500\n", r"row 2, column 'y': expected a finite number"),
+        ("x,y,z\n1500,inf,500\n", r"line 2, column 'y': expected a finite number"),
         ("# comment only\n", r"t.csv: empty file"),
         ("x,y,z\n", r"no data rows after the header"),
     ],
@@ -145,7 +150,9 @@ def test_bad_targets_exit_2_naming_file_row_and_column_and_write_nothing(
 ):
     targets = _write(tmp_path / "t.csv", text)
     out = tmp_path / "out.csv"
-    rc, _, err = _run(capsys, targets, "--nominal", "se4300", "--calibrated", "se4300", "-o", out)
+    rc, _, err = _run(
+        capsys, targets, "--nominal", "se4300", "--calibrated", "se4300", "-o", out, *MM_DEG
+    )
     assert rc == 2
     assert err.startswith("error: ") and err.count("\n") == 1
     assert re.search(message, err), err
@@ -153,7 +160,7 @@ def test_bad_targets_exit_2_naming_file_row_and_column_and_write_nothing(
 
 
 def test_a_calibrated_robot_with_other_axes_is_rejected(tmp_path, capsys):
-    targets = _write(tmp_path / "t.csv", "x,y,z\n1500,0,500\n")
+    targets = _write(tmp_path / "t.csv", "# length_unit: mm\nx,y,z\n1500,0,500\n")
     rc, _, err = _run(
         capsys, targets, "--nominal", "se4300", "--calibrated", "ur5", "-o", tmp_path / "o.csv"
     )

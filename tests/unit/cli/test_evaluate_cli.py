@@ -153,8 +153,8 @@ def test_a_pose_whose_cycles_have_different_axis_values_is_rejected(tmp_path, ca
     rc, _, err = _run(capsys, "se4300", path)
     assert rc == 2
     # line 1 declares the units, line 2 is the header: the data rows are lines 3 and 4
-    assert "mixed.csv: row 4, column 'q2': point 'A' is one commanded pose" in err
-    assert "from row 3 by 0.1 deg" in err
+    assert "mixed.csv: line 4, column 'q2': point 'A' repeats the pose of line 3" in err
+    assert "differs by 0.1 deg (more than 0.01 deg)" in err
 
 
 @pytest.mark.parametrize(

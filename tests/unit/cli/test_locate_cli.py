@@ -90,7 +90,11 @@ def test_negative_reading_exits_2_with_one_line_naming_row_and_wire(tmp_path, ca
     assert main(["locate", "paper-3wire", str(data), "-o", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0  # line 1 comment, line 2 header: the bad row is line 4
-    assert err.startswith("error: ") and "row 4, wire 'w2'" in err and "bad.csv" in err
+    assert (
+        err.startswith("error: ")
+        and "line 4, column 'w2': wire reading -5 mm is negative" in err
+        and "bad.csv" in err
+    )
     assert not out.exists()
 
 

@@ -58,6 +58,8 @@ def _one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
 
 def _read_poses(path: Path) -> tuple[list[str], np.ndarray]:
     with path.open(newline="", encoding="utf-8") as fh:
+        # every CSV wirecal writes starts with its unit declaration (issue 13.1)
+        assert fh.readline() == "# length_unit: mm, angle_unit: deg\n"
         rows = list(csv.reader(fh))
     return rows[0], np.array(rows[1:], dtype=float)
 
@@ -113,7 +115,7 @@ def test_fk_writes_tcp_positions_and_flange_angles_matching_the_published_dh(
     q_deg = np.array([[0, 0, 0, 0, 0, 0], [0, -90, 0, 0, 0, 0], [15, -60, 80, -100, 70, 20]])
     axes = tmp_path / "axes.csv"
     axes.write_text(
-        "point;q1;q2;q3;q4;q5;q6\n"
+        "# angle_unit: deg\npoint;q1;q2;q3;q4;q5;q6\n"
         + "".join(f"p{k};" + ";".join(f"{v:g}" for v in row) + "\n" for k, row in enumerate(q_deg)),
         encoding="utf-8",
     )
@@ -155,6 +157,8 @@ def _run_fk_on(tmp_path: Path, text: str, *extra: str) -> tuple[int, Path, Path]
     axes = tmp_path / "bad-axes.csv"
     axes.write_text(text, encoding="utf-8")
     poses = tmp_path / "poses.csv"
+    if "--angle-unit" not in extra:
+        extra = (*extra, "--angle-unit", "deg")
     return main(["fk", "se4300", str(axes), "-o", str(poses), *extra]), axes, poses
 
 
@@ -176,7 +180,7 @@ def test_fk_with_a_missing_axis_column_names_file_and_column(tmp_path, capsys) -
     code, axes, poses = _run_fk_on(tmp_path, "q1;q2;q4\n0;0;0\n")
     assert code == 2
     err = _one_error_line(capsys)
-    assert f"{axes}: header (line 1): missing column 'q3' for axis q3 of robot se4300" in err
+    assert f"{axes}: line 1 (header): missing axis column 'q3'; robot axes: q1, q2, q3, q4" in err
     assert not poses.exists()
 
 
@@ -184,14 +188,14 @@ def test_fk_with_a_non_numeric_cell_names_file_row_and_column(tmp_path, capsys) 
     code, axes, poses = _run_fk_on(tmp_path, "q1,q2,q3,q4\n0,0,0,0\n1,2,abc,4\n")
     assert code == 2
     err = _one_error_line(capsys)
-    assert f"{axes}: row 2 (line 3), column 'q3': expected a number [deg], got 'abc'" in err
+    assert f"{axes}: line 3, column 'q3': expected a number (axis value), got 'abc'" in err
     assert not poses.exists()
 
 
 def test_fk_with_an_empty_cell_names_file_row_and_column(tmp_path, capsys) -> None:
     code, axes, _ = _run_fk_on(tmp_path, "q1;q2;q3;q4\n0;;0;0\n", "--angle-unit", "rad")
     assert code == 2
-    assert f"{axes}: row 1 (line 2), column 'q2': expected a number [rad], got ''" in (
+    assert f"{axes}: line 2, column 'q2': expected a number (axis value), got an empty cell" in (
         _one_error_line(capsys)
     )
 
@@ -199,7 +203,7 @@ def test_fk_with_an_empty_cell_names_file_row_and_column(tmp_path, capsys) -> No
 def test_fk_with_a_short_row_names_file_and_row(tmp_path, capsys) -> None:
     code, axes, _ = _run_fk_on(tmp_path, "q1;q2;q3;q4\n0;0;0;0\n\n0;0;0\n")
     assert code == 2
-    assert f"{axes}: row 2 (line 4): expected 4 cells as in the header, got 3" in (
+    assert f"{axes}: line 4: expected 4 cells as in the header (separator ';'), got 3" in (
         _one_error_line(capsys)
     )
 
@@ -207,13 +211,13 @@ def test_fk_with_a_short_row_names_file_and_row(tmp_path, capsys) -> None:
 def test_fk_with_a_header_only_file_says_there_are_no_rows(tmp_path, capsys) -> None:
     code, axes, _ = _run_fk_on(tmp_path, "q1;q2;q3;q4\n")
     assert code == 2
-    assert f"{axes}: no data rows after the header" in _one_error_line(capsys)
+    assert f"{axes}: line 1 (header): no data rows after the header" in _one_error_line(capsys)
 
 
 def test_fk_with_a_bad_angle_unit_exits_2(tmp_path, capsys) -> None:
     code, _, poses = _run_fk_on(tmp_path, "q1;q2;q3;q4\n0;0;0;0\n", "--angle-unit", "grad")
     assert code == 2
-    assert "--angle-unit: expected 'deg' or 'rad', got 'grad'" in _one_error_line(capsys)
+    assert "angle_unit: expected 'deg' or 'rad', got 'grad'" in _one_error_line(capsys)
     assert not poses.exists()
 
 
@@ -227,7 +231,7 @@ def test_fk_into_a_missing_folder_exits_2_and_writes_nothing(tmp_path, capsys) -
     axes = tmp_path / "axes.csv"
     axes.write_text("q1;q2;q3;q4\n0;0;0;0\n", encoding="utf-8")
     target = tmp_path / "no-such-dir" / "p.csv"
-    assert main(["fk", "se4300", str(axes), "-o", str(target)]) == 2
+    assert main(["fk", "se4300", str(axes), "-o", str(target), "--angle-unit", "deg"]) == 2
     assert "does not exist" in _one_error_line(capsys)
     assert list(tmp_path.iterdir()) == [axes]
 
