@@ -1,17 +1,15 @@
 """The real UR5 laser-tracker example (examples/ur5-laser-tracker): the source data against
 the nominal model its README gives, computed here with numpy independently of wirecal, and
-the converted files wirecal reads."""
+the same files as wirecal reads them with the example's column mappings."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from wirecal.io import load_robot, read_measurements
+from wirecal.io import load_column_mapping, load_robot, parse_column_mapping, read_measurements
 from wirecal.kinematics import tcp_positions
 
 FOLDER = Path(__file__).resolve().parents[2] / "examples" / "ur5-laser-tracker"
@@ -81,22 +79,45 @@ def test_measured_points_give_the_published_mean_error_on_the_random_set():
 
 
 @pytest.mark.parametrize(
-    ("name", "path", "kind"),
-    [("ur5_grid.csv", GRID, "grid"), ("ur5_random.csv", RANDOM, "random")],
+    ("mapping", "path", "kind"),
+    [("columns-grid.yaml", GRID, "grid"), ("columns.yaml", RANDOM, "random")],
 )
-def test_converted_files_load_with_read_measurements(name, path, kind):
+def test_source_files_load_with_the_column_mappings(mapping, path, kind):
+    # the source columns by numpy (above) against the reader with the example's mapping
     data = source(path)
-    d = read_measurements(FOLDER / name, load_robot("ur5"))
+    d = read_measurements(
+        path,
+        load_robot("ur5"),
+        columns=load_column_mapping(FOLDER / mapping),
+        length_unit="mm",
+        angle_unit="deg",
+    )
     assert d.axis_names == ("q1", "q2", "q3", "q4", "q5", "q6")
-    np.testing.assert_allclose(d.q, np.radians(data["q_deg"]), atol=1e-13)  # rad
-    np.testing.assert_allclose(d.points, (data["target"] - data["dif"]) * 1e-3, atol=1e-13)  # m
+    assert d.ignored_columns == ()  # every source column is used
+    np.testing.assert_allclose(d.q, np.radians(data["q_deg"]), rtol=1e-15, atol=0)  # rad
+    np.testing.assert_allclose(d.points, (data["target"] - data["dif"]) * 1e-3, atol=1e-15)  # m
     assert d.point_ids.tolist() == data["step"].astype(int).tolist()
     if kind == "grid":
         expected = ["calibration" if s % 2 == 0 else "validation" for s in data["step"]]
-    else:
-        expected = ["validation"] * len(data["step"])
-    assert d.split.tolist() == expected
-    assert d.rows[0] == 3  # unit comment, header, then the data
+        assert d.split.tolist() == expected
+    else:  # every row is a pose of the test set
+        assert d.split.tolist() == [""] * len(data["step"])
+    assert d.rows[0] == 2  # header, then the data
+
+
+def test_inline_mapping_reads_as_the_yaml_file():
+    inline = (
+        "q1=joint_1,q2=joint_2,q3=joint_3,q4=joint_4,q5=joint_5,q6=joint_6,"
+        "x=x_t-x_dif,y=y_t-y_dif,z=z_t-z_dif,point=step_order,validation=step_order % 2"
+    )
+    robot = load_robot("ur5")
+    a, b = (
+        read_measurements(GRID, robot, columns=m, length_unit="mm", angle_unit="deg")
+        for m in (parse_column_mapping(inline), load_column_mapping(FOLDER / "columns-grid.yaml"))
+    )
+    np.testing.assert_array_equal(a.q, b.q)
+    np.testing.assert_array_equal(a.points, b.points)
+    assert a.split.tolist() == b.split.tolist()
 
 
 def test_example_robot_file_is_the_readme_model():
@@ -104,13 +125,3 @@ def test_example_robot_file_is_the_readme_model():
     robot = load_robot(FOLDER / "robot.yaml")
     tcp_m = tcp_positions(robot, np.radians(data["q_deg"]))
     np.testing.assert_allclose(tcp_m * 1e3, dh_tcp_mm(data["q_deg"]), atol=1e-9)  # mm
-
-
-def test_convert_script_reproduces_the_shipped_files(tmp_path):
-    subprocess.run(
-        [sys.executable, str(FOLDER / "convert.py"), "--out", str(tmp_path)],
-        check=True,
-        capture_output=True,
-    )
-    for name in ("ur5_grid.csv", "ur5_random.csv"):
-        assert (tmp_path / name).read_bytes() == (FOLDER / name).read_bytes()

@@ -12,10 +12,16 @@ import pytest
 
 from wirecal.cli._app import main
 from wirecal.geometry import transform_from_pose
-from wirecal.io import load_robot, read_measurements
+from wirecal.io import load_column_mapping, load_robot, read_measurements
 from wirecal.kinematics import tcp_positions
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "ur5-laser-tracker"
+GRID = EXAMPLE / "3D_UR5_uncalibrated_grid_cleaned.csv"
+RANDOM = EXAMPLE / "3D_UR5_uncalibrated_random_cleaned.csv"
+# the source files with the example's column mappings (they declare no units)
+UNITS = ["--length-unit", "mm", "--angle-unit", "deg"]
+GRID_ARGS = ["--columns", str(EXAMPLE / "columns-grid.yaml"), *UNITS]
+RANDOM_ARGS = ["--columns", str(EXAMPLE / "columns.yaml"), *UNITS]
 
 
 def test_identified_frame_validates_the_random_poses(tmp_path, capsys):
@@ -26,7 +32,8 @@ def test_identified_frame_validates_the_random_poses(tmp_path, capsys):
             [
                 "calibrate",
                 robot,
-                str(EXAMPLE / "ur5_grid.csv"),
+                str(GRID),
+                *GRID_ARGS,
                 "--model",
                 "position",
                 "-o",
@@ -43,7 +50,8 @@ def test_identified_frame_validates_the_random_poses(tmp_path, capsys):
             [
                 "evaluate",
                 robot,
-                str(EXAMPLE / "ur5_random.csv"),
+                str(RANDOM),
+                *RANDOM_ARGS,
                 "--robot-after",
                 str(cal),
                 "--registration",
@@ -62,7 +70,13 @@ def test_identified_frame_validates_the_random_poses(tmp_path, capsys):
         for k in ("x", "y", "z", "rx", "ry", "rz")
     ]
     t = transform_from_pose(pose)
-    ds = read_measurements(EXAMPLE / "ur5_random.csv", load_robot(robot))
+    ds = read_measurements(
+        RANDOM,
+        load_robot(robot),
+        columns=load_column_mapping(EXAMPLE / "columns.yaml"),
+        length_unit="mm",
+        angle_unit="deg",
+    )
     by_hand = np.linalg.norm(
         tcp_positions(load_robot(cal), ds.q) - (ds.points @ t[:3, :3].T + t[:3, 3]), axis=1
     )
@@ -76,7 +90,8 @@ def test_identified_registration_needs_a_calibrated_frame(capsys):
         [
             "evaluate",
             robot,
-            str(EXAMPLE / "ur5_random.csv"),
+            str(RANDOM),
+            *RANDOM_ARGS,
             "--robot-after",
             robot,
             "--registration",
@@ -90,8 +105,6 @@ def test_identified_registration_needs_a_calibrated_frame(capsys):
 
 @pytest.mark.parametrize("missing", [["--registration", "identified"]])
 def test_identified_registration_without_a_calibrated_robot_is_refused(capsys, missing):
-    code = main(
-        ["evaluate", str(EXAMPLE / "robot.yaml"), str(EXAMPLE / "ur5_random.csv"), *missing]
-    )
+    code = main(["evaluate", str(EXAMPLE / "robot.yaml"), str(RANDOM), *RANDOM_ARGS, *missing])
     assert code == 2
     assert "--robot-after" in capsys.readouterr().err

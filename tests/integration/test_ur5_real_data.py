@@ -1,6 +1,11 @@
 """Calibration of the real UR5 (laser tracker, examples/ur5-laser-tracker) through the CLI, as
-``docs/real-data-ur5.md`` runs it: the calibration half of the grid with the ``position``
-model, validated on the other half (``split`` column) and on the 20 random poses.
+``docs/real-data-ur5.md`` runs it: straight from the source CSV files with one ``--columns``
+mapping, the calibration half of the grid with the ``position`` model, validated on the other
+half (``validation=step_order%2``) and on the 20 random poses.
+
+The numbers are the ones the converted files (``ur5_grid.csv``/``ur5_random.csv``, written by
+the converter this mapping replaced) gave: ``ur5_reference.json`` was recorded from them
+before the converter was removed.
 
 What a user relies on: the calibrated model at least halves the nominal position error on
 poses not used for fitting (measured: 2.64 → 0.16 mm on the grid half, 2.57 → 0.15 mm on the
@@ -19,11 +24,22 @@ import pytest
 
 from wirecal.cli._app import main
 from wirecal.geometry import transform_from_pose
-from wirecal.io import load_robot, read_measurements
+from wirecal.io import load_robot, parse_column_mapping, read_measurements
 from wirecal.kinematics import tcp_positions
 
 FOLDER = Path(__file__).resolve().parents[2] / "examples" / "ur5-laser-tracker"
-ROBOT, GRID, RANDOM = FOLDER / "robot.yaml", FOLDER / "ur5_grid.csv", FOLDER / "ur5_random.csv"
+ROBOT = FOLDER / "robot.yaml"
+GRID = FOLDER / "3D_UR5_uncalibrated_grid_cleaned.csv"
+RANDOM = FOLDER / "3D_UR5_uncalibrated_random_cleaned.csv"
+REFERENCE = json.loads((Path(__file__).with_name("ur5_reference.json")).read_text())
+# the one mapping of docs/real-data-ur5.md (the source files declare no units)
+COLUMNS = (
+    "q1=joint_1,q2=joint_2,q3=joint_3,q4=joint_4,q5=joint_5,q6=joint_6,"
+    "x=x_t-x_dif,y=y_t-y_dif,z=z_t-z_dif,point=step_order"
+)
+UNITS = ["--length-unit", "mm", "--angle-unit", "deg"]
+GRID_ARGS = ["--columns", COLUMNS + ",validation=step_order%2", *UNITS]
+RANDOM_ARGS = ["--columns", COLUMNS, *UNITS]
 SIGMA_MM = "0.019"  # GTS3800: 15 µm + 6 µm/m at ~0.7 m (docs/real-data-ur5.md)
 HAYATI = "j*.a,j*.d,j*.alpha,j*.theta,j2.beta,j3.beta"
 
@@ -40,7 +56,8 @@ def runs(tmp_path_factory):
     out = {}
     for name, extra in VARIANTS.items():
         yaml_, json_ = folder / f"{name}.yaml", folder / f"{name}.json"
-        args = ["calibrate", str(ROBOT), str(GRID), "--model", "position", "--sigma", SIGMA_MM]
+        args = ["calibrate", str(ROBOT), str(GRID), *GRID_ARGS, "--model", "position"]
+        args += ["--sigma", SIGMA_MM]
         code = main([*args, *extra, "-o", str(yaml_), "--json", str(json_)])
         assert code == 0, name
         out[name] = (load_robot(yaml_), json.loads(json_.read_text()), yaml_)
@@ -52,6 +69,16 @@ def _frame(data) -> np.ndarray:
     p = {x["name"]: x["value"] for x in data["parameters"]}
     pose = np.array([p[f"rig.{k}"] for k in ("x", "y", "z", "rx", "ry", "rz")])
     return transform_from_pose(pose * np.r_[[1e-3] * 3, [np.pi / 180] * 3])
+
+
+def _random():
+    return read_measurements(
+        RANDOM,
+        load_robot(ROBOT),
+        columns=parse_column_mapping(COLUMNS),
+        length_unit="mm",
+        angle_unit="deg",
+    )
 
 
 def _errors(robot, dataset, frame: np.ndarray | None = None) -> np.ndarray:
@@ -76,7 +103,7 @@ def test_calibration_at_least_halves_the_error_on_the_validation_half_of_the_gri
 def test_calibration_at_least_halves_the_error_on_the_random_poses(runs, variant):
     robot, data, _ = runs[variant]
     nominal = load_robot(ROBOT)
-    rnd = read_measurements(RANDOM, nominal)
+    rnd = _random()
     # the nominal model against the points as given (registered by the data's authors); the
     # calibrated one through the frame it identified (the identity when fixed)
     before = _errors(nominal, rnd)
@@ -89,10 +116,10 @@ def test_calibration_at_least_halves_the_error_on_the_random_poses(runs, variant
 def test_evaluate_command_agrees_on_the_random_poses_with_the_frame_fixed(runs, tmp_path):
     robot, _, yaml_ = runs["frame-fixed"]
     res = tmp_path / "eval.json"
-    args = ["evaluate", str(ROBOT), str(RANDOM), "--robot-after", str(yaml_)]
+    args = ["evaluate", str(ROBOT), str(RANDOM), *RANDOM_ARGS, "--robot-after", str(yaml_)]
     assert main([*args, "--registration", "none", "--json", str(res)]) == 0
     stats = json.loads(res.read_text())["validation"]["stats"]["position_after"]
-    after = _errors(robot, read_measurements(RANDOM, load_robot(ROBOT))) * 1e3
+    after = _errors(robot, _random()) * 1e3
     np.testing.assert_allclose(stats["mean_mm"], after.mean(), atol=1e-6)  # [mm]
     np.testing.assert_allclose(stats["max_mm"], after.max(), atol=1e-6)  # [mm]
 
@@ -120,3 +147,38 @@ def test_hayati_betas_change_the_validation_error_by_little(runs):
     dh = runs["frame-fixed"][1]["validation"]["stats"]["position_after"]["mean_mm"]
     hayati = runs["hayati-frame-fixed"][1]["validation"]["stats"]["position_after"]["mean_mm"]
     assert abs(hayati - dh) < 0.02  # [mm]: 0.160 vs 0.161
+
+
+@pytest.mark.parametrize(
+    ("variant", "key"),
+    [("frame-fixed", "fixed"), ("frame-free", "free"), ("hayati-frame-fixed", "hayati")],
+)
+def test_the_source_files_give_the_numbers_of_the_converted_files(runs, variant, key):
+    # issue 13 must-show: the same numbers as the converter's files gave (recorded before
+    # the converter was removed); inputs differ from those files in the last bit only
+    _, data, _ = runs[variant]
+    ref = REFERENCE["calibrate"][key]
+    assert data["n_poses"] == ref["n_poses"] == 500
+    assert data["identifiability"]["rank"] == ref["rank"]
+    values = {p["name"]: (p["value"], p["std"]) for p in data["parameters"]}
+    assert set(values) == set(ref["parameters"])
+    for name, (value, std) in ref["parameters"].items():
+        np.testing.assert_allclose(values[name][0], value, rtol=0, atol=1e-5, err_msg=name)
+        if std is not None:
+            np.testing.assert_allclose(values[name][1], std, rtol=1e-5, err_msg=name)
+    for which in ("position_before", "position_after"):
+        for stat in ("mean_mm", "max_mm", "std_mm", "rms_mm"):
+            got = data["validation"]["stats"][which][stat]
+            np.testing.assert_allclose(got, ref["validation"][which][stat], atol=1e-6)  # mm
+    np.testing.assert_allclose(data["residuals"]["chi2"]["ratio"], ref["chi2_ratio"], rtol=1e-6)
+
+
+def test_evaluate_on_the_random_source_file_gives_the_numbers_of_the_converted_file(runs, tmp_path):
+    _, _, yaml_ = runs["frame-fixed"]
+    res = tmp_path / "eval.json"
+    args = ["evaluate", str(ROBOT), str(RANDOM), *RANDOM_ARGS, "--robot-after", str(yaml_)]
+    assert main([*args, "--registration", "none", "--json", str(res)]) == 0
+    stats = json.loads(res.read_text())["validation"]["stats"]
+    for which, ref in REFERENCE["evaluate"]["fixed"].items():
+        for stat, value in ref.items():
+            np.testing.assert_allclose(stats[which][stat], value, atol=1e-6)  # mm
