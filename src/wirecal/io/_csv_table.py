@@ -104,23 +104,24 @@ class Table:
         self.file = file = str(p)
         self.decimal = decimal
         text = _read_text(p)
-        lines = text.split("\n")
-        if lines and lines[-1] == "":
-            lines.pop()
         if "\r" in text:
-            lines = [s.rstrip("\r") for s in lines]
-        start = 0
-        comments = []
-        while start < len(lines) and (
-            not lines[start].strip() or lines[start].lstrip().startswith("#")
-        ):
-            comments.append((start + 1, lines[start]))
-            start += 1
+            text = text.replace("\r\n", "\n").replace("\r", "\n")
+        # leading blank and comment lines, then the header
+        pos, line_no, comments, header_text = 0, 0, [], None
+        while pos < len(text):
+            end = text.find("\n", pos)
+            end = len(text) if end < 0 else end
+            line = text[pos:end]
+            line_no += 1
+            pos = end + 1
+            if line.strip() and not line.lstrip().startswith("#"):
+                header_text = line
+                break
+            comments.append((line_no, line))
         self.declared = declared_units(comments, file)
-        if start == len(lines):
+        if header_text is None:
             raise FileFormatError(f"{file}: empty file; expected a header row")
-        self.header_line = start + 1
-        header_text = lines[start]
+        self.header_line = line_no
         if sep is None:
             sep = _detect_sep(header_text)
             if decimal == "," and sep == ",":
@@ -129,12 +130,23 @@ class Table:
                 )
         self.sep = sep
         self.header = [h.strip() for h in next(csv.reader([header_text], delimiter=sep))]
-        body = lines[start + 1 :]
-        blank = sep + " \t"
-        keep = [bool(t) and t[0] != "#" for t in (s.strip(blank) for s in body)]
-        self.lines: NDArray[np.int64] = (np.flatnonzero(keep) + start + 2).astype(np.int64)
-        plain = list(compress(body, keep)) if not all(keep) else body
-        del lines, body, keep
+        body = text[pos:]
+        del text
+        if body.endswith("\n"):
+            body = body[:-1]
+        quoted = '"' in body
+        plain = body.split("\n") if body else []
+        # the common file has neither blank nor comment rows among the data: no Python loop
+        odd_start = re.compile("\n[\n# \t" + re.escape(sep) + "]")
+        simple = bool(body) and body[0] not in "# \t" + sep and odd_start.search(body) is None
+        self._spaces = " " in body or "\t" in body
+        keep: list[bool] | None = None
+        if simple:
+            self.lines: NDArray[np.int64] = np.arange(len(plain), dtype=np.int64) + line_no + 1
+        else:
+            blank = sep + " \t"
+            keep = [bool(t) and t[0] != "#" for t in (s.strip(blank) for s in plain)]
+            self.lines = (np.flatnonzero(keep) + line_no + 1).astype(np.int64)
         self.index = {name: k for k, name in enumerate(self.header)}
         for k, name in enumerate(self.header):
             if not name:
@@ -142,17 +154,23 @@ class Table:
             if self.index[name] != k:
                 j = self.header.index(name)
                 raise self.error(f"column {name!r} appears twice (columns {j + 1} and {k + 1})")
-        if not plain:
-            raise self.error("no data rows after the header")
         self._records: list[list[str]] | None = None
-        self._plain: list[str] | None = plain
-        if '"' in text.split("\n", start + 1)[-1]:
+        if quoted:
+            if keep is not None:
+                plain = list(compress(plain, keep))
             # quoted cells may hold separators: the csv module splits, one line per record
             self._records = list(csv.reader(plain, delimiter=sep))
-            self._plain = None
+            self._plain: list[str] | None = None
             lengths = np.fromiter(map(len, self._records), np.int64, len(self._records))
         else:
-            lengths = np.fromiter((s.count(sep) + 1 for s in plain), np.int64, len(plain))
+            lengths = np.fromiter((t.count(sep) + 1 for t in plain), np.int64, len(plain))
+            if keep is not None:
+                plain = list(compress(plain, keep))
+                lengths = lengths[np.asarray(keep, dtype=bool)]
+            self._plain = plain
+        del body
+        if not len(self.lines):
+            raise self.error("no data rows after the header")
         bad = np.flatnonzero(lengths != len(self.header))
         if bad.size:
             k = int(bad[0])
@@ -182,10 +200,45 @@ class Table:
             if self._records is not None:
                 col = [r[j] for r in self._records]
             else:
-                sep = self.sep
-                col = [s.split(sep)[j] for s in self._plain or ()]
-            self._columns[j] = tuple(c.strip() for c in col)
+                sep, lines = self.sep, self._plain or []
+                if j == len(self.header) - 1:
+                    col = [s.rsplit(sep, 1)[-1] for s in lines]
+                elif j == 0:
+                    col = [s.split(sep, 1)[0] for s in lines]
+                else:
+                    col = [s.split(sep)[j] for s in lines]
+            self._columns[j] = tuple(c.strip() for c in col) if self._spaces else tuple(col)
         return self._columns[j]
+
+    def integers(self, name: str) -> NDArray[np.int64] | None:
+        """The column as integers, or None if a cell is not an integer."""
+        if self._plain is not None:
+            try:
+                return np.loadtxt(
+                    self._plain,
+                    delimiter=self.sep,
+                    usecols=[self.index[name]],
+                    dtype=np.int64,
+                    comments=None,
+                    quotechar=None,
+                    ndmin=1,
+                )
+            except (ValueError, OverflowError):
+                return None
+        try:
+            return np.asarray(self.strings(name)).astype(np.int64)
+        except (ValueError, OverflowError):
+            return None
+
+    def codes(self, name: str, words: Sequence[str]) -> tuple[NDArray[np.int64], int | None]:
+        """Index of each cell of a column in ``words`` (case-insensitive, stripped) and the
+        first row whose cell is none of them (None if every cell is one)."""
+        cells = self.cells(name)
+        known = {w: k for k, w in enumerate(words)}
+        lookup = {c: known.get(c.strip().lower(), -1) for c in set(cells)}
+        codes = np.fromiter(map(lookup.__getitem__, cells), np.int64, len(cells))
+        bad = np.flatnonzero(codes < 0)
+        return codes, (int(bad[0]) if bad.size else None)
 
     def strings(self, name: str) -> NDArray[np.str_]:
         return np.asarray(self.cells(name), dtype=str)

@@ -445,11 +445,10 @@ def _point_ids(cols: Columns, point_column: str) -> NDArray | None:
     if not e.is_column:
         v = cols.values([point_column], ["point id"], [False])[:, 0]
         return v.astype(np.int64) if np.all(v == np.round(v)) else v
+    ints = table.integers(e.columns[0])
+    if ints is not None:
+        return ints
     ids = table.strings(e.columns[0])
-    try:
-        return ids.astype(np.int64)
-    except (ValueError, OverflowError):
-        pass
     empty = ids == ""
     if np.any(empty):
         raise table.error("empty point id", int(np.argmax(empty)), e.columns[0])
@@ -473,14 +472,12 @@ def _split(cols: Columns, split_column: str) -> NDArray | None:
             f"columns: {split_column!r} must name a column; use 'validation=<expression>' to "
             "mark validation rows by an expression"
         )
-    raw = table.strings(e.columns[0])
-    split = np.char.lower(raw)
-    bad = ~np.isin(split, SPLITS)
-    if np.any(bad):
-        k = int(np.argmax(bad))
+    codes, bad = table.codes(e.columns[0], SPLITS)
+    if bad is not None:
+        got = table.cells(e.columns[0])[bad]
         raise table.error(
-            f"expected 'calibration', 'validation' or empty, got {str(raw[k])!r}",
-            k,
+            f"expected 'calibration', 'validation' or empty, got {got!r}",
+            bad,
             e.columns[0],
         )
-    return split
+    return np.asarray(SPLITS, dtype="<U11")[codes]
