@@ -202,22 +202,21 @@ def check_readings(
         raise _fail(
             file, lines[i], labels[k], f"wire reading {readings[i, k] * f:.6g} {unit} is negative"
         )
-    if predicted is not None:
+    pred = predicted(np.arange(len(readings))) if predicted is not None else None
+    if pred is not None:
         s = _sample(len(readings))
-        pred = predicted(s)
-        if pred is not None:
-            r = readings[s]
-            keep = np.isfinite(r) & (pred > 0.05)
-            if keep.sum() >= 3:
-                ratio = float(np.median(r[keep] / pred[keep]))
-                if ratio > SCALE_LIMIT or ratio < 1 / SCALE_LIMIT:
-                    raise _fail(
-                        file,
-                        f"{header_line} (header)",
-                        ", ".join(labels),
-                        f"the wire readings are {ratio:.3g}× the readings of the nominal robot "
-                        f"and rig: {_look(ratio, unit)}",
-                    )
+        r, p = readings[s], pred[s]
+        keep = np.isfinite(r) & (p > 0.05)
+        if keep.sum() >= 3:
+            ratio = float(np.median(r[keep] / p[keep]))
+            if ratio > SCALE_LIMIT or ratio < 1 / SCALE_LIMIT:
+                raise _fail(
+                    file,
+                    f"{header_line} (header)",
+                    ", ".join(labels),
+                    f"the wire readings are {ratio:.3g}× the readings of the nominal robot "
+                    f"and rig: {_look(ratio, unit)}",
+                )
     if reading_range is not None:
         lo, hi = reading_range
         tol = 1e-9 + 1e-9 * (abs(hi) if math.isfinite(hi) else 0.0)
@@ -231,10 +230,7 @@ def check_readings(
                 f"wire reading {readings[i, k] * f:.6g} {unit} is outside the sensor range "
                 f"[{lo * f:.6g}, {hi * f:.6g}] {unit} of rig {rig_name!r}",
             )
-    if predicted is not None:
-        pred = predicted(np.arange(len(readings)))
-        if pred is None:
-            return
+    if pred is not None:
         with np.errstate(invalid="ignore"):
             far = np.abs(readings - pred) > np.maximum(READING_SLACK, READING_SLACK_REL * pred)
         if np.any(far):
