@@ -461,3 +461,26 @@ def test_column_mapping_yaml_errors_name_the_file(tmp_path):
         load_column_mapping(path)
     with pytest.raises(FileFormatError, match="file not found"):
         load_column_mapping(tmp_path / "missing.yaml")
+
+
+def test_messages_name_the_file_line_counting_comments_blank_rows_and_the_header(tmp_path):
+    # issue 13.7: line 1 and 2 comments, line 3 blank, line 4 header, line 5 data,
+    # line 6 a comment row, line 7 blank, line 8 the bad cell
+    text = "# length_unit: mm\n# angle_unit: deg\n\nq1,q2,x,y,z\n1,2,3,4,5\n# note\n\n1,abc,3,4,5\n"
+    path = write(tmp_path, text)
+    with pytest.raises(FileFormatError, match=err(path, r"line 8, column 'q2': expected a number")):
+        read_measurements(path, AXES)
+    good = write(tmp_path, text.replace("abc", "2"), "good.csv")
+    assert read_measurements(good, AXES).rows.tolist() == [5, 8]
+    header = write(tmp_path, "# length_unit: mm\n\nq1,q1,x,y,z\n1,2,3,4,5\n", "dup.csv")
+    with pytest.raises(FileFormatError, match=err(header, r"line 3 \(header\): column 'q1'")):
+        read_measurements(header, AXES)
+
+
+def test_a_wire_only_file_needs_no_angle_unit_and_averages(tmp_path):
+    # issue 13.1: locate on a wire-only file asked for an angle unit, then crashed
+    path = write(tmp_path, "# length_unit: mm\nw1,w2,point\n1000,2000,a\n1002,2002,a\n")
+    d = _read_measurements(path, [], ["w1", "w2"])
+    merged = d.averaged()
+    assert merged.q.shape == (1, 0)
+    np.testing.assert_allclose(merged.readings, [[1.001, 2.001]], rtol=1e-15)
