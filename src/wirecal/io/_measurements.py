@@ -350,8 +350,11 @@ def read_measurements(
     have_wires = [w for w in wires if cols.has(w)]
     if have_wires and len(have_wires) != len(wires):
         w = next(w for w in wires if not cols.has(w))
+        # a misspelt wire may have been taken for an axis (a plain list of axis names)
+        taken = {n for c in (*have_wires, *present) for n in cols.exprs[c].columns}
+        others = [c for c in table.header if c not in taken]
         raise table.error(
-            f"missing wire column {w!r}{_close(w, cols.ignored())}; rig wires: {', '.join(wires)}"
+            f"missing wire column {w!r}{_close(w, others)}; rig wires: {', '.join(wires)}"
         )
     if not present and not have_wires and require_measurements:
         expected = f"x, y, z or wire columns ({', '.join(wires)})" if wires else "x, y, z"

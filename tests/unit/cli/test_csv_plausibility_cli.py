@@ -197,3 +197,41 @@ def test_a_misspelled_wire_column_is_an_error_not_an_extra_column(capsys, tmp_pa
     code, err = run(capsys, tmp_path, "se4300", bad, "--rig", "paper-3wire", "--model", "wire")
     assert code == 2
     assert f"{bad}: line 2 (header): missing wire column 'w3' (is 'W3' meant?)" in err
+
+
+def test_locate_refuses_a_misspelled_wire_column_instead_of_taking_it_as_an_axis(
+    capsys, tmp_path, wire_csv
+):
+    bad = edit(wire_csv, "typo.csv", lambda ln: [ln[0], ln[1].replace(",w3,", ",W3,"), *ln[2:]])
+    out = tmp_path / "points.csv"
+    assert main(["locate", "paper-3wire", str(bad), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "missing wire column 'w3' (is 'W3' meant?)" in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("command", ["fk", "simulate", "compensate"])
+def test_allow_out_of_limits_in_the_other_commands(capsys, tmp_path, command):
+    robot = nominal()
+    q_deg = np.degrees(robot.limits[:, 0] * 0.5 + robot.limits[:, 1] * 0.5)
+    q_deg[1] = np.degrees(robot.limits[1, 1]) + 3.0  # q2 beyond its upper limit
+    head = ",".join(robot.axis_names)
+    row = ",".join(repr(float(v)) for v in q_deg)
+    data = tmp_path / "axes.csv"
+    out = tmp_path / "out.csv"
+    if command == "fk":
+        data.write_text(f"# angle_unit: deg\n{head}\n{row}\n")
+        args = ["fk", "se4300", str(data), "-o", str(out)]
+    elif command == "simulate":
+        data.write_text(f"# angle_unit: deg\n{head}\n{row}\n")
+        args = ["simulate", "--robot", "se4300", "--tracker", "--poses", str(data), "-o", str(out)]
+    else:  # the taught axis values of a target
+        data.write_text(f"# length_unit: mm, angle_unit: deg\nx,y,z,{head}\n1500,0,500,{row}\n")
+        args = ["compensate", str(data), "--nominal", "se4300", "--calibrated", "se4300"]
+        args += ["-o", str(out)]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert f"{data}: line 3, column 'q2': axis value" in err and "is outside the limits" in err
+    assert not out.exists()
+    assert main([*args, "--allow-out-of-limits"]) == 0
+    assert out.exists()
