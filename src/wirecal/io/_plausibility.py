@@ -50,12 +50,14 @@ def check_angle_units(
     unit: str,
     header_line: int,
     limits: NDArray[np.float64] | None = None,
+    radians_check: bool = True,
 ) -> None:
-    """``raw``: revolute axis values as in the file (n_rows, n_revolute), in ``unit``."""
+    """``raw``: revolute axis values as in the file (n_rows, n_revolute), in ``unit``; with
+    ``radians_check`` False only the "degrees under rad" direction is checked."""
     if raw.size == 0:
         return
     mag = np.abs(raw)
-    if unit == "deg":
+    if unit == "deg" and radians_check:
         spread = raw.max(axis=0) - raw.min(axis=0)
         if mag.max() <= math.pi + 1e-9 and spread.max() >= 1.0:
             k = int(np.argmax(spread))
@@ -66,7 +68,7 @@ def check_angle_units(
                 f"the axis values all lie within ±π (column range {spread[k]:.3g}): values "
                 "look like radians; the file declares deg",
             )
-    else:
+    elif unit == "rad":
         allowed = np.full(raw.shape[1], 2 * math.pi)
         if limits is not None:
             finite = np.where(np.isfinite(limits), np.abs(limits), 0.0).max(axis=1)

@@ -207,6 +207,7 @@ def read_targets(
             [cols.labels[c] for c in angles],
             units["angle_unit"],
             table.header_line,
+            radians_check=False,  # small target angles in degrees are plausible
         )
     ang = to_si(raw[:, 3:], units["angle_unit"]) if angles else None
     _check_reach(table, positions, robot, units["length_unit"], cols)
