@@ -41,6 +41,7 @@ from wirecal.cli._common import (
     COLUMNS_HELP,
     DECIMAL_HELP,
     LENGTH_HELP,
+    LIMITS_HELP,
     SEP_HELP,
     check_decimal,
     column_mapping,
@@ -215,6 +216,7 @@ def evaluate(
     angle_unit: str | None = typer.Option(None, "--angle-unit", help=ANGLE_HELP),
     length_unit: str | None = typer.Option(None, "--length-unit", help=LENGTH_HELP),
     columns: str | None = typer.Option(None, "--columns", help=COLUMNS_HELP),
+    allow_out_of_limits: bool = typer.Option(False, "--allow-out-of-limits", help=LIMITS_HELP),
 ) -> None:
     """Position error statistics and ISO 9283 AP/RP of ROBOT (and --robot-after) on DATA."""
     from wirecal.io import load_rig, load_robot, read_measurements, save_result_json
@@ -250,7 +252,14 @@ def evaluate(
     }
     # rows of one point id are the cycles of one commanded pose: same axis values (--axis-tol)
     tol = (float(np.radians(axis_tol_deg)), axis_tol_deg * 1e-3)
-    ds = read_measurements(data, before, the_rig, repeat_tolerance=tol, **opts)
+    ds = read_measurements(
+        data,
+        before,
+        the_rig,
+        repeat_tolerance=tol,
+        allow_out_of_limits=allow_out_of_limits,
+        **opts,
+    )
     print_ignored(ds)
     if np.any(ds.split == "validation"):
         ds = ds.validation()

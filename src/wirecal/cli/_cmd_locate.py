@@ -15,6 +15,7 @@ from wirecal.cli._common import (
     COLUMNS_HELP,
     DECIMAL_HELP,
     LENGTH_HELP,
+    LIMITS_HELP,
     SEP_HELP,
     check_decimal,
     column_mapping,
@@ -51,6 +52,9 @@ def locate(
     angle_unit: Annotated[str | None, typer.Option("--angle-unit", help=ANGLE_HELP)] = None,
     length_unit: Annotated[str | None, typer.Option("--length-unit", help=LENGTH_HELP)] = None,
     columns: Annotated[str | None, typer.Option("--columns", help=COLUMNS_HELP)] = None,
+    allow_out_of_limits: Annotated[
+        bool, typer.Option("--allow-out-of-limits", help=LIMITS_HELP)
+    ] = False,
 ) -> None:
     """Locate the TCP point of every pose of DATA from its wire readings.
 
@@ -94,6 +98,7 @@ def locate(
         length_unit=length_unit,
         angle_unit=angle_unit,
         columns=mapping,
+        allow_out_of_limits=allow_out_of_limits,
     )
     if ds.readings is None:
         raise DataError(f"{data}: no wire columns ({', '.join(the_rig.wire_names)})")

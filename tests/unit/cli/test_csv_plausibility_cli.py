@@ -112,6 +112,11 @@ def test_an_axis_value_outside_the_limits_is_refused_unless_allowed(capsys, tmp_
     assert f"{bad}: line 7, column 'q2': axis value {lim_deg[1] + 2:.6g} deg is outside" in err
     assert "--allow-out-of-limits" in err
     assert run(capsys, tmp_path, "se4300", bad, "--allow-out-of-limits")[0] == 0
+    # evaluate reads the same way
+    assert main(["evaluate", "se4300", str(bad), "--registration", "best-fit"]) == 2
+    assert "line 7, column 'q2'" in capsys.readouterr().err
+    args = ["evaluate", "se4300", str(bad), "--registration", "best-fit", "--allow-out-of-limits"]
+    assert main(args) == 0
 
 
 def test_rows_of_one_point_id_with_different_axis_values(capsys, tmp_path, tracker_csv):
