@@ -17,6 +17,7 @@ vector ``x0`` and the measured data. ``residuals(x)`` is *measured − predicted
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from dataclasses import replace as replace_model
 
 import numpy as np
 import scipy.linalg
@@ -35,20 +36,35 @@ from wirecal.kinematics import (
 
 Array = NDArray[np.float64]
 
-#: Default free parameters: the plain DH quantities of every joint.
+#: The plain DH quantities of every joint (freed by default with the tool and the frame).
 DH_PATTERNS = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
+#: The tool centre point in the flange frame: free by default in every model (each sees
+#: the TCP, or its displacements), reported as the tool rather than absorbed into j6.d.
+TOOL_PATTERNS = ("tool.*",)
 FRAME_NAMES = ("rig.x", "rig.y", "rig.z", "rig.rx", "rig.ry", "rig.rz")
+BASE_NAMES = ("base.x", "base.y", "base.z", "base.rx", "base.ry", "base.rz")
+#: ``base`` choices of :func:`wirecal.identification.build_model`.
+BASE_MODES = ("nominal", "measured")
+
+
+def _floats(value: ArrayLike, what: str) -> Array:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise DataError(f"{what}: expected numbers, got {type(value).__name__}") from None
 
 
 def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
-    arr = robot.check_axes(q)
+    if not isinstance(robot, RobotModel):
+        raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
+    arr = robot.check_axes(_floats(q, "axis values"))
     if not np.all(np.isfinite(arr)):
         raise DataError("axis values must be finite numbers")
     return arr
 
 
 def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
-    pts = np.asarray(points, dtype=float)
+    pts = _floats(points, f"{kind} model: measured points")
     if pts.shape != (n_poses, 3) or not np.all(np.isfinite(pts)):
         raise DataError(
             f"{kind} model: expected {n_poses} finite measured points (n, 3), got shape {pts.shape}"
@@ -57,6 +73,10 @@ def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
 
 
 def _check_sigma(sigma: float | None) -> float | None:
+    if sigma is not None and (
+        isinstance(sigma, bool) or not isinstance(sigma, int | float | np.integer | np.floating)
+    ):
+        raise DataError(f"sigma (stated measurement noise) must be a number > 0 m, got {sigma!r}")
     if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
         raise DataError(f"sigma (stated measurement noise) must be > 0 m, got {sigma}")
     return sigma
@@ -103,6 +123,38 @@ class ResidualModel:
     sigma: float | None = None  # stated noise per residual [m], for the chi-square test
     default_fix: tuple[str, ...] = ()  # patterns fixed when the user gives no free list
     extra: dict = field(default_factory=dict, compare=False)
+    #: ``"nominal"``: the robot keeps its base, the measurement frame absorbs what trades
+    #: with it; ``"measured"``: the frame stays as given and the robot's ``base.*`` is free.
+    base: str = "nominal"
+    #: Names of the instrument parameters that place the measurement frame (``rig.*``, a
+    #: single wire's anchor): replaced by ``base.*`` when the base is measured.
+    frame_names: tuple[str, ...] = ()
+
+    def with_base(self, base: str) -> ResidualModel:
+        """The model with the base ``"nominal"`` (frame free) or ``"measured"`` (the frame
+        fixed as given, the robot's base free in its place)."""
+        if base not in BASE_MODES:
+            raise DataError(f"base must be one of {', '.join(BASE_MODES)}, got {base!r}")
+        if base == self.base:
+            return self
+        if not self.frame_names:
+            raise DataError(
+                f"{self.name} model: a measured base needs a model that sees the measurement "
+                "frame (distances do not depend on it)"
+            )
+        if self.base != "nominal":
+            raise DataError(f"{self.name} model: build it again for a nominal base")
+        # fixing the frame overrides the default free patterns (free_mask applies the fix last)
+        lengths_only = all(n.rsplit(".", 1)[-1] in ("x", "y", "z") for n in self.frame_names)
+        free = (*self.default_free, *(BASE_NAMES[:3] if lengths_only else BASE_NAMES))
+        fix = (*self.default_fix, *(n for n in self.frame_names if n not in self.default_fix))
+        return replace_model(self, default_free=free, default_fix=fix, base=base)
+
+    def _same_options(self, other: ResidualModel) -> ResidualModel:
+        """``other`` (this model rebuilt on fewer poses) with this model's free-set options."""
+        return replace_model(
+            other, default_free=self.default_free, default_fix=self.default_fix, base=self.base
+        )
 
     @property
     def n_robot(self) -> int:
@@ -147,6 +199,60 @@ class ResidualModel:
         residuals share errors returns the (sparse) map D with ``r ≈ D ε``, ε iid; the
         covariance is then the sandwich form (see :func:`wirecal.identification.calibrate`)."""
         return None
+
+    def tcp_jacobian(self, x: ArrayLike, q: ArrayLike) -> Array:
+        """∂(TCP relative to the measurement frame)/∂x at axis values ``q``, expressed in
+        the base frame, shape (n, 3, n_params) [m per m, rad or 1].
+
+        The robot's columns move the TCP; the frame's move the instrument the other way
+        (a frame shift ``rig.z`` looks like ``−j1.d``). This is what a TCP error means when
+        the frame and the robot's base trade: the error the instrument would see.
+        """
+        xv = np.asarray(x, dtype=float)
+        qa = _check_q(self.robot, q)
+        n = self.n_robot
+        out = np.zeros((qa.shape[0], 3, len(self.layout)))
+        out[:, :, :n] = parameter_jacobian(self.robot, qa, self.robot_part(xv))
+        if all(f in self.layout for f in FRAME_NAMES):
+            idx = [self.layout.index(f) for f in FRAME_NAMES]
+            frame = xv[idx]
+            tcp = tcp_positions(self.robot, qa, self.robot_part(xv))
+            t = transform_from_pose(frame)
+            in_rig = (tcp - t[:3, 3]) @ t[:3, :3]
+            _, jf = _frame_apply(frame, in_rig)
+            out[:, :, idx] = -jf
+            anchors = [nm for nm in self.frame_names if nm not in FRAME_NAMES]
+            for nm in anchors:  # a single wire's anchor, in the rig frame
+                axis = "xyz".index(nm.rsplit(".", 1)[-1])
+                out[:, :, self.layout.index(nm)] = -t[:3, axis]
+        return out
+
+    def frame_motion(self, x: ArrayLike) -> Array:
+        """4×4 motion M taking the base frame of the robot at ``x`` to the base frame the
+        given (nominal) frame and instrument define: ``M = T(x0) · T(x)⁻¹`` for a placement
+        ``rig.*``, the shift ``p_o(x0) − p_o(x)`` of a single wire's anchor; the identity for
+        models that see no frame.
+
+        The frame carries what trades with the robot's base (``rig.z`` for ``j1.d``), so
+        ``M · FK(q)`` is the calibrated TCP where the instrument, placed as given, sees it.
+        """
+        xv = np.asarray(x, dtype=float)
+        out = np.eye(4)
+        if not self.frame_names or not all(f in self.layout for f in FRAME_NAMES):
+            return out
+        idx = [self.layout.index(f) for f in FRAME_NAMES]
+        t_id, t_nom = transform_from_pose(xv[idx]), transform_from_pose(self.x0[idx])
+        out = t_nom @ np.linalg.inv(t_id)
+        anchors = [n for n in self.frame_names if n not in FRAME_NAMES]
+        if anchors:
+            a_idx = [self.layout.index(n) for n in anchors]
+            shift = t_nom[:3, :3] @ (self.x0[a_idx] - xv[a_idx])
+            out[:3, 3] += shift
+        return out
+
+    def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
+        """``jacobian(x)[:, cols]`` (models skip the robot's part when no column needs it)."""
+        return self.jacobian(x)[:, cols]
 
     def structural_jacobian(self, x: ArrayLike) -> Array:
         """The Jacobian with the measurements replaced by the model's own predictions.
@@ -210,16 +316,19 @@ class PositionModel(ResidualModel):
             x0=x0,
             q=qa,
             row_pose=rows,
-            default_free=(*DH_PATTERNS, "rig.*"),
+            default_free=(*DH_PATTERNS, *TOOL_PATTERNS, "rig.*"),
             name="position",
             sigma=sigma,
             points=pts,
+            frame_names=FRAME_NAMES,
         )
 
     def without_poses(self, drop: ArrayLike) -> PositionModel:
         keep = ~np.asarray(drop, dtype=bool)
-        return PositionModel.build(
-            self.robot, self.q[keep], self.points[keep], self.x0[self.n_robot :], self.sigma
+        return self._same_options(
+            PositionModel.build(
+                self.robot, self.q[keep], self.points[keep], self.x0[self.n_robot :], self.sigma
+            )
         )
 
     def residuals(self, x: ArrayLike) -> Array:
@@ -229,6 +338,14 @@ class PositionModel(ResidualModel):
 
     def jacobian(self, x: ArrayLike) -> Array:
         return self._jacobian(np.asarray(x, dtype=float), self.points)
+
+    def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
+        xv = np.asarray(x, dtype=float)
+        n = self.n_robot
+        if np.all(np.asarray(cols) >= n):  # frame only: no robot Jacobian needed
+            _, jf = _frame_apply(xv[n:], self.points)
+            return jf.reshape(3 * self.n_poses, -1)[:, np.asarray(cols) - n]
+        return self.jacobian(xv)[:, cols]
 
     def _jacobian(self, xv: Array, points: Array) -> Array:
         _, jf = _frame_apply(xv[self.n_robot :], points)
@@ -326,7 +443,7 @@ class DistanceModel(ResidualModel):
             x0=robot.parameter_vector(),
             q=qa,
             row_pose=pr[:, 1].copy(),
-            default_free=DH_PATTERNS,
+            default_free=(*DH_PATTERNS, *TOOL_PATTERNS),
             name="distance" if pairs == "consecutive" else "distance-all",
             sigma=sigma,
             points=pts,
@@ -346,13 +463,15 @@ class DistanceModel(ResidualModel):
     def without_poses(self, drop: ArrayLike) -> DistanceModel:
         keep = ~np.asarray(drop, dtype=bool)
         cov = None if self.point_covariance is None else self.point_covariance[keep]
-        return DistanceModel.build(
-            self.robot,
-            self.q[keep],
-            self.points[keep],
-            "consecutive" if self.name == "distance" else "all",
-            sigma=self.stated_sigma,
-            point_covariance=cov,
+        return self._same_options(
+            DistanceModel.build(
+                self.robot,
+                self.q[keep],
+                self.points[keep],
+                "consecutive" if self.name == "distance" else "all",
+                sigma=self.stated_sigma,
+                point_covariance=cov,
+            )
         )
 
     def _whiten(self, a: Array) -> Array:

@@ -1,5 +1,9 @@
 """File edge: YAML robot/rig files, CSV datasets, result files, and unit conversion.
 
+Every YAML and JSON file is parsed within bounds (size, depth, alias expansion, duplicate
+keys, number range; :mod:`wirecal.io._parse`), and robot and rig files refuse unknown keys
+at every level and values implausible for their declared units.
+
 mm and degrees exist here and in :mod:`wirecal.cli` / :mod:`wirecal.report` only; every
 loader returns SI models and arrays. Writers are atomic (temporary file, then rename).
 """
@@ -15,8 +19,10 @@ from wirecal.io._columns import (
 from wirecal.io._common import (
     Fields,
     angle_factor,
+    atomic_files,
     atomic_open,
     atomic_write,
+    atomic_write_many,
     atomic_write_text,
     length_factor,
     read_yaml,
@@ -25,6 +31,7 @@ from wirecal.io._csv_table import read_header
 from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import read_measurements
 from wirecal.io._measurements_write import write_measurements, write_points
+from wirecal.io._parse import read_json, read_yaml_marked
 from wirecal.io._result import (
     calibrated_robot,
     identification_block,
@@ -58,8 +65,10 @@ __all__ = [
     "Fields",
     "Targets",
     "angle_factor",
+    "atomic_files",
     "atomic_open",
     "atomic_write",
+    "atomic_write_many",
     "atomic_write_text",
     "builtin_rig_names",
     "builtin_robot_names",
@@ -76,9 +85,11 @@ __all__ = [
     "parse_expression",
     "read_axes",
     "read_header",
+    "read_json",
     "read_measurements",
     "read_targets",
     "read_yaml",
+    "read_yaml_marked",
     "resolve_rig",
     "resolve_robot",
     "result_to_dict",

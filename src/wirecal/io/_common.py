@@ -7,6 +7,7 @@ Units: files declare ``length_unit`` (``mm`` or ``m``) and ``angle_unit`` (``deg
 
 from __future__ import annotations
 
+import difflib
 import math
 import os
 import tempfile
@@ -18,7 +19,8 @@ from typing import IO, Any
 
 import yaml
 
-from wirecal._errors import FileFormatError
+from wirecal._errors import FileFormatError, WirecalError
+from wirecal.io._parse import Marks, read_yaml_marked
 
 LENGTH_UNITS = {"mm": 1e-3, "m": 1.0}
 ANGLE_UNITS = {"deg": math.pi / 180.0, "rad": 1.0}
@@ -81,6 +83,40 @@ def angle_factor(unit: str, where: str = "angle_unit") -> float:
         raise FileFormatError(f"{where}: expected 'deg' or 'rad', got {unit!r}") from None
 
 
+_UNIT_SYNONYMS = {
+    "millimeter": "mm",
+    "millimeters": "mm",
+    "millimetre": "mm",
+    "millimetres": "mm",
+    "meter": "m",
+    "meters": "m",
+    "metre": "m",
+    "metres": "m",
+    "degree": "deg",
+    "degrees": "deg",
+    "radian": "rad",
+    "radians": "rad",
+}
+
+
+def declared_unit(fields: Fields, key: str, options: tuple[str, ...]) -> str:
+    """The unit a file declares in ``key`` (required), one of ``options``, with a hint for a
+    near miss (``MM``, ``millimetres``, ``inch``)."""
+    value = fields.require(key, " or ".join(repr(o) for o in options))
+    if isinstance(value, str) and value in options:
+        return value
+    hint = ""
+    if isinstance(value, str):
+        guess = _UNIT_SYNONYMS.get(value.strip().lower(), value.strip().lower())
+        if guess in options:
+            hint = f" (write {guess!r})"
+        else:
+            hint = f"; wirecal reads no other unit here: convert the file's values to {options[0]}"
+    raise fields.error(
+        key, f"expected {' or '.join(repr(o) for o in options)}, got {value!r}{hint}"
+    )
+
+
 class _FlowListDumper(yaml.SafeDumper):
     """Short lists of scalars (vectors, limits) on one line, everything else in blocks."""
 
@@ -124,45 +160,72 @@ def resolve_builtin(spec: str | os.PathLike[str], kind: str) -> Path:
 
 
 def read_yaml(path: str | os.PathLike[str]) -> Any:
-    """Parse a YAML file; a missing file or a syntax error is a one-line FileFormatError."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise FileFormatError(f"{p}: file not found") from None
-    except OSError as exc:
-        raise FileFormatError(f"{p}: cannot read ({exc.strerror})") from None
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or "invalid YAML"
-        raise FileFormatError(f"{p}: invalid YAML{where}: {problem}") from None
+    """Parse a YAML file within the limits of :mod:`wirecal.io._parse` (size, depth, alias
+    expansion, duplicate keys, number range); any problem is a one-line FileFormatError
+    naming file, line and column."""
+    return read_yaml_marked(path)[0]
+
+
+def _suggest(key: Any, allowed: tuple[str, ...]) -> str:
+    close = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 class Fields:
-    """Typed access to one mapping of a file, with errors that name file and field path.
+    """Typed access to one mapping of a file, with errors that name the file, the position
+    (line, column, when the file was parsed with :func:`read_yaml_marked`) and the field path.
 
     >>> f = Fields({"a": 1}, "robot.yaml")  # doctest: +SKIP
     >>> f.number("a")                      # doctest: +SKIP
     """
 
-    def __init__(self, data: Any, file: str, path: str = "") -> None:
+    def __init__(
+        self,
+        data: Any,
+        file: str,
+        at: tuple[str | int, ...] = (),
+        marks: Marks | None = None,
+    ) -> None:
         self.file = str(file)
-        self.path = path
+        self.at = tuple(at)
+        self.marks: Marks = marks or {}
+        self.path = _dotted(self.at)
         if not isinstance(data, Mapping):
+            what = (
+                "the file is empty"
+                if data is None and not self.at
+                else (f"got {type(data).__name__}")
+            )
             raise FileFormatError(
-                f"{self.file}: {self._name('') or 'top level'}: expected a mapping, "
-                f"got {type(data).__name__}"
+                f"{self.file}:{self._where(())} {self.path or 'top level'}: expected a mapping, "
+                f"{what}"
             )
         self.data = data
 
-    def _name(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path and key else (self.path or key)
+    def _where(self, sub: tuple[str | int, ...], *, key: bool = False) -> str:
+        """`` line L, column C:`` of ``self.at + sub`` (or its nearest marked parent)."""
+        path = (*self.at, *sub)
+        while True:
+            mark = self.marks.get(tuple(k if isinstance(k, int) else str(k) for k in path))
+            if mark is not None:
+                line, col = (mark[0], mark[1]) if key else (mark[2], mark[3])
+                return f" line {line}, column {col}:"
+            if not path:
+                return ""
+            path = path[:-1]
 
-    def error(self, key: str, message: str) -> FileFormatError:
-        return FileFormatError(f"{self.file}: field '{self._name(key)}': {message}")
+    def _name(self, key: str | int | tuple[str | int, ...]) -> str:
+        sub = key if isinstance(key, tuple) else ((key,) if key != "" else ())
+        return _dotted((*self.at, *sub))
+
+    def error(
+        self, key: str | int | tuple[str | int, ...], message: str, *, at_key: bool = False
+    ) -> FileFormatError:
+        """A FileFormatError at field ``key`` (a key, or a path below this mapping)."""
+        sub = key if isinstance(key, tuple) else ((key,) if key != "" else ())
+        return FileFormatError(
+            f"{self.file}:{self._where(sub, key=at_key)} field '{self._name(key)}': {message}"
+        )
 
     def has(self, key: str) -> bool:
         return key in self.data and self.data[key] is not None
@@ -185,10 +248,21 @@ class Fields:
             raise self.error(key, f"expected a string, got {value!r}")
         return str(value)
 
+    def flag(self, key: str, default: bool) -> bool:
+        if not self.has(key):
+            return default
+        value = self.data[key]
+        if not isinstance(value, bool):
+            raise self.error(key, f"expected true or false, got {value!r}")
+        return value
+
     def choice(self, key: str, options: tuple[str, ...], default: str | None = None) -> str:
         value = self.string(key, default)
         if value not in options:
-            raise self.error(key, f"expected one of {', '.join(options)}, got {value!r}")
+            raise self.error(
+                key,
+                f"expected one of {', '.join(options)}, got {value!r}{_suggest(value, options)}",
+            )
         return value
 
     def number(self, key: str, default: float | None = None) -> float:
@@ -196,16 +270,20 @@ class Fields:
             if default is not None:
                 return float(default)
             raise self.error(key, "missing; expected a number")
-        return self._to_number(self.data[key], key)
+        return self._to_number(self.data[key], (key,))
 
-    def _to_number(self, value: Any, key: str, allow_inf: bool = False) -> float:
+    def _to_number(self, value: Any, sub: tuple[str | int, ...], allow_inf: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise self.error(key, f"expected a number, got {value!r}")
-        if allow_inf and math.isinf(value):
-            return float(value)
-        if not math.isfinite(value):
-            raise self.error(key, f"expected a finite number, got {value!r}")
-        return float(value)
+            raise self.error(sub, f"expected a number, got {value!r}")
+        try:
+            number = float(value)
+        except OverflowError:
+            raise self.error(sub, "number too large") from None
+        if allow_inf and math.isinf(number):
+            return number
+        if not math.isfinite(number):
+            raise self.error(sub, f"expected a finite number, got {value!r}")
+        return number
 
     def vector(
         self,
@@ -224,7 +302,7 @@ class Fields:
             raise self.error(key, f"expected a list of {length} numbers, got {value!r}")
         if len(value) != length:
             raise self.error(key, f"expected {length} numbers, got {len(value)}: {value!r}")
-        return [self._to_number(v, f"{key}[{k}]", allow_inf) for k, v in enumerate(value)]
+        return [self._to_number(v, (key, k), allow_inf) for k, v in enumerate(value)]
 
     def items(self, key: str, required: bool = True) -> list[Fields]:
         if not self.has(key):
@@ -234,39 +312,105 @@ class Fields:
         value = self.data[key]
         if not isinstance(value, list):
             raise self.error(key, f"expected a list, got {type(value).__name__}")
-        return [Fields(v, self.file, f"{self._name(key)}[{k}]") for k, v in enumerate(value)]
+        return [Fields(v, self.file, (*self.at, key, k), self.marks) for k, v in enumerate(value)]
 
     def sub(self, key: str) -> Fields:
-        return Fields(self.require(key, "a mapping"), self.file, self._name(key))
+        return Fields(self.require(key, "a mapping"), self.file, (*self.at, key), self.marks)
 
     def unknown(self, allowed: tuple[str, ...]) -> list[str]:
         return [k for k in self.data if k not in allowed]
+
+    def check_keys(self, allowed: tuple[str, ...], what: str = "field") -> None:
+        """Refuse the first key not in ``allowed``, suggesting the closest allowed one."""
+        for key in self.data:
+            if key not in allowed:
+                raise self.error(
+                    key,
+                    f"unknown {what} {key!r}{_suggest(key, allowed)}; "
+                    f"expected one of {', '.join(allowed)}",
+                    at_key=True,
+                )
+
+
+def _dotted(path: tuple[str | int, ...]) -> str:
+    out = ""
+    for k in path:
+        out += f"[{k}]" if isinstance(k, int) else (f".{k}" if out else str(k))
+    return out
+
+
+def _folder_of(target: Path) -> Path:
+    folder = target.parent if str(target.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileFormatError(f"{target}: folder {folder} does not exist")
+    if target.is_dir():
+        raise FileFormatError(f"{target}: is a folder; expected a file name")
+    return folder
+
+
+def _cannot_write(target: Path, exc: OSError) -> FileFormatError:
+    """A write error that names the target, never the temporary file."""
+    return FileFormatError(f"{target}: cannot write ({exc.strerror or type(exc).__name__})")
+
+
+def _default_permissions(tmp: str) -> None:
+    # mkstemp creates 0600; give the file the permissions a plain open() would
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+
+
+def _unlink_quietly(path: str | os.PathLike[str]) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+@contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """SIGINT and SIGTERM wait until the block is done (the renames of a transaction)."""
+    import signal
+    import threading
+
+    blockable = hasattr(signal, "pthread_sigmask") and (
+        threading.current_thread() is threading.main_thread()
+    )
+    if not blockable:
+        yield
+        return
+    mask = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, mask)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 @contextmanager
 def atomic_open(path: str | os.PathLike[str], mode: str = "w", **kwargs: Any) -> Iterator[IO]:
     """Open a temporary file next to ``path``; rename it over ``path`` only on success.
 
-    Nothing is left half-written: an exception inside the block removes the temporary file.
+    Nothing is left half-written: an exception inside the block (also KeyboardInterrupt or
+    the SystemExit of a signal handler) removes the temporary file. Write errors name
+    ``path``, not the temporary file.
     """
     target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.is_dir():
-        raise FileFormatError(f"{target}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    folder = _folder_of(target)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise _cannot_write(target, exc) from None
     try:
         with os.fdopen(fd, mode, **kwargs) as fh:
             yield fh
-        # mkstemp creates 0600; give the file the permissions a plain open() would
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
+        _default_permissions(tmp)
         os.replace(tmp, target)
+    except OSError as exc:
+        _unlink_quietly(tmp)
+        raise _cannot_write(target, exc) from None
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        _unlink_quietly(tmp)
         raise
 
 
@@ -280,3 +424,97 @@ def atomic_write(path: str | os.PathLike[str], writer: Callable[[IO], None], **k
     """Call ``writer(fh)`` on a temporary file and rename it over ``path`` on success."""
     with atomic_open(path, **kw) as fh:
         writer(fh)
+
+
+class _Stage:
+    """The temporary paths of one :func:`atomic_files` transaction."""
+
+    def __init__(self) -> None:
+        self.files: list[tuple[str, Path]] = []  # (temporary, target)
+
+    def __call__(self, path: str | os.PathLike[str]) -> Path:
+        target = Path(path)
+        key = os.path.abspath(target)
+        if any(os.path.abspath(t) == key for _, t in self.files):
+            raise FileFormatError(f"{target}: given twice as an output file")
+        folder = _folder_of(target)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=folder)
+        except OSError as exc:
+            raise _cannot_write(target, exc) from None
+        os.close(fd)
+        self.files.append((tmp, target))
+        return Path(tmp)
+
+    def named_target(self, message: str) -> str:
+        for tmp, target in self.files:
+            message = message.replace(tmp, str(target))
+        return message
+
+
+@contextmanager
+def atomic_files() -> Iterator[Callable[[str | os.PathLike[str]], Path]]:
+    """All-or-nothing writing of several files.
+
+    The block receives ``stage(target) -> temporary path``; write each file to its
+    temporary path (with any writer that takes a path). When the block ends without an
+    exception every temporary file is renamed over its target (SIGINT and SIGTERM deferred
+    meanwhile); on any exception, KeyboardInterrupt and SystemExit included, every temporary
+    file is removed and no target is touched. Errors name the targets, not the temporary
+    files.
+
+    >>> with atomic_files() as stage:           # doctest: +SKIP
+    ...     write_measurements(stage("data.csv"), ds)
+    ...     save_robot(truth, stage("truth.yaml"))
+    """
+    stage = _Stage()
+    try:
+        try:
+            yield stage
+        except WirecalError as exc:
+            text = stage.named_target(str(exc))
+            if text == str(exc):
+                raise
+            raise type(exc)(text) from None
+        except OSError as exc:
+            target = next((t for tmp, t in stage.files if tmp in str(exc)), None)
+            if target is None:
+                raise
+            raise _cannot_write(target, exc) from None
+        with _signals_deferred():
+            for k, (tmp, target) in enumerate(stage.files):
+                try:
+                    _default_permissions(tmp)
+                    os.replace(tmp, target)
+                except OSError as exc:
+                    # earlier targets are already in place; say which
+                    done = ", ".join(str(t) for _, t in stage.files[:k])
+                    raise FileFormatError(
+                        f"{target}: cannot write ({exc.strerror or type(exc).__name__})"
+                        + (f"; already written: {done}" if done else "")
+                    ) from None
+                stage.files[k] = ("", target)
+    finally:
+        for tmp, _ in stage.files:
+            if tmp:
+                _unlink_quietly(tmp)
+
+
+def atomic_write_many(files: Mapping[str | os.PathLike[str], str | bytes]) -> None:
+    """Write several files all-or-nothing: ``{path: text or bytes}`` (text as UTF-8).
+
+    Every temporary file is written first, then all are renamed; on a failure none of the
+    targets is touched and the temporary files are removed (see :func:`atomic_files`).
+    """
+    with atomic_files() as stage:
+        for path, content in files.items():
+            tmp = stage(path)
+            if isinstance(content, bytes):
+                tmp.write_bytes(content)
+            elif isinstance(content, str):
+                with open(tmp, "w", encoding="utf-8", newline="") as fh:
+                    fh.write(content)
+            else:
+                raise FileFormatError(
+                    f"{path}: expected text or bytes to write, got {type(content).__name__}"
+                )

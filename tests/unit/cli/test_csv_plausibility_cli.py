@@ -111,7 +111,9 @@ def test_an_axis_value_outside_the_limits_is_refused_unless_allowed(capsys, tmp_
     # line 7: the unit comment and the header are lines 1 and 2
     assert f"{bad}: line 7, column 'q2': axis value {lim_deg[1] + 2:.6g} deg is outside" in err
     assert "--allow-out-of-limits" in err
-    assert run(capsys, tmp_path, "se4300", bad, "--allow-out-of-limits")[0] == 0
+    # the flag lets the row in (the edited row no longer fits its point: --force writes the
+    # implausible robot anyway; what matters here is that the reader accepted the file)
+    assert run(capsys, tmp_path, "se4300", bad, "--allow-out-of-limits", "--force")[0] == 0
     # evaluate reads the same way
     assert main(["evaluate", "se4300", str(bad), "--registration", "best-fit"]) == 2
     assert "line 7, column 'q2'" in capsys.readouterr().err
