@@ -17,27 +17,16 @@ from wirecal.cli._common import (
     COLUMNS_HELP,
     DECIMAL_HELP,
     LENGTH_HELP,
+    LIMITS_HELP,
     SEP_HELP,
     check_decimal,
     column_mapping,
     console,
+    print_ignored,
 )
 from wirecal.cli._outputs import check_outputs
 
 _SPECIAL = ("x", "y", "z", "point", "split")
-
-
-def _header(path: Path, sep: str | None) -> list[str]:
-    """Column names of a CSV file (first line that is not a ``#`` comment)."""
-    try:
-        with path.open(encoding="utf-8-sig", newline="") as fh:
-            for line in fh:
-                if line.strip() and not line.lstrip().startswith("#"):
-                    delim = sep or next((c for c in (";", "\t", ",") if c in line), ",")
-                    return [c.strip() for c in next(csv.reader([line], delimiter=delim))]
-    except FileNotFoundError:
-        raise DataError(f"{path}: file not found") from None
-    raise DataError(f"{path}: no header row")
 
 
 def _fmt(values: np.ndarray) -> list[str]:
@@ -65,6 +54,9 @@ def locate(
     angle_unit: Annotated[str | None, typer.Option("--angle-unit", help=ANGLE_HELP)] = None,
     length_unit: Annotated[str | None, typer.Option("--length-unit", help=LENGTH_HELP)] = None,
     columns: Annotated[str | None, typer.Option("--columns", help=COLUMNS_HELP)] = None,
+    allow_out_of_limits: Annotated[
+        bool, typer.Option("--allow-out-of-limits", help=LIMITS_HELP)
+    ] = False,
 ) -> None:
     """Locate the TCP point of every pose of DATA from its wire readings.
 
@@ -72,7 +64,14 @@ def locate(
     separate visits). Writes the axes, x, y, z and residual (mm), status, the reason a
     point could not be located (empty when located) and the point id.
     """
-    from wirecal.io import atomic_write_text, load_rig, load_robot, read_measurements
+    from wirecal.io import (
+        atomic_write_text,
+        load_rig,
+        load_robot,
+        parse_expression,
+        read_header,
+        read_measurements,
+    )
     from wirecal.measurement import locate as locate_points
 
     if frame not in ("rig", "base"):
@@ -90,20 +89,25 @@ def locate(
     if robot is not None:
         axes_spec: object = load_robot(robot)
     else:
-        taken = set(the_rig.wire_names) | set(_SPECIAL) | set((mapping or {}).values())
-        axes_spec = [c for c in _header(data, sep) if c not in taken]
+        header = read_header(data, sep)
+        taken = set(the_rig.wire_names) | set(_SPECIAL)
+        for source in (mapping or {}).values():  # a column, or the columns of an expression
+            taken |= {source} if source in header else set(parse_expression(source).columns)
+        axes_spec = [c for c in header if c not in taken]
     ds = read_measurements(
         data,
         axes_spec,  # type: ignore[arg-type]
-        the_rig.wire_names,
+        the_rig,
         sep=sep,
         decimal=decimal,
         length_unit=length_unit,
         angle_unit=angle_unit,
         columns=mapping,
+        allow_out_of_limits=allow_out_of_limits,
     )
     if ds.readings is None:
         raise DataError(f"{data}: no wire columns ({', '.join(the_rig.wire_names)})")
+    print_ignored(ds)
     merged = ds.averaged()
     res = locate_points(the_rig, merged.readings, rows=merged.rows.tolist(), source=str(data))
     pts = res.points if frame == "base" else res.points_in_rig

@@ -17,7 +17,7 @@ import typer
 from wirecal._errors import DataError
 from wirecal.cli._app import app
 from wirecal.cli._checks import check_count, check_number, check_seed
-from wirecal.cli._common import console, dataset_of
+from wirecal.cli._common import LIMITS_HELP, console, dataset_of
 from wirecal.cli._outputs import check_outputs
 
 #: Largest number of poses (-n, --validation) and of readings per pose (--repeats).
@@ -101,6 +101,7 @@ def simulate(
         help="CSV of axis values (e.g. from plan or cube): one simulated visit per row, keeping "
         "its point ids and split",
     ),
+    allow_out_of_limits: bool = typer.Option(False, "--allow-out-of-limits", help=LIMITS_HELP),
     n: int = typer.Option(50, "-n", help="random calibration poses (without --poses)"),
     n_validation: int = typer.Option(
         0, "--validation", help="random validation poses (added to --poses' rows, if given)"
@@ -126,7 +127,7 @@ def simulate(
         atomic_files,
         load_rig,
         load_robot,
-        read_measurements,
+        read_axes,
         save_rig,
         save_robot,
         write_measurements,
@@ -193,7 +194,7 @@ def simulate(
             the_rig, offset_sigma=offset_error_mm * 1e-3, scale_sigma=scale_error, rng=rng
         )
     if poses is not None:
-        ds = read_measurements(poses, nominal, require_measurements=False)
+        ds = read_axes(poses, nominal, allow_out_of_limits=allow_out_of_limits)
         if ds.n_rows * repeats > MAX_ROWS:
             raise DataError(f"{poses}: {ds.n_rows:,} rows × --repeats {repeats}: too many rows")
         val = ds.split == "validation"
