@@ -28,10 +28,10 @@ from wirecal.cli._common import (
     column_mapping,
     console,
     fmt,
-    out_path,
     print_ignored,
     table,
 )
+from wirecal.cli._outputs import check_outputs
 
 POINT_MODELS = ("position", "distance", "distance-all")
 
@@ -168,7 +168,7 @@ def calibrate(
     from wirecal.identification import BASE_MODES, MODEL_KINDS, build_model, expand_tolerances
     from wirecal.identification import calibrate as identify
     from wirecal.io import (
-        atomic_write_text,
+        atomic_write_many,
         calibrated_robot,
         dump_robot,
         load_rig,
@@ -190,10 +190,10 @@ def calibrate(
         raise DataError("--tcp-only frees the tool and the frame: give it or --free, not both")
     tool_mm = _floats3(tool, "--tool") if tool is not None else None
     tol_spec = _tolerance_spec(tolerance)
-    out_path(output, "-o")
-    out_path(json_out, "--json")
-    if output is not None and json_out is not None and output.resolve() == json_out.resolve():
-        raise DataError(f"-o and --json name the same file {output}")
+    check_outputs(
+        {"-o": output, "--json": json_out},
+        {"ROBOT": robot, "DATA": data, "--rig": rig, "--columns": columns},
+    )
     nominal = load_robot(robot)
     the_rig = load_rig(rig) if rig else None
     decimal = check_decimal(decimal)
@@ -292,10 +292,10 @@ def calibrate(
     json_text = None
     if json_out is not None:
         json_text = json.dumps(data_dict, indent=1, allow_nan=False) + "\n"
-    if json_text is not None:
-        atomic_write_text(json_out, json_text)
-    if robot_text is not None:
-        atomic_write_text(output, robot_text)
+    # both files or neither (issue 13.6)
+    atomic_write_many(
+        {p: t for p, t in ((json_out, json_text), (output, robot_text)) if p is not None}
+    )
     for p, what in ((output, "calibrated robot"), (json_out, "result")):
         if p is not None:
             console.print(f"wrote {what}: {p}")

@@ -62,9 +62,9 @@ from wirecal.cli._common import (
     check_decimal,
     console,
     fmt,
-    out_path,
     print_ignored,
 )
+from wirecal.cli._outputs import check_outputs
 
 _POSITION = ("x", "y", "z")
 _ROTATION = ("rx", "ry", "rz")
@@ -209,7 +209,9 @@ def compensate(
     check_decimal(decimal)
     if decimal == "," and sep in (None, ","):
         sep = ";"
-    out_path(output, "-o")
+    check_outputs(
+        {"-o": output}, {"TARGETS": targets, "--nominal": nominal, "--calibrated": calibrated}
+    )
     if not max_correction_mm > 0:
         raise DataError(f"--max-correction: expected a length > 0 mm, got {max_correction_mm}")
     if not max_angle_correction_deg > 0:

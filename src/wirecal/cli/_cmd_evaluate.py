@@ -48,10 +48,10 @@ from wirecal.cli._common import (
     column_mapping,
     console,
     fmt,
-    out_path,
     print_ignored,
     table,
 )
+from wirecal.cli._outputs import check_outputs
 
 REGISTRATIONS = ("none", "best-fit", "axis", "identified")
 MM = 1e3
@@ -317,7 +317,16 @@ def evaluate(
         )
     if not (axis_tol_deg >= 0 and sweep_tol_deg >= 0):
         raise DataError("--axis-tol and --sweep-tol must be >= 0 deg")
-    out_path(json_out, "--json")
+    check_outputs(
+        {"--json": json_out},
+        {
+            "ROBOT": robot,
+            "DATA": data,
+            "--robot-after": robot_after,
+            "--rig": rig,
+            "--sweeps": sweeps,
+        },
+    )
     before = load_robot(robot)
     after = load_robot(robot_after) if robot_after else None
     if after is not None and after.axis_names != before.axis_names:
