@@ -9,6 +9,7 @@ Table 1/2 analogues and a self-contained ``report.html``. Same seed, same bytes.
 from __future__ import annotations
 
 import json
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +17,7 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import console, dataset_of, fmt, table
+from wirecal.cli._common import dataset_of, fmt
 
 
 def outcome_json(outcome, rig, csv_name: str) -> dict:
@@ -26,7 +27,13 @@ def outcome_json(outcome, rig, csv_name: str) -> dict:
     stats = {k: v.as_mm_dict() for k, v in outcome.stats().items()}
     validation = {
         "reference": "true robot (simulation), noise-free, validation poses",
-        "registration": "best-fit rigid" if outcome.registered else "base frame",
+        "registration": (
+            "best-fit rigid transform of each model's TCPs onto the true ones (a distance "
+            "model cannot see the base frame)"
+            if outcome.registered
+            else "none: both models in the true base frame"
+        ),
+        "quantity": "position error",
         "per_pose_before_m": outcome.position_before,
         "per_pose_after_m": outcome.position_after,
         "per_pose_after_registered_m": outcome.position_after_registered,
@@ -58,6 +65,7 @@ def table2_markdown(rows: list[dict], systems: list[str]) -> str:
     return head + "\n".join(lines) + "\n"
 
 
+#: The report's summary table (the Table 1 analogue): key of table1_rows → column header.
 TABLE1_COLUMNS = [
     ("system", "system"),
     ("model", "model"),
@@ -67,9 +75,101 @@ TABLE1_COLUMNS = [
     ("position_max_mm", "p max"),
     ("position_mean_mm", "p mean"),
     ("position_std_mm", "p std"),
-    ("registered_rms_mm", "reg RMS"),
-    ("registered_predicted_rms_mm", "pred"),
+    ("frame", "frame"),
+    ("registered_rms_mm", "fit RMS"),
+    ("registered_predicted_rms_mm", "fit pred"),
 ]
+
+FOOTNOTE = (
+    "d = distance error between consecutive validation points (frame-free); p = TCP position "
+    "error, in the frame of column 'frame': base = the robot's base frame, fit = after the "
+    "best-fit rigid transform onto the true TCPs (a distance model cannot see the frame). "
+    "fit RMS = position RMS after the best-fit rigid transform for every model (all on one "
+    "footing); fit pred = its prediction from the identified covariance."
+)
+
+
+def _frame(row: dict) -> str:
+    return "fit" if row.get("registered") else "base"
+
+
+def _console():
+    """The demo's console: the terminal's width, or COLUMNS, else 80 columns when piped
+    (the demo's tables are laid out for 80)."""
+    import os
+    import sys
+
+    from rich.console import Console
+
+    width = None if sys.stdout.isatty() or os.environ.get("COLUMNS", "").isdigit() else 80
+    return Console(highlight=False, markup=False, width=width)
+
+
+def _label(row: dict) -> str:
+    return "before (nominal)" if row["system"] == "before" else f"  {row['model']}"
+
+
+def print_tables(out, rows1: list[dict], outcomes) -> None:
+    """Table 1 analogue, the registered RMS against its prediction, and the identifiability
+    notes once each, laid out for 80 columns (rows grouped by system)."""
+    from rich import box
+    from rich.table import Table
+
+    def new(title: str, columns: list[str]) -> Table:
+        t = Table(
+            title=title,
+            title_justify="left",
+            header_style="bold",
+            box=box.SIMPLE_HEAD,
+            padding=(0, 0, 0, 1),
+            pad_edge=False,
+        )
+        for k, c in enumerate(columns):
+            t.add_column(c, justify="left" if k == 0 else "right", no_wrap=True)
+        return t
+
+    t1 = new(
+        "Table 1 analogue: validation errors against the true robot [mm]",
+        ["system / model", "d max", "d mean", "d std", "p max", "p mean", "p std", "frame"],
+    )
+    t2 = new(
+        "Position RMS after the best-fit rigid transform [mm]",
+        ["system / model", "rank", "fit RMS", "fit pred", "ratio"],
+    )
+    system = None
+    for row, o in zip(rows1, [None, *outcomes], strict=True):
+        if o is not None and row["system"] != system:
+            system = row["system"]
+            t1.add_row(system, *[""] * 7)
+            t2.add_row(system, *[""] * 4)
+        keys = ("distance_max_mm", "distance_mean_mm", "distance_std_mm")
+        keys += ("position_max_mm", "position_mean_mm", "position_std_mm")
+        t1.add_row(_label(row), *(fmt(row.get(k), 2) for k in keys), _frame(row))
+        if o is not None:
+            fit, pred = row.get("registered_rms_mm"), row.get("registered_predicted_rms_mm")
+            ratio = fit / pred if fit is not None and pred else None
+            rank = str(o.result.identifiability.rank)
+            t2.add_row(_label(row), rank, fmt(fit, 2), fmt(pred, 2), fmt(ratio, 2))
+    out.print(t1)
+    out.print(FOOTNOTE)
+    out.print()
+    out.print(t2)
+    out.print("ratio = fit RMS / fit pred (≈ 1 when the covariance is right).")
+    # the paper's "multiple solutions": each note once, with the systems it applies to
+    notes: dict[str, list[str]] = {}
+    for o in outcomes:
+        for m in o.result.identifiability.messages():
+            if "j4.a" in m:
+                notes.setdefault(m, []).append(f"{o.system} / {o.model}")
+    out.print()
+    width = max(out.width, 40)
+    for scope in dict.fromkeys(tuple(w) for w in notes.values()):
+        label = "every system" if len(scope) == len(outcomes) else "; ".join(scope)
+        out.print(f"Identifiability notes ({label}):")
+        for m, where in notes.items():
+            if tuple(where) == scope:
+                text = textwrap.fill(m, width, initial_indent="  • ", subsequent_indent="    ")
+                out.print(text)
 
 
 @app.command()
@@ -145,45 +245,25 @@ def demo(
     if not no_report:
         from wirecal.report import write_report
 
-        summary = [{label: r.get(key) for key, label in TABLE1_COLUMNS} for r in rows1]
+        summary = [
+            {label: (_frame(r) if key == "frame" else r.get(key)) for key, label in TABLE1_COLUMNS}
+            for r in rows1
+        ]
         write_report(
             output / "report.html",
             results,
             title="wirecal demo: simulated calibration of the SE4300 (Luo et al. 2017)",
             summary_table=summary,
+            summary_note=FOOTNOTE,
         )
-    console.print(
+    out = _console()
+    out.print(
         f"SE4300, paper Table 2 errors as the truth; {scn.n_cal} calibration + "
         f"{scn.q_val.shape[0]} validation poses; wire noise σ = {sigma_mm} mm, repeatability "
         f"sphere {repeatability_mm} mm, {repeats} readings averaged; seed {seed}"
     )
-    console.print(
-        table(
-            "Table 1 analogue: validation errors against the true robot [mm]",
-            [label for _, label in TABLE1_COLUMNS],
-            [
-                [
-                    fmt(r.get(k), 2) if k not in ("system", "model") else str(r[k])
-                    for k, _ in TABLE1_COLUMNS
-                ]
-                for r in rows1
-            ],
-            right=2,
-        )
-    )
-    console.print(
-        "d = distance error between consecutive validation points; p = position error in "
-        "the base frame (distance models: after the best-fit rigid transform, all they can "
-        "see); reg RMS = position RMS after the best-fit rigid transform for every model; "
-        "pred = its prediction from the identified covariance."
-    )
-    for o in outcomes:
-        msgs = o.result.identifiability.messages()
-        console.print(
-            f"{o.system} / {o.model}: {o.result.identifiability.rank} identifiable; "
-            + "; ".join(m for m in msgs if "j4.a" in m)
-        )
-    console.print(
+    print_tables(out, rows1, outcomes)
+    out.print(
         f"wrote {output}/ (CSVs, calibrated robots, results, table1.json, table2.md"
         + ("" if no_report else ", report.html")
         + ")"

@@ -44,7 +44,7 @@ def _style(ax) -> None:
     ax.set_axisbelow(True)
     for side in ("top", "right"):
         ax.spines[side].set_visible(False)
-    ax.tick_params(labelsize=8, colors=INK)
+    ax.tick_params(which="both", labelsize=8, colors=INK)
 
 
 def _floats(values: ArrayLike | None) -> Array:
@@ -54,16 +54,66 @@ def _floats(values: ArrayLike | None) -> Array:
     return np.array([np.nan if v is None else v for v in values], dtype=float)
 
 
-def figure_to_data_uri(fig: Figure, dpi: int = 110) -> str:
-    """PNG ``data:`` URI of ``fig`` (no metadata with dates, so identical input gives
-    identical bytes)."""
+def _png_bytes(fig: Figure, dpi: int) -> bytes:
+    """PNG of ``fig`` on an adaptive palette (no dithering): the figures are flat colours and
+    anti-aliased lines, which 128 colours keep, at a third of the size of true colour."""
+    from PIL import Image
+
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
-    return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")
+    buf.seek(0)
+    with Image.open(buf) as im:
+        rgb = im.convert("RGB")
+    pal = rgb.quantize(colors=128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    out = io.BytesIO()
+    pal.save(out, format="png", optimize=True)
+    return out.getvalue()
+
+
+def _svg_bytes(fig: Figure) -> bytes:
+    """SVG of ``fig`` without date and with ids from a fixed salt (same input, same bytes)."""
+    import matplotlib
+
+    buf = io.BytesIO()
+    with matplotlib.rc_context({"svg.hashsalt": "wirecal", "svg.fonttype": "path"}):
+        fig.savefig(buf, format="svg", metadata={"Date": None, "Creator": None})
+    return buf.getvalue()
+
+
+def figure_to_data_uri(fig: Figure, dpi: int = 100) -> str:
+    """``data:`` URI of ``fig``: a palette PNG, or an SVG where that is smaller (line plots
+    with few points). No metadata with dates, so identical input gives identical bytes."""
+    candidates = [("image/png", _png_bytes(fig, dpi)), ("image/svg+xml", _svg_bytes(fig))]
+    mime, data = min(candidates, key=lambda c: len(c[1]))
+    return f"data:{mime};base64," + base64.b64encode(data).decode("ascii")
+
+
+def figure_axes_text(fig: Figure) -> str:
+    """The axis labels of ``fig`` as text ("y label against x label; …"), for the image's
+    alt text: what each plotted axis is stays readable (and checkable) in the HTML."""
+    parts = []
+    for ax in fig.axes:
+        y, x = ax.get_ylabel(), ax.get_xlabel()
+        if y and x:
+            parts.append(f"{y} against {x}")
+    return "; ".join(parts)
+
+
+def _legend_below(ax, n_items: int) -> None:
+    """The legend under the axes, outside the data area, so it never covers a point."""
+    ax.legend(
+        fontsize=8,
+        frameon=False,
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.2),
+        ncol=max(1, min(n_items, 3)),
+        borderaxespad=0.0,
+    )
 
 
 def _error_panel(ax, before: Array, after: Array, what: str, xlabel: str) -> None:
     idx = np.arange(1, max(before.size, after.size) + 1)
+    n_items = 0
     for values, colour, label, marker in (
         (before, BEFORE, "before", "o"),
         (after, AFTER, "after", "s"),
@@ -71,30 +121,42 @@ def _error_panel(ax, before: Array, after: Array, what: str, xlabel: str) -> Non
         if values.size == 0:
             continue
         mean = float(np.nanmean(values)) if np.any(np.isfinite(values)) else np.nan
+        # zero cannot be drawn on the log axis: a gap there (the mean keeps it)
+        shown = np.where(values > 0, values, np.nan)
         ax.plot(
             idx[: values.size],
-            values,
+            shown,
             color=colour,
             marker=marker,
             markersize=3.5,
             linewidth=1.0,
             label=f"{label} (mean {mean:.3g} mm)",
         )
-        if np.isfinite(mean):
+        n_items += 1
+        if np.isfinite(mean) and mean > 0:
             ax.axhline(mean, color=colour, linewidth=0.8, linestyle="--", alpha=0.7)
     finite = np.concatenate([before, after])
-    finite = np.abs(finite[np.isfinite(finite)])
+    finite = finite[np.isfinite(finite)]
+    # one scale for every error-per-point panel: calibration shrinks errors 10–100 times,
+    # and a log axis keeps "after" readable next to "before"
+    from matplotlib.ticker import FuncFormatter, MaxNLocator, NullFormatter
+
     positive = finite[finite > 0]
-    # calibration typically shrinks errors 10–100 times: a log axis keeps "after" readable
-    if positive.size and positive.max() / positive.min() > 30 and np.all(finite > 0):
+    if positive.size:
         ax.set_yscale("log")
-    from matplotlib.ticker import MaxNLocator
+        # plain numbers (0.1, 2, 6) on the log axis, not powers of ten; the 2 and 5 ticks
+        # between the decades are labelled only when the data span less than two decades
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        few = np.log10(positive.max() / positive.min()) < 1.7
+        two_five = FuncFormatter(lambda v, _: f"{v:g}" if f"{v:.0e}"[0] in "25" else "")
+        ax.yaxis.set_minor_formatter(two_five if few else NullFormatter())
 
     ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_xlabel(xlabel, fontsize=9, color=INK)
     ax.set_ylabel(f"{what} [mm]", fontsize=9, color=INK)
     ax.set_title(what, fontsize=10, color=INK)
-    ax.legend(fontsize=8, frameon=False)
+    if n_items:
+        _legend_below(ax, n_items)
     _style(ax)
 
 
@@ -121,7 +183,7 @@ def validation_figure(
     panels = [(pb, pa, position_label, xlabel)] if pb.size or pa.size else []
     if db.size or da.size:
         panels.append((np.abs(db), np.abs(da), "distance error", "point pair"))
-    fig = _figure(5.2 * max(len(panels), 1), 3.2)
+    fig = _figure(5.2 * max(len(panels), 1), 3.6)
     axes = fig.subplots(1, max(len(panels), 1), squeeze=False)[0]
     for ax, (b, a, what, xl) in zip(axes, panels, strict=False):
         _error_panel(ax, b, a, what, xl)
@@ -145,7 +207,7 @@ def residual_histogram_figure(
     """
     r = _floats(residuals_mm)
     r = r[np.isfinite(r)]
-    fig = _figure(5.2, 3.2)
+    fig = _figure(5.2, 3.6)
     ax = fig.subplots()
     if r.size:
         bins = int(np.clip(np.sqrt(r.size) * 1.5, 8, 60))
@@ -166,8 +228,9 @@ def residual_histogram_figure(
                     linewidth=1.2,
                     label=f"{label} = {sigma:.3g} mm",
                 )
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8, frameon=False)
+        handles = ax.get_legend_handles_labels()[0]
+        if handles:
+            _legend_below(ax, len(handles))
     ax.set_xlabel("residual after calibration [mm]", fontsize=9, color=INK)
     ax.set_ylabel("count", fontsize=9, color=INK)
     ax.set_title(f"residuals (m = {r.size})", fontsize=10, color=INK)
@@ -214,7 +277,8 @@ def correlation_figure(names: Sequence[str], matrix: ArrayLike) -> Figure:
 
 def setup_figure(geometry: SetupGeometry) -> Figure:
     """The measurement set-up: robot polylines at the drawn poses, all calibration TCP points,
-    and the rig's anchors with the wires to the drawn TCPs; 3D view and plan view (x–y).
+    and the rig's anchors with the wires to the drawn TCPs, or the tracker (no wires);
+    3D view and plan view (x–y).
 
     Parameters
     ----------
@@ -250,6 +314,14 @@ def setup_figure(geometry: SetupGeometry) -> Figure:
                 for t in tcp_drawn:
                     seg = np.stack([a, t])
                     ax.plot(*pts(seg), color=BEFORE, linewidth=0.7, linestyle="--", alpha=0.6)
+        if g.tracker is not None:
+            ax.scatter(
+                *pts(g.tracker[None, :]),
+                s=60,
+                marker="D",
+                color=BEFORE,
+                label="tracker (measurement frame)",
+            )
         if g.rig_origin is not None:
             ax.scatter(
                 *pts(g.rig_origin[None, :]),
@@ -258,7 +330,8 @@ def setup_figure(geometry: SetupGeometry) -> Figure:
                 color=INK,
                 label=f"rig {g.rig_name}".strip(),
             )
-    everything = np.concatenate([g.chains.reshape(-1, 3), g.tcp, g.anchors.reshape(-1, 3)])
+    extra = [g.tracker[None, :]] if g.tracker is not None else []
+    everything = np.concatenate([g.chains.reshape(-1, 3), g.tcp, g.anchors.reshape(-1, 3), *extra])
     lo, hi = everything.min(axis=0), everything.max(axis=0)
     half = 0.5 * float(np.max(hi - lo)) or 1.0
     mid = 0.5 * (lo + hi)

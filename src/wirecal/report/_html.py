@@ -27,8 +27,10 @@ p.note { font-size:13px; margin:4px 0 10px; }
 nav ul { margin:6px 0 0; padding-left:20px; }
 table { border-collapse:collapse; font-size:13px; margin:6px 0 14px; }
 th, td { padding:4px 10px; border-bottom:1px solid var(--line); vertical-align:top; }
-th { background:var(--head); text-align:left; font-weight:600; white-space:nowrap; }
-th.num, td.num { text-align:right; font-variant-numeric:tabular-nums; white-space:nowrap; }
+td { overflow-wrap:break-word; }
+th { background:var(--head); text-align:left; font-weight:600; }
+th.num { text-align:right; }
+td.num { text-align:right; font-variant-numeric:tabular-nums; white-space:nowrap; }
 tbody tr:nth-child(even) td { background:#fafbfc; }
 table.facts th { background:none; color:var(--muted); font-weight:500; }
 .wrap { overflow-x:auto; }
@@ -43,6 +45,13 @@ figcaption { font-size:12px; color:var(--muted); margin-top:4px; }
 .fixed { background:#fdf1d8; color:#8a5a00; }
 .notfree { background:#eceef2; color:#5b6170; }
 ul.notes { margin:4px 0 12px; padding-left:20px; }
+.alert { border:2px solid #a0192b; background:#fdf2f3; border-radius:6px; padding:8px 16px;
+  margin:12px 0 16px; }
+.alert h3 { color:#a0192b; margin-top:6px; }
+.okbox { border:1px solid #9fd3bf; background:#f3fbf7; border-radius:6px; padding:4px 16px;
+  margin:12px 0 16px; }
+tbody tr.flag td { background:#fbe4e6; }
+p.key { font-weight:600; }
 code { font: 12px ui-monospace, SFMono-Regular, Menlo, Consolas, monospace; }
 footer { margin-top:40px; font-size:12px; color:var(--muted); }
 """
@@ -93,13 +102,15 @@ def table(
     cls: str = "",
     raw_cols: Sequence[int] = (),
     row_digits: Sequence[int] | None = None,
+    row_classes: Sequence[str] | None = None,
 ) -> str:
     """An HTML table; numeric cells right-aligned.
 
     ``digits`` is one precision or one per column; ``row_digits`` (one per row) overrides it
     for the numeric cells of a row (parameters in mm and in degrees). ``raw_cols`` are
     columns whose cells are already HTML (badges); every other cell is formatted with
-    :func:`fmt` (which escapes).
+    :func:`fmt` (which escapes). ``row_classes`` (one per row, "" for none) marks rows, e.g.
+    ``"flag"`` for a parameter beyond its tolerance.
     """
     ndig = [digits] * len(headers) if isinstance(digits, int) else list(digits)
     numeric = [
@@ -118,7 +129,8 @@ def table(
             d = row_digits[k] if row_digits is not None else ndig[c]
             text = v if c in raw_cols else fmt(v, d)
             cells.append(f'<td class="num">{text}</td>' if numeric[c] else f"<td>{text}</td>")
-        body.append("<tr>" + "".join(cells) + "</tr>")
+        rc = row_classes[k] if row_classes is not None else ""
+        body.append((f'<tr class="{esc(rc)}">' if rc else "<tr>") + "".join(cells) + "</tr>")
     attr = f' class="{esc(cls)}"' if cls else ""
     return (
         f'<div class="wrap"><table{attr}><thead><tr>{head}</tr></thead>'

@@ -50,6 +50,9 @@ class SetupGeometry:
         Origin of the rig frame [mm]; ``None`` without a rig block.
     rig_name : str
         Name of the rig ("" without a rig block).
+    tracker : ndarray, shape (3,) or None
+        Origin of the measurement frame of a point instrument (laser tracker) [mm]: the
+        ``rig.x, rig.y, rig.z`` values of a result without a rig block; ``None`` otherwise.
     """
 
     chains: Array
@@ -59,6 +62,7 @@ class SetupGeometry:
     wire_names: tuple[str, ...]
     rig_origin: Array | None
     rig_name: str
+    tracker: Array | None = None
 
 
 def _numbers(value: Any, n: int, where: str) -> Array:
@@ -143,8 +147,13 @@ def setup_geometry(data: Mapping[str, Any], n_drawn: int = 4) -> SetupGeometry |
         raise DataError(
             f"calibration_axes_deg: expected shape (n_poses, {robot.n_axes}), got {q_arr.shape}"
         )
-    # the JSON writer converts every axis by 180/π (result_to_dict), so undo that here
-    q = q_arr * (math.pi / 180.0)
+    # the JSON gives revolute axes in deg and prismatic axes in mm (calibration_axes_units)
+    units = data.get("calibration_axes_units")
+    if isinstance(units, list) and len(units) == robot.n_axes:
+        in_deg = np.array([u == "deg" for u in units])
+    else:
+        in_deg = np.asarray(robot.revolute_axes, dtype=bool)
+    q = q_arr * np.where(in_deg, math.pi / 180.0, 1.0 / MM)
     drawn = drawn_pose_indices(q.shape[0], n_drawn)
     frames = joint_frames(robot, q[drawn])
     tcp = tcp_positions(robot, q) * MM
@@ -154,12 +163,31 @@ def setup_geometry(data: Mapping[str, Any], n_drawn: int = 4) -> SetupGeometry |
     names: tuple[str, ...] = ()
     origin = None
     rig_name = ""
+    tracker = None
+    base2world = transform_from_pose(np.asarray(robot.base, dtype=float))
     rig = data.get("rig")
-    if rig is not None:
+    if rig is None:
+        frame = _tracker_origin(data.get("parameters"))
+        if frame is not None:
+            tracker = base2world[:3, :3] @ frame + base2world[:3, 3] * MM
+    else:
         anchors_b, origin_b = rig_anchors_in_base(rig)
-        base2world = transform_from_pose(np.asarray(robot.base, dtype=float))
         anchors = anchors_b @ base2world[:3, :3].T + base2world[:3, 3] * MM
         origin = base2world[:3, :3] @ origin_b + base2world[:3, 3] * MM
         names = tuple(str(w.get("name", f"w{k + 1}")) for k, w in enumerate(rig["wires"]))
         rig_name = str(rig.get("name", ""))
-    return SetupGeometry(chains, drawn, tcp, anchors, names, origin, rig_name)
+    return SetupGeometry(chains, drawn, tcp, anchors, names, origin, rig_name, tracker)
+
+
+def _tracker_origin(params: Any) -> Array | None:
+    """``rig.x, rig.y, rig.z`` [mm] of the ``parameters`` list (the measurement frame of a
+    point instrument in the base frame), or ``None`` when the result has no such frame."""
+    if not isinstance(params, list):
+        return None
+    values = {
+        p.get("name"): p.get("value") for p in params if isinstance(p, Mapping) and "name" in p
+    }
+    xyz = [values.get(f"rig.{c}") for c in "xyz"]
+    if not all(isinstance(v, int | float) and math.isfinite(v) for v in xyz):
+        return None
+    return np.array(xyz, dtype=float)

@@ -1,5 +1,5 @@
 """A small real calibration for the report tests: SE4300, 20 calibration poses, exact
-tracker points of a robot with a known DH error plus 20 µm noise, 8 validation poses.
+points of a robot with a known DH error plus 20 µm noise, 8 validation poses.
 
 SI inside (m, rad); the returned mapping is the ``wirecal-result/1`` JSON (mm, deg).
 """
@@ -47,7 +47,9 @@ def make_result(seed: int = 7, *, validation: bool = True, rig: bool = True) -> 
     )
     points = tcp_positions(robot, q_cal, x_true) + rng.normal(0.0, NOISE, (20, 3))
     result = calibrate(PositionModel.build(robot, q_cal, points, sigma=NOISE))
-    extra: dict[str, Any] = {"system": "tracker (position model)"}
+    # without a rig block the points are a tracker's, in its own frame (rig.x … rig.rz);
+    # with one they stand for points located by the rig's wires
+    extra: dict[str, Any] = {"system": "3-wire rig (position model)" if rig else "tracker"}
     if rig:
         extra["rig"] = RIG
     val = None

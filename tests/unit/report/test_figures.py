@@ -31,10 +31,56 @@ def test_validation_figure_draws_before_and_after_per_point_and_a_distance_panel
     np.testing.assert_allclose(dist_lines[0].get_ydata(), [1.0, 2.0, 3.0], atol=0.0)  # |error|
 
 
-def test_validation_figure_keeps_a_linear_axis_for_a_small_improvement():
-    fig = validation_figure([2.0, 3.0], [1.0, 1.5])
-    (ax,) = fig.axes
-    assert ax.get_yscale() == "linear"
+def test_every_error_panel_has_the_same_log_scale_with_plain_number_labels():
+    # a small improvement and a large one: one kind of plot, one scale
+    for before, after in (([2.0, 3.0], [1.0, 1.5]), ([5.0, 7.0], [0.05, 0.02])):
+        fig = validation_figure(before, after, [1.0, 2.0], [0.5, 0.4])
+        assert [ax.get_yscale() for ax in fig.axes] == ["log", "log"]
+        fig.canvas.draw()
+        labels = [t.get_text() for t in fig.axes[0].get_yticklabels() if t.get_text()]
+        assert labels and not any("10^" in t or "$" in t for t in labels)
+    # a zero error cannot sit on a log axis: a gap, while the mean keeps it
+    fig = validation_figure([2.0, 0.0], [1.0, 1.0])
+    line = fig.axes[0].get_lines()[0]
+    assert np.isnan(line.get_ydata()[1]) and line.get_label() == "before (mean 1 mm)"
+
+
+def _overlaps(fig, ax) -> bool:
+    fig.canvas.draw()
+    legend = ax.get_legend().get_window_extent()
+    return legend.overlaps(ax.get_window_extent())
+
+
+def test_legends_sit_outside_the_data_area():
+    fig = validation_figure([5.0, 7.0, 6.0], [0.05, 0.02, 0.03], [1.0, 2.0], [0.1, 0.2])
+    for ax in fig.axes:
+        assert not _overlaps(fig, ax)
+    rng = np.random.default_rng(3)
+    fig = residual_histogram_figure(rng.normal(0.0, 0.02, 200), 0.02, 0.021)
+    assert not _overlaps(fig, fig.axes[0])
+
+
+def test_figures_are_embedded_as_palette_png_or_svg_whichever_is_smaller():
+    import base64
+    import io
+
+    from PIL import Image
+
+    fig = validation_figure(np.linspace(1, 6, 50), np.linspace(0.1, 0.6, 50))
+    uri = figure_to_data_uri(fig)
+    mime, b64 = uri[5:].split(";base64,")
+    data = base64.b64decode(b64)
+    true_colour = io.BytesIO()
+    fig.savefig(true_colour, format="png", dpi=100)
+    svg = io.BytesIO()
+    fig.savefig(svg, format="svg")
+    assert len(data) < min(len(true_colour.getvalue()), len(svg.getvalue()))
+    if mime == "image/png":
+        assert Image.open(io.BytesIO(data)).mode == "P"  # a palette of at most 128 colours
+    else:
+        assert mime == "image/svg+xml"
+    again = validation_figure(np.linspace(1, 6, 50), np.linspace(0.1, 0.6, 50))
+    assert figure_to_data_uri(again) == uri  # same data, same bytes
 
 
 def test_histogram_counts_every_residual_and_draws_the_stated_sigma():
@@ -81,4 +127,24 @@ def test_setup_figure_draws_a_polyline_per_pose_and_a_wire_per_anchor_and_pose()
         wires = [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
         assert len(robots) == 2 and len(wires) == 3 * 2
     np.testing.assert_allclose(ax2.get_lines()[0].get_xydata(), chains[0, :, :2], atol=0.0)
-    assert figure_to_data_uri(fig).startswith("data:image/png;base64,iVBORw0KGgo")
+    uri = figure_to_data_uri(fig)
+    assert uri.startswith(("data:image/png;base64,iVBORw0KGgo", "data:image/svg"))
+
+
+def test_setup_figure_of_a_tracker_draws_the_tracker_and_no_wire():
+    chains = np.array([[[0, 0, 0], [1, 0, 0], [1, 0, 1]]], dtype=float)
+    g = SetupGeometry(
+        chains=chains,
+        drawn=np.array([0]),
+        tcp=chains[:, -1],
+        anchors=np.zeros((0, 3)),
+        wire_names=(),
+        rig_origin=None,
+        rig_name="",
+        tracker=np.array([2000.0, 500.0, -300.0]),
+    )
+    fig = setup_figure(g)
+    for ax in fig.axes:
+        assert not [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
+        (tracker,) = [c for c in ax.collections if c.get_label().startswith("tracker")]
+    np.testing.assert_allclose(tracker.get_offsets(), [[2000.0, 500.0]], atol=0.0)  # [mm]

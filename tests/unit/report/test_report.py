@@ -18,7 +18,7 @@ from report_cases import make_result
 from wirecal import DataError
 from wirecal.report import render_report, write_report
 
-IMG_SRC = re.compile(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"')
+IMG_SRC = re.compile(r'<img src="data:image/(?:png|svg\+xml);base64,([A-Za-z0-9+/=]+)"')
 
 
 @pytest.fixture(scope="module")
@@ -32,8 +32,14 @@ def html(result) -> str:
 
 
 def test_report_lists_every_parameter_with_its_status(result, html):
+    held = [p["name"] for p in result["parameters"] if p["status"] == "not free"]
     for p in result["parameters"]:
-        assert f"<td>{p['name']}</td>" in html
+        if p["status"] != "not free":
+            assert f"<td>{p['name']}</td>" in html
+    # the ones the model holds at nominal: one line of names, not a table row each
+    assert held and f"(held at their nominal values): {', '.join(held)}." in html
+    for name in held:
+        assert f"<td>{name}</td>" not in html
     n_ident = sum(p["status"] == "identified" for p in result["parameters"])
     assert html.count('<span class="badge identified">identified</span>') == n_ident
 
@@ -52,9 +58,12 @@ def test_report_embeds_four_png_figures_and_no_external_resource(html):
     # validation (Fig. 8), residual histogram, correlation, set-up
     assert len(figures) == 4
     for b64 in figures:
-        png = base64.b64decode(b64)
-        assert png[:8] == b"\x89PNG\r\n\x1a\n"
-        pixels = mpimg.imread(io.BytesIO(png), format="png")
+        data = base64.b64decode(b64)
+        if data.startswith(b"<?xml"):
+            assert b"<svg" in data and b"<path" in data
+            continue
+        assert data[:8] == b"\x89PNG\r\n\x1a\n"
+        pixels = mpimg.imread(io.BytesIO(data), format="png")
         assert pixels.shape[0] > 200 and pixels.shape[1] > 300
         assert float(np.std(pixels[..., :3])) > 0.02  # not a blank image
     assert "http://" not in html and "https://" not in html
@@ -74,7 +83,9 @@ def test_validation_table_gives_max_mean_std_of_the_errors(result, html):
         assert row in html
     # a 0.5 mm / 0.05° error model seen by a 20 µm tracker: far better after calibration
     assert after.mean() < 0.1 * before.mean()
-    assert "<h3>Validation statistics</h3>" in html and '<th class="num">max_mm</th>' in html
+    assert "<h3>Validation statistics</h3>" in html and '<th class="num">max [mm]</th>' in html
+    # the statistics of the TCP errors are named for what they are
+    assert "<td>position error (TCP)</td>" in html
 
 
 def test_residual_block_shows_the_chi2_test_and_outliers(result, html):
@@ -142,7 +153,7 @@ def test_several_results_without_a_summary_get_an_overview_and_links(result):
     plain["system"] = "second"
     html = render_report([result, plain])
     assert "<h3>Overview</h3>" in html
-    assert '<a href="#result-1">tracker (position model)</a>' in html
+    assert '<a href="#result-1">3-wire rig (position model)</a>' in html
     assert '<a href="#result-2">second</a>' in html
     mean_before = np.mean(result["validation"]["per_pose_before_mm"])
     assert f'<td class="num">{mean_before:.3f}</td>' in html
@@ -155,7 +166,9 @@ def test_without_validation_the_calibration_residuals_per_pose_are_shown():
     assert "No validation block in this result" in html
     assert "Validation statistics" not in html
     assert len(IMG_SRC.findall(html)) == 4  # per-pose residuals, histogram, correlation, set-up
-    assert "no rig block" in html
+    # a tracker result: the tracker is drawn at its identified frame, and no wire
+    assert "the tracker at the origin of the measurement frame" in html
+    assert "wire anchor" not in html
 
 
 def test_same_input_gives_the_same_report_byte_for_byte(result, html):

@@ -126,3 +126,21 @@ def test_axis_table_of_the_wrong_shape_is_a_data_error():
         setup_geometry(_data([[0.0, 0.0, 0.0]]))
     with pytest.raises(DataError, match="calibration_axes_deg: expected a table of numbers"):
         setup_geometry(_data([["a", 0.0, 0.0, 0.0]]))
+
+
+def test_a_tracker_result_places_the_tracker_at_its_frame_and_draws_no_wire():
+    data = _data([[0.0, 0.0, 0.0, 0.0]])
+    data["parameters"] = [
+        {"name": "j1.a", "unit": "mm", "value": 390.0},
+        {"name": "rig.x", "unit": "mm", "value": 2000.0},
+        {"name": "rig.y", "unit": "mm", "value": 500.0},
+        {"name": "rig.z", "unit": "mm", "value": -300.0},
+        {"name": "rig.rz", "unit": "deg", "value": 30.0},
+    ]
+    g = setup_geometry(data)
+    np.testing.assert_allclose(g.tracker, [2000.0, 500.0, -300.0], atol=1e-9)  # [mm]
+    assert g.anchors.shape == (0, 3) and g.wire_names == () and g.rig_origin is None
+    # with a rig block the instrument is the rig: anchors, and no tracker
+    data["rig"] = {"placement": [2000.0, 0, 0, 0, 0, 0], "wires": [{"anchor": [0, 0, 0]}]}
+    g = setup_geometry(data)
+    assert g.tracker is None and g.anchors.shape == (1, 3)
