@@ -67,6 +67,9 @@ def _header(data: Mapping[str, Any]) -> str:
         ("function evaluations", data.get("nfev")),
         ("units", f"{data.get('length_unit', 'mm')}, {data.get('angle_unit', 'deg')}"),
     ]
+    verdict = overview_flag(data)
+    if verdict is not None and verdict != "ok":
+        status += " " + badge(f"implausible: {verdict}", "bad")
     return f"<p>{status}</p>" + facts([(k, v) for k, v in pairs if v is not None])
 
 

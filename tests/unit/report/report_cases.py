@@ -70,3 +70,34 @@ def make_result(seed: int = 7, *, validation: bool = True, rig: bool = True) -> 
             "stats": {"position": {"max_m": before.max(), "mean_m": before.mean()}},
         }
     return result_to_dict(result, dataset_file="sim-tracker.csv", validation=val, extra=extra)
+
+
+def flagged_result(change_mm: float = 400.0) -> dict:
+    """A result whose j1.d moved by ``change_mm`` with a 5 mm tolerance, flagged in the
+    fields of SLICES.md (the tracker's height gone into the robot's first joint)."""
+    data = make_result(seed=7)
+    for p in data["parameters"]:
+        p["tolerance"] = 5.0 if p["unit"] == "mm" else 1.0
+        p["exceeds_tolerance"] = False
+        if p["name"] == "j1.d":
+            p["value"] = p["nominal"] + change_mm
+            p["error"] = change_mm
+            p["std"] = 38.5
+            p["exceeds_tolerance"] = True
+            p["std_exceeds_tolerance"] = True
+    data["plausibility"] = {
+        "ok": False,
+        "summary": "1 parameter changed by more than its tolerance: j1.d by 400 mm",
+        "flags": [
+            {
+                "name": "j1.d",
+                "unit": "mm",
+                "change": change_mm,
+                "tolerance": 5.0,
+                "std": 38.5,
+                "cause": "frame/tool trade",
+                "text": "j1.d trades with rig.z: the tracker height went into the robot",
+            }
+        ],
+    }
+    return data

@@ -10,7 +10,7 @@ import re
 
 import numpy as np
 import pytest
-from report_cases import make_result
+from report_cases import flagged_result, make_result
 
 from wirecal.cli._app import main
 from wirecal.io import Dataset, load_result_json, load_robot, save_robot, write_measurements
@@ -155,42 +155,12 @@ def test_an_evaluation_section_has_no_fit_badge_parameters_or_fit_caption(evalua
 # --- plausibility ------------------------------------------------------------------
 
 
-def _flagged(change_mm: float = 400.0) -> dict:
-    """A result whose j1.d moved by ``change_mm`` with a 5 mm tolerance, flagged in the
-    fields of SLICES.md (the tracker's height gone into the robot's first joint)."""
-    data = make_result(seed=7)
-    for p in data["parameters"]:
-        p["tolerance"] = 5.0 if p["unit"] == "mm" else 1.0
-        p["exceeds_tolerance"] = False
-        if p["name"] == "j1.d":
-            p["value"] = p["nominal"] + change_mm
-            p["error"] = change_mm
-            p["std"] = 38.5
-            p["exceeds_tolerance"] = True
-            p["std_exceeds_tolerance"] = True
-    data["plausibility"] = {
-        "ok": False,
-        "summary": "1 parameter changed by more than its tolerance: j1.d by 400 mm",
-        "flags": [
-            {
-                "name": "j1.d",
-                "unit": "mm",
-                "change": change_mm,
-                "tolerance": 5.0,
-                "std": 38.5,
-                "cause": "frame/tool trade",
-                "text": "j1.d trades with rig.z: the tracker height went into the robot",
-            }
-        ],
-    }
-    return data
-
-
 def test_a_400_mm_change_is_flagged_at_the_top_of_its_section_and_in_its_row():
-    html = render_report([_flagged()])
+    html = render_report([flagged_result()])
     box = html.index('<div class="alert" id="plausibility">')
     assert box < html.index("<h3>Validation:") < html.index("<h3>Parameters</h3>")
     assert "Implausible result: 1 parameter beyond tolerance" in html
+    assert '<span class="badge bad">implausible: 1 flagged</span>' in html[:box]
     cells = _row(html[box:], "j1.d")  # the first j1.d row: the box's table
     assert cells[:5] == ["mm", "400.000", "5.000", "38.500", "frame/tool trade"]
     assert "the tracker height went into the robot" in cells[5]
@@ -206,7 +176,7 @@ def test_the_overview_of_several_results_names_the_flagged_one():
     good = make_result(seed=8)
     good["system"] = "good"
     good["plausibility"] = {"ok": True, "flags": [], "summary": "all changes within tolerance"}
-    html = render_report([_flagged(), good])
+    html = render_report([flagged_result(), good])
     head = html[: html.index('<section id="result-1">')]
     assert "<th>plausibility</th>" in head
     assert "<td>1 flagged</td>" in head and "<td>ok</td>" in head
