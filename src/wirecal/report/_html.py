@@ -79,7 +79,9 @@ def fmt(value: Any, digits: int = 3) -> str:
         if not math.isfinite(value):
             return "—"
         a = abs(value)
-        if a != 0.0 and (a < 10.0 ** (-digits) or a >= 1e7):
+        if a == 0.0:
+            return f"{0.0:.{digits}f}"  # no "-0.000"
+        if a < 10.0 ** (-digits) or a >= 1e7:
             return f"{value:.{max(digits - 1, 2)}e}"
         return f"{value:.{digits}f}"
     if isinstance(value, list | tuple):

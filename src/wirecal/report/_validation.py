@@ -250,7 +250,8 @@ def registration_section(data: Mapping[str, Any], where: str) -> str:
             if k not in ("method", "meas2base_mm_deg")
         )
         method = r.get("method")
-        rows.append([str(model), _REGISTRATIONS.get(str(method), method), details, *(pose or [])])
+        shown = [round(float(v), 4) for v in pose or []]  # a 1e-15 mm round-off is 0.0000
+        rows.append([str(model), _REGISTRATIONS.get(str(method), method), details, *shown])
     headers = ["model", "method", "details", "x [mm]", "y [mm]", "z [mm]"]
     headers += ["rx [deg]", "ry [deg]", "rz [deg]"]
     return "<h3>Registration of the measured points (meas2base)</h3>" + table(

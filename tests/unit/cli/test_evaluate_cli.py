@@ -127,7 +127,7 @@ def test_the_json_renders_in_the_report(tmp_path, after, capsys):
     out = tmp_path / "ev.json"
     assert _run(capsys, "se4300", data, "--robot-after", after, "--json", out)[0] == 0
     html = render_report([load_result_json(out)])
-    assert "Validation statistics" in html and "position_after" in html
+    assert "Validation statistics" in html and "<td>position error (TCP)</td><td>after</td>" in html
 
 
 def test_cycles_of_unequal_length_are_rejected_naming_the_pose_and_rows(tmp_path, capsys):
