@@ -61,7 +61,14 @@ def sensitivity_figure(smap: SensitivityMap, title: str | None = None) -> Figure
     # S spans decades (it grows as 1/distance near the pulley at O): log scale
     axes[0].set_yscale("log")
     axes[1].set_xticks(np.arange(-160, 161, 40))
-    axes[0].legend(loc="upper right", fontsize=8, markerscale=4, frameon=False)
+    # under the panels, outside every data area (the points fill the upper right too)
+    fig.legend(
+        *axes[0].get_legend_handles_labels(),
+        loc="outside lower center",
+        fontsize=8,
+        markerscale=4,
+        frameon=False,
+    )
     fig.suptitle(
         title
         or f"Sensitivity of the wire measurement error ({smap.n} configurations × "

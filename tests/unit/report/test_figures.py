@@ -148,3 +148,30 @@ def test_setup_figure_of_a_tracker_draws_the_tracker_and_no_wire():
         assert not [ln for ln in ax.get_lines() if ln.get_linestyle() == "--"]
         (tracker,) = [c for c in ax.collections if c.get_label().startswith("tracker")]
     np.testing.assert_allclose(tracker.get_offsets(), [[2000.0, 500.0]], atol=0.0)  # [mm]
+
+
+def test_sensitivity_figure_legend_covers_no_panel():
+    from wirecal.planning import SensitivityMap
+    from wirecal.report import sensitivity_figure
+
+    rng = np.random.default_rng(4)
+    n = 200
+    section = np.where(np.arange(n) < 50, 0.0, rng.uniform(-1.0, 1.0, n))
+    smap = SensitivityMap(
+        q=np.zeros((n, 4)),
+        tcp=np.zeros((n, 3)),
+        section=section,
+        l=rng.uniform(0.5, 2.0, n),
+        beta=rng.uniform(-2.5, 2.5, n),
+        z=rng.uniform(-0.5, 1.5, n),
+        coefficient=rng.uniform(1e-3, 1.0, n),
+        radius=0.05,
+        n_samples=10,
+    )
+    fig = sensitivity_figure(smap)
+    fig.canvas.draw()
+    (legend,) = fig.legends
+    box = legend.get_window_extent()
+    assert [t.get_text() for t in legend.get_texts()] == ["β = 0 section"]
+    assert not any(box.overlaps(ax.get_window_extent()) for ax in fig.axes)
+    assert [ax.get_yscale() for ax in fig.axes] == ["log"] * 3  # one scale, shared
