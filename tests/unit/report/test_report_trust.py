@@ -134,7 +134,11 @@ def test_evaluate_json_ap_and_rp_per_pose_appear_in_the_page(evaluation):
 def test_evaluate_json_registration_block_is_rendered(evaluation):
     html = render_report([evaluation])
     assert "<h3>Registration of the measured points (meas2base)</h3>" in html
-    assert "Registration (the same for before and after): none: the measured points" in html
+    sentence = evaluation["validation"]["registration"]  # evaluate's sentence, or its method
+    shown = {"none": "none: the measured points are taken as given in the base frame"}
+    assert f"Registration (the same for before and after): {shown.get(sentence, sentence)}" in (
+        html.replace("&#x27;", "'").replace("&quot;", '"')
+    )
     for model in ("before", "after"):
         pose = evaluation["registration"][model]["meas2base_mm_deg"]
         cells = _row(html, model)
