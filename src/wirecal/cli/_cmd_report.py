@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from wirecal.cli._app import app
+from wirecal.cli._outputs import check_outputs
 from wirecal.io import load_result_json
 from wirecal.report import write_report
 
@@ -24,6 +25,7 @@ def report(
     ),
 ) -> None:
     """Write a self-contained HTML report (figures embedded, opens offline)."""
+    check_outputs({"-o": output}, {f"RESULTS[{i}]": p for i, p in enumerate(results)})
     data = [load_result_json(p) for p in results]
     write_report(output, data, title)
     size_kb = output.stat().st_size / 1024
