@@ -240,9 +240,17 @@ def test_a_400_mm_change_is_flagged_in_table_json_and_calibrated_file(tmp_path, 
             "--tracker", "-n", "40", "--seed", "5", "-o", str(tmp_path / "d.csv"),
         ]
     ) == 0  # fmt: skip
+    # a 400 mm change no frame/tool trade explains is refused as a calibrated robot ...
     code, out, err = run(
         capsys, "calibrate", "ur5", tmp_path / "d.csv", "-o", tmp_path / "c.yaml",
         "--json", tmp_path / "c.json",
+    )  # fmt: skip
+    assert code == 2 and "j3.a; cause: bad data" in err and "--force" in err
+    assert not (tmp_path / "c.yaml").exists() and not (tmp_path / "c.json").exists()
+    # ... and, written deliberately, it is flagged in the table, the JSON and the file
+    code, out, err = run(
+        capsys, "calibrate", "ur5", tmp_path / "d.csv", "-o", tmp_path / "c.yaml",
+        "--json", tmp_path / "c.json", "--force",
     )  # fmt: skip
     assert code == 0, err
     row = next(line for line in out.splitlines() if "j3.a" in line and "!change" in line)

@@ -12,6 +12,7 @@ import pkgutil
 import signal
 import sys
 import threading
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -116,7 +117,10 @@ def main(argv: list[str] | None = None) -> int:
     """Console entry point: run the app, turning :class:`WirecalError` into exit code 2."""
     command = build_command()
     try:
-        with _sigterm_unwinds():
+        with _sigterm_unwinds(), warnings.catch_warnings():
+            # numpy's floating-point warnings (overflow on absurd cells …) are no message for
+            # the user: stderr carries one "error:" line; results are checked on their own
+            warnings.simplefilter("ignore", RuntimeWarning)
             # standalone_mode=False hands typer.Exit codes back as the return value
             rv = command.main(args=argv, prog_name="wirecal", standalone_mode=False)
     except WirecalError as exc:

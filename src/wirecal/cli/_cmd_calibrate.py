@@ -314,6 +314,15 @@ def _refusal(result, plaus) -> str:
             f"{len(std)} standard deviation(s) exceed their tolerance ({names}): the data "
             "do not determine them; fix them or measure more varied poses"
         )
+    # a change beyond tolerance that no frame/tool trade explains (swapped or mirrored
+    # columns, wrong robot model, gross errors) must not leave as a calibrated robot
+    bad = [f for f in plaus.flags if f.kind == "change" and f.cause != "frame/tool trade"]
+    if bad:
+        names = ", ".join(f.name for f in bad[:4]) + (" …" if len(bad) > 4 else "")
+        return (
+            f"{len(bad)} parameter change(s) exceed their tolerance ({names}; cause: "
+            f"{bad[0].cause}): check the column mapping, units and robot model"
+        )
     return ""
 
 

@@ -132,7 +132,7 @@ class Columns:
                 if np.any(bad):
                     i = int(np.argmax(bad))
                     raise self.table.error(
-                        f"column {self.labels[c]}: the expression gives {v[i]!r}", i
+                        f"column {self.labels[c]}: the expression gives {float(v[i])}", i
                     )
         return out
 
@@ -155,6 +155,11 @@ def resolve_columns(
     for c in canonical:
         if c in mapping:
             e = source_expression(mapping[c], table.index, f"columns: {c}")
+            if not e.columns:  # a constant is no measurement, and may be inf (1e400)
+                raise DataError(
+                    f"columns: {c}={mapping[c]!r} names no column of the file; each quantity "
+                    "must be read from at least one column"
+                )
             for n in e.columns:
                 if n not in table.index:
                     raise table.error(

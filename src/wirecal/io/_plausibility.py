@@ -59,14 +59,19 @@ def check_angle_units(
     mag = np.abs(raw)
     if unit == "deg" and radians_check:
         spread = raw.max(axis=0) - raw.min(axis=0)
-        if mag.max() <= math.pi + 1e-9 and spread.max() >= 1.0:
+        # radians reach ±π, or up to ±2π on axes whose limits allow more than half a turn
+        bound = math.pi
+        if limits is not None:
+            finite = np.where(np.isfinite(limits), np.abs(limits), 0.0).max()
+            bound = max(math.pi, min(2 * math.pi, float(finite)))
+        if mag.max() <= bound + 1e-9 and spread.max() >= 1.0:
             k = int(np.argmax(spread))
             raise _fail(
                 file,
                 f"{header_line} (header)",
                 labels[k],
-                f"the axis values all lie within ±π (column range {spread[k]:.3g}): values "
-                "look like radians; the file declares deg",
+                f"the axis values all lie within ±{bound:.4g} (column range {spread[k]:.3g}): "
+                "values look like radians; the file declares deg",
             )
     elif unit == "rad":
         allowed = np.full(raw.shape[1], 2 * math.pi)

@@ -242,3 +242,26 @@ def test_allow_out_of_limits_in_the_other_commands(capsys, tmp_path, command):
     assert not out.exists()
     assert main([*args, "--allow-out-of-limits"]) == 0
     assert out.exists()
+
+
+def test_radians_beyond_pi_under_deg_on_an_arm_with_full_turn_limits(capsys, tmp_path):
+    # UR5 axes turn ±360°, so radians reach ±2π: values of 4–6 "deg" on every axis of a
+    # campaign are radians (found by review: only |q| ≤ π was checked)
+    from wirecal.cli import main
+
+    rng = np.random.default_rng(5)
+    q_rad = rng.uniform(-6.2, 6.2, size=(12, 6))
+    lines = ["# length_unit: mm, angle_unit: deg", "q1,q2,q3,q4,q5,q6"]
+    lines += [",".join(repr(float(v)) for v in row) for row in q_rad]
+    bad = tmp_path / "ur5-rad.csv"
+    bad.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    out = tmp_path / "fk.csv"
+    code = main(["fk", "ur5", str(bad), "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "values look like radians; the file declares deg" in err
+    assert not out.exists()
+    # the same campaign written in degrees is read
+    ok = tmp_path / "ur5-deg.csv"
+    lines_deg = lines[:2] + [",".join(repr(float(v)) for v in np.degrees(row)) for row in q_rad]
+    ok.write_text("\n".join(lines_deg) + "\n", encoding="utf-8")
+    assert main(["fk", "ur5", str(ok), "-o", str(out)]) == 0

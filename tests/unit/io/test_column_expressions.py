@@ -151,3 +151,18 @@ def test_validation_and_a_split_column_together_are_refused(tmp_path):
     path = write(tmp_path, "# length_unit: mm, angle_unit: deg\nq1,x,y,z,split\n1,2,3,4,\n")
     with pytest.raises(FileFormatError, match=r"give either a 'split' column or a 'validation'"):
         read_measurements(path, ["q1"], columns={"validation": "q1 - 1"})
+
+
+@pytest.mark.parametrize("constant", ["5", "1e400", "-(2*3)"])
+def test_a_mapping_to_a_constant_is_refused(tmp_path, constant):
+    # found by review: x=1e400 raised IndexError (traceback), x=5 was read as a column of 5s
+    from wirecal.io import load_robot, read_measurements
+
+    f = tmp_path / "c.csv"
+    f.write_text(
+        "# length_unit: mm, angle_unit: deg\nq1,q2,q3,q4,x_t,y,z\n"
+        "0,0,0,0,1400,0,90\n10,5,5,0,1390,240,95\n",
+        encoding="utf-8",
+    )
+    with pytest.raises(DataError, match="names no column of the file"):
+        read_measurements(f, load_robot("se4300"), columns={"x": constant})

@@ -24,13 +24,15 @@ ALT = re.compile(r'<img src="[^"]*" alt="([^"]*)"')
 
 @pytest.fixture(scope="module")
 def wire_result(tmp_path_factory) -> dict:
-    """A real wire-model calibration through the CLI: S1 3-wire rig, 30 + 10 poses."""
+    """A real wire-reading calibration through the CLI: the S2 single-wire rig (which cannot
+    locate a point, so no TCP error is known), point-distance model, 30 + 10 poses. (A 3-wire
+    rig locates its validation points, and calibrate then adds their TCP errors.)"""
     d = tmp_path_factory.mktemp("wire")
     csv, out = d / "w.csv", d / "w.json"
-    args = ["simulate", "--rig", "paper-3wire", "-n", "30", "--validation", "10"]
+    args = ["simulate", "--rig", "paper-1d", "-n", "30", "--validation", "10"]
     assert main([*args, "--seed", "2", "-o", str(csv)]) == 0
-    assert main(["calibrate", "se4300", str(csv), "--rig", "paper-3wire", "--model", "wire",
-                 "--json", str(out)]) == 0  # fmt: skip
+    assert main(["calibrate", "se4300", str(csv), "--rig", "paper-1d", "--model",
+                 "point-distance", "--json", str(out)]) == 0  # fmt: skip
     return load_result_json(out)
 
 
@@ -188,7 +190,13 @@ def test_the_overview_of_several_results_names_the_flagged_one():
 
 
 def test_a_result_without_a_plausibility_block_shows_no_verdict():
-    html = render_report([make_result(seed=7)])
+    data = make_result(seed=7)
+    # results written before the plausibility check existed carry none of its fields
+    data.pop("plausibility", None)
+    for p in data["parameters"]:
+        for key in ("tolerance", "exceeds_tolerance", "std_exceeds_tolerance", "change_checked"):
+            p.pop(key, None)
+    html = render_report([data])
     assert "plausib" not in html and "beyond tolerance" not in html
 
 
