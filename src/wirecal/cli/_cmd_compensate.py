@@ -254,6 +254,14 @@ def compensate(
     refusal = comp.refusal_message(source=str(targets), lines=t.rows, labels=t.point, robot=cal)
     if refusal is not None and not skip_refused:
         raise DataError(refusal + _refusal_hint(comp))
+    if not comp.ok.any() and not skip_refused:
+        # a file of empty cells is no corrected program: say so instead (found by review)
+        first = ", ".join(sorted(set(map(str, comp.status))))
+        raise DataError(
+            f"{targets}: none of the {comp.ok.size} targets could be compensated (status: "
+            f"{first}); nothing written — check that the calibrated robot shares the nominal's "
+            "base frame (a calibration with --base measured places it in the instrument's)"
+        )
     note = _plausibility_note(comp, calibrated)
     _write(output, nom, t, comp, ",", [note[len("warning: ") :]] if note else [])
     ok = comp.ok

@@ -328,3 +328,15 @@ def test_boolean_options_are_shown_as_flags(capsys):
     for flag in ("--strict", "--skip-refused", "--allow-out-of-limits"):
         (line,) = [ln for ln in text.splitlines() if flag + " " in ln]
         assert "<bool>" not in line and "--no-" not in line, line
+
+
+def test_no_target_compensated_is_an_error_and_writes_nothing(tmp_path, calibrated, capsys):
+    # found by review: a calibrated robot in another base frame made every row unreachable and
+    # the command wrote a file of empty cells with exit 0
+    targets = _write(tmp_path / "t.csv", "x,y,z\n9000,0,0\n0,9000,0\n")
+    out = tmp_path / "out.csv"
+    rc, _, err = _run(
+        capsys, targets, "--nominal", "se4300", "--calibrated", calibrated, "-o", out, *MM_DEG
+    )
+    assert rc == 2 and "none of the 2 targets could be compensated" in err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()
