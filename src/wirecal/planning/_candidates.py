@@ -40,10 +40,13 @@ class MeasurableLimits:
     wrap_limits: tuple[float, float] = (np.deg2rad(2.0), np.deg2rad(170.0))
     min_distance: float = 0.3
     min_height: float = 0.2
+    #: kept from both ends of each sensor's range: the real robot is not the nominal one, and a
+    #: reading past the range is refused by the reader (45 of 200 000 simulated rows were)
+    range_margin: float = 0.02
 
     def __post_init__(self) -> None:
         lo, hi = check_array(self.wrap_limits, "wrap limits", (2,), unit="rad").tolist()
-        for what in ("min_distance", "min_height"):
+        for what in ("min_distance", "min_height", "range_margin"):
             value = check_scalar(getattr(self, what), what, unit="m", lo=0.0)
             object.__setattr__(self, what, value)
         if not 0.0 <= lo < hi <= 2 * np.pi:
@@ -76,7 +79,7 @@ def measurable(
     lim = MeasurableLimits() if limits is None else limits
     tcp_in_base = check_points(tcp_in_base, "tcp_in_base", min_points=0)
     # pulleys, sensor range and the declared side: the rig's own rule
-    ok = rig_measurable(rig, tcp_in_base, margin=0.0, min_height=lim.min_height)
+    ok = rig_measurable(rig, tcp_in_base, margin=lim.range_margin, min_height=lim.min_height)
     p = rig.to_rig(tcp_in_base)
     anchors, axes, radii, offsets, scales = rig.arrays()
     ev = evaluate_wires(p, anchors, axes, radii, offsets, scales)

@@ -112,3 +112,18 @@ def test_other_commands_check_their_numbers_too(argv, message, tmp_path, capsys)
     assert main(full) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+
+
+def test_simulated_readings_stay_inside_the_sensor_range_so_the_reader_takes_them(tmp_path):
+    # with margin 0 on the nominal robot, 45 of 200 000 simulated rows (se4300, paper-3wire,
+    # seed 1) read past the 5000 mm stroke — line 14898, w3 = 5000.91 mm — and the reader
+    # refused wirecal's own file; the candidates now keep 20 mm from both ends of the range
+    from wirecal.cli import main
+    from wirecal.io import load_rig, load_robot, read_measurements
+
+    out = tmp_path / "big.csv"
+    args = ["simulate", "--robot", "se4300", "--rig", "paper-3wire", "-n", "15000"]
+    assert main([*args, "--seed", "1", "-o", str(out)]) == 0
+    ds = read_measurements(out, load_robot("se4300"), load_rig("paper-3wire"))
+    assert ds.n_rows == 15000
+    assert float(np.nanmax(ds.readings)) < 5.0 - 0.015  # [m]
