@@ -54,7 +54,10 @@ def residual_section(data: Mapping[str, Any], where: str) -> str:
         )
     outliers = data.get("outlier_poses") or []
     text = ", ".join(str(p) for p in outliers) if outliers else "none"
-    out += f"<p>Outlier poses (1-based, left out of the final fit): {esc(text)}</p></div>"
+    # the JSON says how its outliers are numbered (file lines from calibrate; older files and
+    # results without a file: 1-based pose numbers)
+    numbering = data.get("outlier_numbering") or "pose numbers, 1-based"
+    out += f"<p>Outlier poses ({esc(numbering)}; left out of the final fit): {esc(text)}</p></div>"
     if r is not None and r.size:
         fig = figs.residual_histogram_figure(
             r,

@@ -228,3 +228,15 @@ def test_the_solver_stop_is_said_in_words_without_scipy_jargon():
         "stopped before convergence"
     )
     assert solver_text("some `new` wording", True) == "some new wording"
+
+
+def test_outlier_poses_are_labelled_with_the_numbering_the_json_states():
+    # calibrate writes file lines into outlier_poses (issue 13.7); the page said "1-based"
+    data = make_result(seed=7)
+    data["outlier_poses"] = [12, 40]
+    data["outlier_numbering"] = "file line (1-based, comment and header lines counted)"
+    html = render_report([data])
+    assert "Outlier poses (file line (1-based, comment and header lines counted);" in html
+    assert "12, 40</p>" in html
+    del data["outlier_numbering"]  # an older result: pose numbers
+    assert "Outlier poses (pose numbers, 1-based;" in render_report([data])
