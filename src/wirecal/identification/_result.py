@@ -170,9 +170,8 @@ class CalibrationResult:
 
         return plausibility(self, tolerances)
 
-    def robot_covariance(self, q: ArrayLike) -> tuple[Array, Array]:
-        """∂TCP/∂(identified robot parameters) at ``q``, shape (n, 3, r_robot), and their
-        covariance (r_robot, r_robot): the inputs of every TCP error prediction."""
+    def _axes(self, q: ArrayLike) -> Array:
+        """``q`` checked as finite axis values of the model's robot (DataError otherwise)."""
         robot = self.model.robot
         try:
             qa = robot.check_axes(q)
@@ -182,6 +181,13 @@ class CalibrationResult:
             raise DataError(f"q: expected axis values (n_poses, {robot.n_axes}): {exc}") from None
         if not np.all(np.isfinite(qa)):
             raise DataError("q: axis values must be finite numbers")
+        return qa
+
+    def robot_covariance(self, q: ArrayLike) -> tuple[Array, Array]:
+        """∂TCP/∂(identified robot parameters) at ``q``, shape (n, 3, r_robot), and their
+        covariance (r_robot, r_robot): the inputs of every TCP error prediction."""
+        robot = self.model.robot
+        qa = self._axes(q)
         ident = np.flatnonzero(self.identifiability.identifiable)
         robot_cols = ident[ident < self.model.n_robot]
         sel = np.isin(ident, robot_cols)
@@ -197,7 +203,7 @@ class CalibrationResult:
         """
         from wirecal.kinematics import tcp_positions
 
-        qa = self.model.robot.check_axes(q)
+        qa = self._axes(q)
         m = self.model.frame_motion(self.x)
         return tcp_positions(self.robot, qa) @ m[:3, :3].T + m[:3, 3]
 
@@ -210,15 +216,7 @@ class CalibrationResult:
         base-set parameters enter too — the error of :meth:`tcp_in_given_frame`, which is
         what a comparison through the identified frame sees.
         """
-        robot = self.model.robot
-        try:
-            qa = robot.check_axes(q)
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, WirecalError):
-                raise
-            raise DataError(f"q: expected axis values (n_poses, {robot.n_axes}): {exc}") from None
-        if not np.all(np.isfinite(qa)):
-            raise DataError("q: axis values must be finite numbers")
+        qa = self._axes(q)
         if not relative_to_frame:
             jp, cov = self.robot_covariance(qa)
         else:
