@@ -404,7 +404,7 @@ def _located_tcp_errors(result, val, robot_before, robot_after) -> dict:
     from wirecal.measurement import locate
 
     mdl = result.model
-    if not hasattr(mdl, "rig_at") or mdl.rig.n_wires < 3:
+    if not hasattr(mdl, "rig_at") or getattr(mdl.rig, "n_wires", 0) < 3:
         return {}
     ok_rows = np.all(np.isfinite(val.readings), axis=1)
     if ok_rows.sum() == 0:

@@ -81,9 +81,10 @@ def locate(
         {"-o": output}, {"RIG": rig, "DATA": data, "--robot": robot, "--columns": columns}
     )
     the_rig = load_rig(rig)
-    if the_rig.n_wires < 3:
+    if getattr(the_rig, "n_wires", 0) < 3:
         raise DataError(
-            f"rig {the_rig.name!r} has {the_rig.n_wires} wire(s); locate needs at least 3"
+            f"rig {the_rig.name!r} has {getattr(the_rig, 'n_wires', 0)} wire(s); locate "
+            "needs at least 3"
         )
     mapping = column_mapping(columns)
     if robot is not None:

@@ -24,7 +24,7 @@ def _stated_sigma(sigma_mm: float | None, rig) -> float:
     if sigma_mm is not None:
         return check_number(sigma_mm, "--sigma", "mm", inclusive=False) * 1e-3
     if rig is not None and rig.noise is not None:
-        s = float(np.mean(rig.noise.sigma_per_wire(rig.n_wires)))
+        s = float(np.mean(rig.noise.sigma_per_wire(rig.n_readings)))
         if s > 0:
             return s
     return DEFAULT_SIGMA_MM * 1e-3

@@ -16,11 +16,13 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from wirecal._errors import DataError
 from wirecal.cli._app import app
 from wirecal.cli._common import ANGLE_HELP, LENGTH_HELP, LIMITS_HELP, print_ignored
 from wirecal.cli._outputs import check_outputs
 from wirecal.geometry import pose_from_transform
 from wirecal.io import (
+    SYSTEM_FILES,
     atomic_write,
     builtin_rig_names,
     builtin_robot_names,
@@ -30,7 +32,7 @@ from wirecal.io import (
     read_yaml,
 )
 from wirecal.kinematics import RobotModel, describe_structure, tcp_poses, tcp_positions
-from wirecal.measurement import WireRig
+from wirecal.measurement import BallBar, MeasurementSystem, WireNoise, WireRig
 
 _MM = 1e-3  # m per mm
 _DEG = math.pi / 180.0  # rad per degree
@@ -145,36 +147,72 @@ def _is_rig(spec: str) -> bool:
     path = Path(spec)
     if path.is_file():
         data = read_yaml(path)
-        return isinstance(data, dict) and "wires" in data and "joints" not in data
+        return (
+            isinstance(data, dict)
+            and ("wires" in data or data.get("kind") in SYSTEM_FILES)
+            and "joints" not in data
+        )
     return False
 
 
 @app.command("rigs")
 def rigs_command() -> None:
-    """List the built-in wire rigs (name, wires, pulley radius, sensor range, side)."""
+    """List the built-in measurement systems: wire rigs and ball-bars (name, kind, readings,
+    pulley radius, sensor range, side)."""
     table = Table(title="built-in rigs", title_justify="left")
-    for column in ("name", "wires", "sensors", "pulley radius [mm]", "range [mm]", "side"):
+    for column in (
+        "name",
+        "kind",
+        "readings",
+        "sensors",
+        "pulley radius [mm]",
+        "range [mm]",
+        "side",
+    ):
         table.add_column(column, overflow="fold")
     for name in builtin_rig_names():
         rig = load_rig(name)
-        radii = sorted({_fmt(w.radius / _MM) for w in rig.wires})
+        wires = isinstance(rig, WireRig)
+        radii = sorted({_fmt(w.radius / _MM) for w in rig.wires}) if wires else ["—"]
         table.add_row(
             name,
-            f"{rig.n_wires} ({', '.join(rig.wire_names)})",
-            str(len({w.sensor for w in rig.wires})),
+            rig.kind,
+            f"{rig.n_readings} ({', '.join(rig.reading_names)})",
+            str(len({w.sensor for w in rig.wires})) if wires else "1",
             ", ".join(radii),
             _range_text(rig),
-            "+z" if rig.side > 0 else "-z",
+            ("+z" if rig.side > 0 else "-z") if wires else "—",
         )
     _console().print(table)
 
 
-def _range_text(rig: WireRig) -> str:
+def _range_text(rig: MeasurementSystem) -> str:
     lo, hi = rig.reading_range
     return f"{_fmt(lo / _MM)} … {_fmt(hi / _MM)}"
 
 
-def _show_rig(rig: WireRig) -> None:
+def _show_ballbar(bar: BallBar) -> None:
+    console = _console()
+    console.print(f"{bar.name}  (telescoping ball-bar, reading {bar.reading!r})", style="bold")
+    console.print(
+        f"pivot (ball centre in the robot base frame) [mm]: "
+        f"[{', '.join(_fmt(v / _MM) for v in bar.pivot)}]"
+    )
+    console.print(
+        f"reading = offset + scale · |TCP − pivot|; offset {_fmt(bar.offset / _MM)} mm, "
+        f"scale {_fmt(bar.scale, 6)}"
+    )
+    console.print(f"telescoping stroke (bar length) [mm]: {_range_text(bar)}")
+    console.print(f"parameters: {', '.join(bar.parameter_names)}")
+    _show_noise(bar.noise)
+
+
+def _show_rig(rig: MeasurementSystem) -> None:
+    if isinstance(rig, BallBar):
+        _show_ballbar(rig)
+        return
+    if not isinstance(rig, WireRig):
+        raise DataError(f"{rig.name}: no description for a {rig.kind} system")
     console = _console()
     console.print(
         f"{rig.name}  ({rig.n_wires} wire{'s' if rig.n_wires != 1 else ''})", style="bold"
@@ -211,8 +249,12 @@ def _show_rig(rig: WireRig) -> None:
             _fmt(w.scale, 6),
         )
     console.print(table)
-    if rig.noise is not None:
-        n = rig.noise
+    _show_noise(rig.noise)
+
+
+def _show_noise(n: WireNoise | None) -> None:
+    console = _console()
+    if n is not None:
         parts = [
             f"{label} {', '.join(_fmt(float(v) / _MM, 4) for v in np.atleast_1d(value))}"
             for label, value in (

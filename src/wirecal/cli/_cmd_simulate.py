@@ -245,7 +245,9 @@ def simulate(
         if rig_truth_out is not None and true_rig is not None:
             save_rig(true_rig, stage(rig_truth_out))
     n_val = 0 if q_val is None else len(q_val)
-    what = f"rig {true_rig.name!r} ({true_rig.n_wires} wires)" if true_rig else "laser tracker"
+    what = (
+        f"rig {true_rig.name!r} ({true_rig.n_readings} readings)" if true_rig else "laser tracker"
+    )
     console.print(
         f"simulated {len(q_cal)} calibration + {n_val} validation poses × {repeats} "
         f"reading(s) with {what}, seed {seed}: wrote {output}"

@@ -18,7 +18,7 @@ from wirecal.identification._models import (
 )
 from wirecal.identification._wire_models import WireModel, point_distance_model
 from wirecal.kinematics import RobotModel
-from wirecal.measurement import WireRig
+from wirecal.measurement import MeasurementSystem, WireRig, check_system
 
 MODEL_KINDS = ("position", "distance", "distance-all", "point-distance", "wire")
 
@@ -30,7 +30,7 @@ def build_model(
     *,
     points: ArrayLike | None = None,
     readings: ArrayLike | None = None,
-    rig: WireRig | None = None,
+    rig: MeasurementSystem | None = None,
     sigma: float | None = None,
     point_covariance: ArrayLike | None = None,
     reading_sigma: float | ArrayLike | None = None,
@@ -70,8 +70,8 @@ def build_model(
         raise DataError(f"base must be one of {', '.join(BASE_MODES)}, got {base!r}")
     if not isinstance(robot, RobotModel):
         raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
-    if rig is not None and not isinstance(rig, WireRig):
-        raise DataError(f"rig: expected a WireRig, got {type(rig).__name__}")
+    if rig is not None:
+        check_system(rig, "rig")
     return _build(
         kind,
         robot,
@@ -96,7 +96,7 @@ def _build(
                 "to locate them"
             )
         if kind == "position":
-            frame = rig.rig2base if rig is not None else None
+            frame = rig.rig2base if isinstance(rig, WireRig) else None
             return PositionModel.build(robot, q, points, frame, sigma=sigma)
         pairs = "consecutive" if kind == "distance" else "all"
         return DistanceModel.build(

@@ -1,15 +1,20 @@
-"""Residual models on raw draw-wire readings.
+"""Residual models on raw readings of any measurement system
+(:class:`wirecal.measurement.MeasurementSystem`).
 
-* :class:`WireModel` (beyond the paper) — every wire's raw readings against the pulley-wrap
-  wire model applied to the TCP: ``l = offset + scale·(r φ + √(D² − r²))`` evaluated at
-  ``p_rig = rig2base⁻¹ · FK(q)``. The rig placement ``rig.x … rig.rz``, the per-wire
-  offsets and, on request, scales, anchors, axes and radii are identified with the robot.
-  Missing readings (NaN: a routing of the multiplexed system not taken at that pose) drop
-  out row by row. No error propagates through a locate step, which makes it the
-  statistically best use of the data.
-* :func:`point_distance_model` — the paper's eq. (6)–(7) for the single-wire system S2:
-  one wire's readings against its model from the reference point P_o to the TCP; P_o (the
-  wire's ``anchor``) and the zero offset are identified with the robot errors.
+* :class:`WireModel` (beyond the paper) — every reading against the system's model applied
+  to the TCP, ``reading = system.readings(FK(q))``, the robot's and the system's own
+  parameters identified together (Jacobians from ``system.jacobians``). For a wire rig:
+  ``l = offset + scale·(r φ + √(D² − r²))`` at ``p_rig = rig2base⁻¹ · FK(q)``, with the
+  placement ``rig.x … rig.rz``, the per-wire offsets and, on request, scales, anchors, axes
+  and radii; for a ball-bar ``offset + scale·|FK(q) − P_o|`` with the pivot ``bar.pivot.*``
+  and ``bar.offset``; for a point system (tracker) its coordinates, which makes it the
+  ``position`` model. Missing readings (NaN: a routing of the multiplexed system not taken
+  at that pose) drop out row by row. No error propagates through a locate step, which
+  makes it the statistically best use of the data.
+* :func:`point_distance_model` — the paper's eq. (6)–(7) for a one-reading system (the
+  single-wire system S2, or a ball-bar): its readings against its model from the reference
+  point P_o to the TCP; P_o (the wire's ``anchor``, the bar's ``pivot``) and the zero offset
+  are identified with the robot errors.
 
 Parameter names of a wire ``w1``: ``w1.anchor.x|y|z``, ``w1.offset``, ``w1.scale``,
 ``w1.axis.az|el``, ``w1.radius`` (rig frame, SI).
@@ -26,7 +31,6 @@ from numpy.typing import ArrayLike, NDArray
 from wirecal._errors import DataError
 from wirecal.identification._models import (
     DH_PATTERNS,
-    FRAME_NAMES,
     TOOL_PATTERNS,
     ResidualModel,
     _check_q,
@@ -34,17 +38,20 @@ from wirecal.identification._models import (
     _floats,
 )
 from wirecal.kinematics import ParameterLayout, parameter_jacobian, robot_layout, tcp_positions
-from wirecal.measurement import WireRig, rig_jacobians, rig_readings
+from wirecal.measurement import MeasurementSystem, WireRig, rig_jacobians, rig_readings
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
 class WireModel(ResidualModel):
-    """Raw readings of a rig's wires vs the wire model at the TCP (module docstring).
+    """Raw readings of a measurement system vs its model at the TCP (module docstring).
 
-    The instrument part of the parameter vector is ``rig.parameter_names`` (``rig.x …``,
-    then every wire's fields), evaluated through :func:`wirecal.measurement.rig_jacobians`.
+    The instrument part of the parameter vector is ``rig.parameter_names`` (for a wire rig
+    ``rig.x …``, then every wire's fields; for a ball-bar ``bar.pivot.x …``), evaluated
+    through the system's ``jacobians``. ``rig`` is any
+    :class:`~wirecal.measurement.MeasurementSystem`; its ``default_free`` patterns are freed
+    with the robot's, its ``frame_names`` are what a measured base fixes.
 
     Weighting (optional, generalised least squares): with ``reading_sigma`` (per wire) and
     ``point_variance`` (the variance per axis of the robot's TCP displacement at a visit,
@@ -55,7 +62,7 @@ class WireModel(ResidualModel):
     to the mean reading variance, so they stay in metres).
     """
 
-    rig: WireRig | None = None
+    rig: MeasurementSystem | None = None
     readings: Array = field(default_factory=lambda: np.zeros((0, 0)))
     valid: NDArray[np.bool_] = field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
     whiteners: Array | None = None  # (n_poses, k, k), zero rows/columns for missing readings
@@ -68,7 +75,7 @@ class WireModel(ResidualModel):
         robot,
         q: ArrayLike,
         readings: ArrayLike,
-        rig: WireRig,
+        rig: MeasurementSystem,
         *,
         sigma: float | None = None,
         default_free: Sequence[str] | None = None,
@@ -76,18 +83,19 @@ class WireModel(ResidualModel):
         name: str = "wire",
         reading_sigma: float | ArrayLike | None = None,
         point_variance: float = 0.0,
-        frame_names: Sequence[str] = FRAME_NAMES,
+        frame_names: Sequence[str] | None = None,
     ) -> WireModel:
-        if not isinstance(rig, WireRig):
-            raise DataError(f"{name} model: rig: expected a WireRig, got {type(rig).__name__}")
+        _check_rig(rig, name)
+        if frame_names is None:
+            frame_names = rig.frame_names
         qa = _check_q(robot, q)
         rd = _floats(readings, f"{name} model: readings")
         if np.any(np.isinf(rd)):
             raise DataError(f"{name} model: readings must be finite (NaN marks a missing one)")
-        if rd.shape != (qa.shape[0], rig.n_wires):
+        if rd.shape != (qa.shape[0], rig.n_readings):
             raise DataError(
-                f"{name} model: expected readings with shape ({qa.shape[0]}, {rig.n_wires}) "
-                f"(poses × wires of rig {rig.name!r}), got {rd.shape}"
+                f"{name} model: expected readings with shape ({qa.shape[0]}, {rig.n_readings}) "
+                f"(poses × readings of {rig.kind} {rig.name!r}), got {rd.shape}"
             )
         sigma = stated_sigma = _check_sigma(sigma)
         valid = np.isfinite(rd)
@@ -106,7 +114,7 @@ class WireModel(ResidualModel):
         free = (
             tuple(default_free)
             if default_free is not None
-            else (*DH_PATTERNS, *TOOL_PATTERNS, "rig.*", *(f"{w.name}.offset" for w in rig.wires))
+            else (*DH_PATTERNS, *TOOL_PATTERNS, *rig.default_free)
         )
         return cls(
             robot=robot,
@@ -134,8 +142,8 @@ class WireModel(ResidualModel):
             },
         )
 
-    def rig_at(self, x: ArrayLike) -> WireRig:
-        """The rig with the instrument parameters of ``x``."""
+    def rig_at(self, x: ArrayLike) -> MeasurementSystem:
+        """The measurement system with the instrument parameters of ``x``."""
         return self.rig.with_parameters(np.asarray(x, dtype=float)[self.n_robot :])
 
     def predicted(self, x: ArrayLike) -> Array:
@@ -158,6 +166,34 @@ class WireModel(ResidualModel):
             )
         )
 
+    def _reference_point(self) -> list[int] | None:
+        """Columns of a reference point in the base frame (a ball-bar's pivot) when the
+        system places itself by one, else None (a rig placement ``rig.*``)."""
+        if isinstance(self.rig, WireRig) or len(self.frame_names) != 3:
+            return None
+        if [n.rsplit(".", 1)[-1] for n in self.frame_names] != ["x", "y", "z"]:
+            return None
+        return [self.layout.index(n) for n in self.frame_names]
+
+    def tcp_jacobian(self, x: ArrayLike, q: ArrayLike) -> Array:
+        """As :meth:`ResidualModel.tcp_jacobian`; a reference point in the base frame (the
+        pivot) moves the TCP relative to it the other way: its columns are −I."""
+        out = super().tcp_jacobian(x, q)
+        idx = self._reference_point()
+        if idx is not None:
+            out[:, :, idx] = -np.eye(3)
+        return out
+
+    def frame_motion(self, x: ArrayLike) -> Array:
+        """As :meth:`ResidualModel.frame_motion`; for a reference point in the base frame
+        the shift ``P_o(x0) − P_o(x)``."""
+        idx = self._reference_point()
+        if idx is None:
+            return super().frame_motion(x)
+        out = np.eye(4)
+        out[:3, 3] = self.x0[idx] - np.asarray(x, dtype=float)[idx]
+        return out
+
     def residuals(self, x: ArrayLike) -> Array:
         r = np.where(self.valid, self.readings - self.predicted(x), 0.0)
         if self.whiteners is not None:
@@ -178,16 +214,24 @@ class WireModel(ResidualModel):
         return full[self.valid]
 
 
+def _check_rig(rig: object, name: str) -> None:
+    if isinstance(rig, type) or not isinstance(rig, MeasurementSystem):
+        raise DataError(
+            f"{name} model: rig: expected a WireRig or another measurement system "
+            f"(BallBar, PointSystem), got {type(rig).__name__}"
+        )
+
+
 def _pose_whiteners(
-    robot, q: Array, rig: WireRig, valid: NDArray[np.bool_], sigma, point_variance: float
+    robot, q: Array, rig: MeasurementSystem, valid: NDArray[np.bool_], sigma, point_variance: float
 ) -> Array:
     """Per-pose inverse Cholesky factors of the reading covariance scaled to its mean
     variance (class docstring), and that mean variance [m²]."""
-    k = rig.n_wires
+    k = rig.n_readings
     s = np.asarray(sigma, dtype=float)
     if s.shape not in ((), (k,)):
         raise DataError(
-            f"reading_sigma: expected one value or {k} (one per wire of rig {rig.name!r}), "
+            f"reading_sigma: expected one value or {k} (one per reading of {rig.name!r}), "
             f"got {s.size}"
         )
     s = np.broadcast_to(s, (k,))
@@ -227,7 +271,7 @@ def point_distance_model(
     robot,
     q: ArrayLike,
     readings: ArrayLike,
-    rig: WireRig,
+    rig: MeasurementSystem,
     *,
     sigma: float | None = None,
     reading_sigma: float | ArrayLike | None = None,
@@ -235,22 +279,40 @@ def point_distance_model(
 ) -> WireModel:
     """The paper's eq. (6)–(7) on a single-wire rig: P_o (the wire's ``anchor``, in the rig
     frame, which the placement maps into the base frame) and the zero offset are identified
-    with the DH errors; the placement itself stays as given.
+    with the DH errors; the placement itself stays as given. On another one-reading system
+    (a ball-bar) its own default parameters (the pivot and the offset) are identified.
 
     ``j1.theta`` is fixed by default: turning the robot about its first axis and P_o with it
     leaves every wire length unchanged except for the small pulley-wrap change of the fixed
     swivel axis, so the data barely see it (condition numbers of 10⁴ and more); fixing it
     defines the azimuth of the base frame. Free it explicitly to see that in the report.
     """
-    if not isinstance(rig, WireRig):
-        raise DataError(f"point-distance model: rig: expected a WireRig, got {type(rig).__name__}")
+    _check_rig(rig, "point-distance")
     rd = _floats(readings, "point-distance model: readings")
     if rd.ndim == 1:
         rd = rd[:, None]
-    if rig.n_wires != 1:
+    if rig.n_readings != 1:
         raise DataError(
-            f"model 'point-distance' is for a single-wire rig; rig {rig.name!r} has "
-            f"{rig.n_wires} wires (use 'wire')"
+            "model 'point-distance' is for a single-wire rig or a ball-bar; "
+            + (
+                f"rig {rig.name!r} has {rig.n_readings} wires"
+                if isinstance(rig, WireRig)
+                else f"{rig.kind} {rig.name!r} has {rig.n_readings} readings"
+            )
+            + " (use 'wire')"
+        )
+    if not isinstance(rig, WireRig):
+        return WireModel.build(
+            robot,
+            q,
+            rd,
+            rig,
+            sigma=sigma,
+            default_free=(*DH_PATTERNS, *TOOL_PATTERNS, *rig.default_free),
+            default_fix=("j1.theta",),
+            name="point-distance",
+            reading_sigma=reading_sigma,
+            point_variance=point_variance,
         )
     wire = rig.wires[0]
     return WireModel.build(

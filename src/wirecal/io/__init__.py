@@ -40,6 +40,8 @@ from wirecal.io._result import (
     save_result_json,
 )
 from wirecal.io._rig import (
+    SYSTEM_FILES,
+    SystemFile,
     builtin_rig_names,
     dump_rig,
     load_rig,
@@ -60,9 +62,11 @@ from wirecal.io._robot import (
 from wirecal.io._targets import Targets, read_axes, read_targets
 
 __all__ = [
+    "SYSTEM_FILES",
     "Dataset",
     "Expression",
     "Fields",
+    "SystemFile",
     "Targets",
     "angle_factor",
     "atomic_files",

@@ -334,7 +334,7 @@ def read_measurements(
     axes, revolute, model = _robot_axes(robot)
     rig = None
     if wire_names is not None and hasattr(wire_names, "reading_range"):
-        rig, wire_names = wire_names, wire_names.wire_names
+        rig, wire_names = wire_names, wire_names.reading_names
     wires = tuple(wire_names) if wire_names is not None else ()
     canonical = (*axes, *POINT_NAMES, *wires, point_column, split_column, VALIDATION)
     mapping = dict(columns or {})

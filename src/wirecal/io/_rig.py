@@ -1,7 +1,12 @@
-"""Rig files (DESIGN.md section 5): load and write ``rig.yaml``.
+"""Measurement-system files (DESIGN.md section 5): load and write ``rig.yaml``.
 
-Units are converted here and only here; the :class:`~wirecal.measurement.WireRig` inside is
-SI. Errors are one line naming the file and the field (:class:`FileFormatError`).
+A system file's ``kind`` picks its entry in :data:`SYSTEM_FILES` (reader and writer per
+kind of :data:`wirecal.measurement.SYSTEMS`): ``wire-rig`` (the default, the wire rigs below)
+or ``ballbar`` (:mod:`wirecal.io._ballbar`). :func:`load_rig` and :func:`save_rig` take any of
+them. Units are converted here and only here; the models inside are SI. Errors are one line
+naming the file and the field (:class:`FileFormatError`).
+
+A wire rig's file:
 
 A file::
 
@@ -29,10 +34,12 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 from wirecal._errors import FileFormatError, ModelError
+from wirecal.io._ballbar import ballbar_from_dict, ballbar_to_dict
 from wirecal.io._common import (
     Fields,
     Marks,
@@ -47,9 +54,10 @@ from wirecal.io._common import (
     resolve_builtin,
     to_si,
 )
-from wirecal.measurement import Wire, WireNoise, WireRig
+from wirecal.measurement import BallBar, MeasurementSystem, Wire, WireNoise, WireRig
 
 _TOP_KEYS = (
+    "kind",
     "name",
     "length_unit",
     "angle_unit",
@@ -66,8 +74,15 @@ _WIRE_KEYS = ("name", "sensor", "anchor", "axis", "pulley_radius", "offset", "sc
 _NOISE_KEYS = ("sigma", "linearity", "resolution")
 
 
+class SystemFile(NamedTuple):
+    """How one kind of measurement system is read from and written to its YAML mapping."""
+
+    read: Callable[..., Any]  # (data, file, *, marks) -> system (SI)
+    write: Callable[..., dict[str, Any]]  # (system, length_unit, angle_unit) -> mapping
+
+
 def builtin_rig_names() -> list[str]:
-    """Names of the rigs shipped in ``wirecal/library`` (``rig-*.yaml``)."""
+    """Names of the measurement systems shipped in ``wirecal/library`` (``rig-*.yaml``)."""
     return builtin_names("rig")
 
 
@@ -76,11 +91,32 @@ def resolve_rig(spec: str | os.PathLike[str]) -> Path:
     return resolve_builtin(spec, "rig")
 
 
-def load_rig(spec: str | os.PathLike[str]) -> WireRig:
-    """Load a rig from a YAML path or a built-in name (``paper-3wire``, …)."""
+def load_rig(spec: str | os.PathLike[str]) -> MeasurementSystem:
+    """Load a measurement system (a wire rig, a ball-bar) from a YAML path or a built-in
+    name (``paper-3wire``, ``ballbar``, …)."""
     path = resolve_rig(spec)
     data, marks = read_yaml_marked(path)
     return rig_from_dict(data, str(path), marks=marks)
+
+
+def rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None) -> Any:
+    """The measurement system of a parsed YAML mapping, by its ``kind`` (default
+    ``wire-rig``)."""
+    top = Fields(data, file, marks=marks)
+    kind = top.choice("kind", tuple(SYSTEM_FILES), "wire-rig")
+    return SYSTEM_FILES[kind].read(data, file, marks=marks)
+
+
+def rig_to_dict(
+    system: MeasurementSystem, length_unit: str = "mm", angle_unit: str = "deg"
+) -> dict[str, Any]:
+    """The YAML mapping of any system with a file form (:data:`SYSTEM_FILES`)."""
+    kind = getattr(system, "kind", None)
+    if kind not in SYSTEM_FILES:
+        raise ModelError(
+            f"{type(system).__name__}: no file form (system files: {', '.join(SYSTEM_FILES)})"
+        )
+    return SYSTEM_FILES[kind].write(system, length_unit, angle_unit)
 
 
 def _noise(top: Fields, lu: str, n_wires: int) -> WireNoise | None:
@@ -104,7 +140,7 @@ def _noise(top: Fields, lu: str, n_wires: int) -> WireNoise | None:
         raise top.error("noise", str(exc)) from None
 
 
-def rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None) -> WireRig:
+def wire_rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None) -> WireRig:
     """Build a :class:`WireRig` from the parsed YAML mapping (units converted to SI).
 
     Every key is checked at every level; values implausible for the declared units are
@@ -112,6 +148,7 @@ def rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None)
     """
     top = Fields(data, file, marks=marks)
     top.check_keys(_TOP_KEYS)
+    top.choice("kind", (WireRig.kind,), WireRig.kind)
     lu = declared_unit(top, "length_unit", ("mm", "m"))
     au = declared_unit(top, "angle_unit", ("deg", "rad"))
     name = top.string("name", Path(file).stem)
@@ -208,7 +245,9 @@ def rig_unit_problem(
     return None
 
 
-def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> dict[str, Any]:
+def wire_rig_to_dict(
+    rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg"
+) -> dict[str, Any]:
     """The YAML mapping of ``rig`` in the given units (full float precision)."""
     length_factor(length_unit)
     angle_factor(angle_unit)
@@ -259,16 +298,25 @@ def rig_to_dict(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") 
     return out
 
 
-def dump_rig(rig: WireRig, length_unit: str = "mm", angle_unit: str = "deg") -> str:
-    """YAML text of ``rig``."""
+#: Registry of system files: ``kind`` (as in :data:`wirecal.measurement.SYSTEMS`) → reader
+#: and writer. A new system with a file form adds one entry. The ``points`` kind (a laser
+#: tracker) has none: its data are ``x, y, z`` columns and its placement is identified.
+SYSTEM_FILES: dict[str, SystemFile] = {
+    WireRig.kind: SystemFile(wire_rig_from_dict, wire_rig_to_dict),
+    BallBar.kind: SystemFile(ballbar_from_dict, ballbar_to_dict),
+}
+
+
+def dump_rig(rig: MeasurementSystem, length_unit: str = "mm", angle_unit: str = "deg") -> str:
+    """YAML text of a measurement system (a wire rig, a ball-bar)."""
     return dump_yaml(rig_to_dict(rig, length_unit, angle_unit))
 
 
 def save_rig(
-    rig: WireRig,
+    rig: MeasurementSystem,
     path: str | os.PathLike[str],
     length_unit: str = "mm",
     angle_unit: str = "deg",
 ) -> None:
-    """Write ``rig`` to ``path`` atomically."""
+    """Write a measurement system's file to ``path`` atomically."""
     atomic_write_text(path, dump_rig(rig, length_unit, angle_unit))

@@ -1,5 +1,7 @@
-"""Measurement: draw wire over a swivelling pulley, wire rigs (1D, 3-wire, multiplexed,
-N-wire), laser tracker, locate (readings to points), and noise models for simulation.
+"""Measurement: measurement systems behind one protocol (:class:`MeasurementSystem`,
+registry :data:`SYSTEMS`) — draw wires over swivelling pulleys and wire rigs (1D, 3-wire,
+multiplexed, N-wire), point systems (laser tracker), the telescoping ball-bar — locate
+(readings to points), and noise models for simulation.
 
 SI units throughout (metres, radians); points are batch-first ``(n_points, 3)``, readings
 ``(n_points, n_wires)``.
@@ -7,6 +9,7 @@ SI units throughout (metres, radians); points are batch-first ``(n_points, 3)``,
 
 from __future__ import annotations
 
+from wirecal.measurement._ballbar import BALLBAR_FIELDS, BallBar
 from wirecal.measurement._locate import STATUSES, LocateResult, locate, point_covariance
 from wirecal.measurement._noise import WireNoise, add_reading_noise, points_in_sphere, quantise
 from wirecal.measurement._rig import (
@@ -21,6 +24,12 @@ from wirecal.measurement._rig import (
     rig_readings,
 )
 from wirecal.measurement._simulate import draw_rig_errors, rig_with_errors, simulate_readings
+from wirecal.measurement._system import (
+    SYSTEMS,
+    MeasurementSystem,
+    SystemKind,
+    check_system,
+)
 from wirecal.measurement._tracker import PointSystem, laser_tracker, rig_point_system
 from wirecal.measurement._wire import (
     WIRE_FIELDS,
@@ -32,18 +41,33 @@ from wirecal.measurement._wire import (
     wire_reading,
 )
 
+# the registry of measurement systems: one entry per system
+SYSTEMS.update(
+    {
+        WireRig.kind: SystemKind(WireRig, "draw wires over swivelling pulleys (S1-S3, S14)"),
+        PointSystem.kind: SystemKind(PointSystem, "points x, y, z in its frame (laser tracker)"),
+        BallBar.kind: SystemKind(BallBar, "telescoping ball-bar: pivot to TCP ball distance"),
+    }
+)
+
 __all__ = [
+    "BALLBAR_FIELDS",
     "RIG_FIELDS",
     "STATUSES",
+    "SYSTEMS",
     "WIRE_FIELDS",
+    "BallBar",
     "LocateResult",
+    "MeasurementSystem",
     "PointSystem",
+    "SystemKind",
     "Wire",
     "WireNoise",
     "WireRig",
     "add_reading_noise",
     "angles_from_axis",
     "axis_from_angles",
+    "check_system",
     "draw_rig_errors",
     "evaluate_wires",
     "laser_tracker",

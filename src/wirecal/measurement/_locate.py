@@ -27,6 +27,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
 from wirecal.measurement._rig import WireRig, rig_jacobians
+from wirecal.measurement._system import MeasurementSystem
 from wirecal.measurement._wire import evaluate_wires
 
 Array = NDArray[np.float64]
@@ -91,6 +92,11 @@ def _label(rows: Sequence[object] | None, i: int, source: str = "") -> str:
 
 def _as_readings(rig: object, readings: ArrayLike) -> Array:
     if not isinstance(rig, WireRig):
+        if isinstance(rig, MeasurementSystem):
+            raise DataError(
+                f"system {rig.name!r} ({rig.kind}, {rig.n_readings} reading(s) per pose) "
+                "does not locate points: only a wire rig of three or more wires does"
+            )
         raise DataError(f"rig: expected a WireRig, got {type(rig).__name__}")
     try:
         x = np.asarray(readings)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,6 +32,7 @@ from wirecal.geometry import (
     rot_z,
 )
 from wirecal.measurement._noise import WireNoise
+from wirecal.measurement._system import JacobianParts, MeasurementSystem, check_system
 from wirecal.measurement._wire import (
     WIRE_FIELDS,
     Wire,
@@ -58,8 +60,9 @@ def _side_value(side: int | str) -> int:
 
 
 @dataclass(frozen=True)
-class WireRig:
-    """A draw-wire measurement rig (SI units).
+class WireRig(JacobianParts):
+    """A draw-wire measurement rig (SI units); a :class:`MeasurementSystem` of kind
+    ``wire-rig`` whose readings are the wires' (``reading_names`` = ``wire_names``).
 
     Attributes
     ----------
@@ -71,6 +74,8 @@ class WireRig:
         (``range`` in rig files)
     noise : WireNoise or None — reading noise, for simulation and weighting
     """
+
+    kind: ClassVar[str] = "wire-rig"
 
     name: str
     wires: tuple[Wire, ...]
@@ -122,6 +127,37 @@ class WireRig:
     @property
     def wire_names(self) -> tuple[str, ...]:
         return tuple(w.name for w in self.wires)
+
+    @property
+    def reading_names(self) -> tuple[str, ...]:
+        return self.wire_names
+
+    @property
+    def n_readings(self) -> int:
+        return len(self.wires)
+
+    @property
+    def default_free(self) -> tuple[str, ...]:
+        """The placement and every wire's offset."""
+        return ("rig.*", *(f"{w.name}.offset" for w in self.wires))
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        return tuple(f"rig.{f}" for f in RIG_FIELDS)
+
+    def readings(self, points_in_base: ArrayLike) -> Array:
+        """Readings of every wire, shape (n, n_wires) [m] (:func:`rig_readings`)."""
+        return _evaluate(self, points_in_base)[0].reading
+
+    def jacobians(self, points_in_base: ArrayLike) -> tuple[Array, Array, Array]:
+        """Readings and Jacobians wrt the TCP and the rig parameters (:func:`rig_jacobians`)."""
+        return _jacobians(self, points_in_base)
+
+    def measurable(
+        self, points_in_base: ArrayLike, *, margin: float = 0.05, min_height: float = 0.1
+    ) -> NDArray[np.bool_]:
+        """Which TCP positions the rig can measure (:func:`rig_measurable`)."""
+        return _measurable(self, points_in_base, margin, min_height)
 
     @property
     def occasions(self) -> tuple[int, ...]:
@@ -202,36 +238,39 @@ def _evaluate(rig: WireRig, tcp_in_base: ArrayLike):
     return ev, axes, scales
 
 
-def rig_readings(rig: WireRig, tcp_in_base: ArrayLike) -> Array:
-    """Readings of every wire of ``rig`` at TCP positions.
+def rig_readings(rig: MeasurementSystem, tcp_in_base: ArrayLike) -> Array:
+    """Readings of a measurement system (every wire of a rig) at TCP positions.
 
     Parameters
     ----------
-    rig : WireRig
+    rig : MeasurementSystem — a WireRig, a BallBar, a PointSystem …
     tcp_in_base : array_like, shape (n_points, 3) — targets in the base frame [m]
 
     Returns
     -------
-    ndarray, shape (n_points, n_wires) — readings [m]
+    ndarray, shape (n_points, n_readings) — readings [m]
     """
-    return _evaluate(rig, tcp_in_base)[0].reading
+    return check_system(rig, "rig").readings(tcp_in_base)
 
 
 def rig_measurable(
-    rig: WireRig,
+    rig: MeasurementSystem,
     tcp_in_base: ArrayLike,
     *,
     margin: float = 0.05,
     min_height: float = 0.1,
 ) -> NDArray[np.bool_]:
-    """Which TCP positions the rig can measure, shape (n_points,).
+    """Which TCP positions a measurement system can measure, shape (n_points,).
 
-    A point is measurable when no pulley contains it, every wire's reading lies inside
-    ``reading_range`` shrunk by ``margin`` [m] at both ends, and — for rigs that locate points
-    (three or more wires) — it lies at least ``min_height`` [m] on the declared side of the
-    rig's xy-plane.
+    For a wire rig a point is measurable when no pulley contains it, every wire's reading
+    lies inside ``reading_range`` shrunk by ``margin`` [m] at both ends, and — for rigs that
+    locate points (three or more wires) — it lies at least ``min_height`` [m] on the declared
+    side of the rig's xy-plane. Other systems apply their own rule (``system.measurable``).
     """
-    check_instance(rig, WireRig, "rig")
+    return check_system(rig, "rig").measurable(tcp_in_base, margin=margin, min_height=min_height)
+
+
+def _measurable(rig: WireRig, tcp_in_base: ArrayLike, margin: float, min_height: float):
     p = _points(tcp_in_base, "tcp_in_base")
     margin = check_scalar(margin, "margin", unit="m")
     min_height = check_scalar(min_height, "min_height", unit="m")
@@ -246,16 +285,21 @@ def rig_measurable(
     return ok
 
 
-def rig_jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
-    """Readings and analytic Jacobians wrt the TCP (base frame) and the rig parameters.
+def rig_jacobians(rig: MeasurementSystem, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
+    """Readings and analytic Jacobians wrt the TCP (base frame) and the system parameters.
 
     Returns
     -------
-    readings : ndarray, shape (n_points, n_wires) [m]
-    d_point : ndarray, shape (n_points, n_wires, 3) — ∂reading/∂TCP in the base frame
-    d_params : ndarray, shape (n_points, n_wires, n_rig_params) — columns in the order of
-        ``rig.parameter_names``; each wire depends only on ``rig.*`` and its own block.
+    readings : ndarray, shape (n_points, n_readings) [m]
+    d_point : ndarray, shape (n_points, n_readings, 3) — ∂reading/∂TCP in the base frame
+    d_params : ndarray, shape (n_points, n_readings, n_params) — columns in the order of
+        ``rig.parameter_names``; for a wire rig each wire depends only on ``rig.*`` and its
+        own block.
     """
+    return check_system(rig, "rig").jacobians(tcp_in_base)
+
+
+def _jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
     ev, axes, scales = _evaluate(rig, tcp_in_base)
     rot = rig.rotation()
     g_rig = scales[None, :, None] * ev.direction

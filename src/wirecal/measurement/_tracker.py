@@ -1,16 +1,21 @@
 """Point measurement systems: laser trackers, and located wire points treated alike.
 
-A :class:`PointSystem` reports 3-D points in its own frame; ``frame2base`` (6-vector
+A :class:`PointSystem` (a :class:`~wirecal.measurement.MeasurementSystem` of kind ``points``)
+reports 3-D points in its own frame — three readings ``x, y, z`` per pose; ``frame2base`` (6-vector
 ``[x, y, z, rx, ry, rz]``, ``Trans·Rz·Ry·Rx``, SI) places that frame in the robot base frame.
 The identification ``position`` model compares measured points with FK mapped into the
 system frame and identifies the placement (parameters ``<prefix>.x … <prefix>.rz``). A laser
 tracker (prefix ``tracker``) and the points located by a wire rig (prefix ``rig``, frame =
-rig frame, placement = ``rig2base``) are both a PointSystem.
+rig frame, placement = ``rig2base``) are both a PointSystem. Through the protocol the
+readings residual model (``WireModel``) on a PointSystem is the ``position`` model: the same
+residuals and Jacobian (tested).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, replace
+from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,13 +30,15 @@ from wirecal.geometry import (
     rot_y,
     rot_z,
 )
+from wirecal.measurement._noise import WireNoise
 from wirecal.measurement._rig import RIG_FIELDS, WireRig
+from wirecal.measurement._system import JacobianParts
 
 Array = NDArray[np.float64]
 
 
 @dataclass(frozen=True)
-class PointSystem:
+class PointSystem(JacobianParts):
     """A measurement system that reports points in its own frame (SI units).
 
     Attributes
@@ -41,6 +48,10 @@ class PointSystem:
     prefix : str — parameter-name prefix (``tracker`` → ``tracker.x … tracker.rz``)
     sigma : float — standard deviation of each measured coordinate [m]
     """
+
+    kind: ClassVar[str] = "points"
+    #: Every coordinate is a valid reading.
+    reading_range: ClassVar[tuple[float, float]] = (-math.inf, math.inf)
 
     name: str
     frame2base: tuple[float, ...] = (0.0,) * 6
@@ -64,6 +75,50 @@ class PointSystem:
     @property
     def parameter_names(self) -> tuple[str, ...]:
         return tuple(f"{self.prefix}.{f}" for f in RIG_FIELDS)
+
+    @property
+    def reading_names(self) -> tuple[str, ...]:
+        return ("x", "y", "z")
+
+    @property
+    def n_readings(self) -> int:
+        return 3
+
+    @property
+    def occasions(self) -> tuple[int, ...]:
+        return (0, 0, 0)
+
+    @property
+    def default_free(self) -> tuple[str, ...]:
+        return (f"{self.prefix}.*",)
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        return self.parameter_names
+
+    @property
+    def noise(self) -> WireNoise | None:
+        """Gaussian noise σ per coordinate (None when σ = 0)."""
+        return WireNoise(sigma=self.sigma) if self.sigma > 0 else None
+
+    def parameter_values(self) -> Array:
+        return np.array(self.frame2base, dtype=float)
+
+    def with_parameters(self, values: ArrayLike) -> PointSystem:
+        v = check_vector(values, f"{self.name!r}: parameter values", 6)
+        return replace(self, frame2base=tuple(v.tolist()))
+
+    def readings(self, points_in_base: ArrayLike) -> Array:
+        """The points in the system frame, shape (n, 3) [m]."""
+        return self.to_frame(points_in_base)
+
+    def measurable(
+        self, points_in_base: ArrayLike, *, margin: float = 0.05, min_height: float = 0.1
+    ) -> NDArray[np.bool_]:
+        """Every point (the line of sight is not modelled)."""
+        check_scalar(margin, "margin", unit="m")
+        check_scalar(min_height, "min_height", unit="m")
+        return np.ones(_points(points_in_base).shape[0], dtype=bool)
 
     def rotation(self) -> Array:
         return matrix_from_euler_zyx(*self.frame2base[3:])

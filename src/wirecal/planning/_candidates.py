@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 from wirecal._errors import DataError
 from wirecal.geometry import check_array, check_instance, check_int, check_points, check_scalar
 from wirecal.kinematics import RobotModel, tcp_positions
-from wirecal.measurement import WireRig, evaluate_wires, rig_measurable
+from wirecal.measurement import WireRig, check_system, evaluate_wires, rig_measurable
 
 Array = NDArray[np.float64]
 
@@ -73,13 +73,15 @@ def measurable(
     tcp_in_base : ndarray, shape (n, 3) — TCP positions in the base frame [m]
     limits : MeasurableLimits, optional
     """
-    check_instance(rig, WireRig, "rig")
+    check_system(rig, "rig")
     if limits is not None:
         check_instance(limits, MeasurableLimits, "limits")
     lim = MeasurableLimits() if limits is None else limits
     tcp_in_base = check_points(tcp_in_base, "tcp_in_base", min_points=0)
     # pulleys, sensor range and the declared side: the rig's own rule
     ok = rig_measurable(rig, tcp_in_base, margin=lim.range_margin, min_height=lim.min_height)
+    if not isinstance(rig, WireRig):  # no pulleys: the system's own rule only
+        return ok
     p = rig.to_rig(tcp_in_base)
     anchors, axes, radii, offsets, scales = rig.arrays()
     ev = evaluate_wires(p, anchors, axes, radii, offsets, scales)
@@ -151,7 +153,7 @@ def candidate_poses(
     """
     r = draw_ranges(robot)
     if rig is not None:
-        check_instance(rig, WireRig, "rig")
+        check_system(rig, "rig")
     n = check_int(n, "n (number of candidates)", lo=1)
     max_draws = check_int(max_draws, "max_draws", lo=1)
     gen = np.random.default_rng() if rng is None else rng

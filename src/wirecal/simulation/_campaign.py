@@ -108,7 +108,7 @@ def simulate_wire_data(
         split=split,
         readings=np.vstack(blocks),
         points=None,
-        wire_names=true_rig.wire_names,
+        wire_names=true_rig.reading_names,
         true_tcp=tcp,
     )
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from wirecal._errors import DataError
 from wirecal.kinematics import RobotModel
-from wirecal.measurement import WireNoise, WireRig
+from wirecal.measurement import MeasurementSystem, WireNoise, check_system
 
 
 def _type_name(value: Any) -> str:
@@ -25,10 +25,8 @@ def robot_arg(value: Any, name: str = "robot") -> RobotModel:
     return value
 
 
-def rig_arg(value: Any, name: str = "rig") -> WireRig:
-    if not isinstance(value, WireRig):
-        raise DataError(f"{name}: expected a WireRig, got {_type_name(value)}")
-    return value
+def rig_arg(value: Any, name: str = "rig") -> MeasurementSystem:
+    return check_system(value, name)
 
 
 def noise_arg(value: Any, name: str = "noise") -> WireNoise | None:

@@ -54,7 +54,8 @@ def test_rigs_lists_every_built_in_rig_with_its_wires_and_range(capsys):
     for name in builtin_rig_names():
         rig = load_rig(name)
         row = next(line for line in out.splitlines() if f" {name} " in line)
-        assert f"{rig.n_wires} ({', '.join(rig.wire_names)})" in row
+        assert f"{rig.n_readings} ({', '.join(rig.reading_names)})" in row
+        assert f" {rig.kind} " in row
         lo, hi = rig.reading_range
         assert f"{lo * 1e3:g} … {hi * 1e3:g}" in row  # mm
     assert "pulley radius [mm]" in out and "range [mm]" in out

@@ -434,7 +434,7 @@ def test_readings_that_are_all_missing_are_a_data_error():
 def test_point_distance_on_a_three_wire_rig_is_a_data_error():
     rig = paper_rigs()["paper-3wire"]
     q = random_poses(SE4300.q_limits, 5, np.random.default_rng(51))
-    with pytest.raises(DataError, match=r"single-wire rig; rig 'paper-3wire' has 3 wires"):
+    with pytest.raises(DataError, match=r"or a ball-bar; rig 'paper-3wire' has 3 wires"):
         point_distance_model(SE4300.nominal, q, np.ones((5, 3)), rig)
 
 

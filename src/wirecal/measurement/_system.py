@@ -1,0 +1,155 @@
+"""The measurement-system protocol and its registry.
+
+A measurement system turns TCP positions in the robot base frame into readings and knows
+its own parameters. Everything above this layer (the readings residual model, simulation,
+planning, the files) uses a system only through :class:`MeasurementSystem`, so a new
+system is one module here plus one entry in :data:`SYSTEMS` (and its file form in
+``wirecal.io``'s system registry).
+
+Implementations: :class:`~wirecal.measurement.WireRig` (``wire-rig``: draw wires over
+pulleys, S1–S3, S14), :class:`~wirecal.measurement.PointSystem` (``points``: a laser
+tracker, three coordinate readings in its own frame) and
+:class:`~wirecal.measurement.BallBar` (``ballbar``: a telescoping ball-bar between a fixed
+pivot and the TCP ball, one distance reading).
+
+Shapes (SI units): points ``(n, 3)`` [m]; readings ``(n, k)``; ∂reading/∂point ``(n, k, 3)``;
+∂reading/∂parameters ``(n, k, p)`` with columns in the order of ``parameter_names``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, NamedTuple, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal._errors import DataError
+from wirecal.measurement._noise import WireNoise
+
+Array = NDArray[np.float64]
+
+
+@runtime_checkable
+class MeasurementSystem(Protocol):
+    """What the rest of wirecal needs from a measurement system (module docstring).
+
+    Attributes
+    ----------
+    kind : str — the system's name in :data:`SYSTEMS` (``wire-rig``, ``points``, ``ballbar``)
+    name : str — this instance's name (the file's ``name``)
+    reading_range : tuple of 2 float — valid range [min, max] of a reading [m]
+    noise : WireNoise or None — reading noise, for simulation and weighting
+    """
+
+    @property
+    def kind(self) -> str: ...
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def reading_range(self) -> tuple[float, float]: ...
+
+    @property
+    def noise(self) -> WireNoise | None: ...
+
+    @property
+    def reading_names(self) -> tuple[str, ...]:
+        """Name of each reading (the data file's reading columns)."""
+        ...
+
+    @property
+    def n_readings(self) -> int:
+        """Readings per pose."""
+        ...
+
+    @property
+    def occasions(self) -> tuple[int, ...]:
+        """Visit on which each reading is taken (0 for readings of one visit; routings of
+        one sensor are read on successive visits)."""
+        ...
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """Names of the system's own parameters (``rig.x``, ``w1.offset``, ``bar.pivot.x``)."""
+        ...
+
+    @property
+    def default_free(self) -> tuple[str, ...]:
+        """Patterns of the parameters an identification frees by default."""
+        ...
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Parameters that place the measurement reference relative to the robot base (they
+        trade with the robot's ``base.*``)."""
+        ...
+
+    def parameter_values(self) -> Array:
+        """Parameter vector in the order of :attr:`parameter_names` [SI]."""
+        ...
+
+    def with_parameters(self, values: ArrayLike) -> Any:
+        """The same system with every parameter replaced (a new object)."""
+        ...
+
+    def readings(self, points_in_base: ArrayLike) -> Array:
+        """Readings at TCP positions, shape (n, k) [m]."""
+        ...
+
+    def jacobians(self, points_in_base: ArrayLike) -> tuple[Array, Array, Array]:
+        """Readings (n, k), ∂reading/∂point (n, k, 3), ∂reading/∂parameters (n, k, p)."""
+        ...
+
+    def point_jacobian(self, points_in_base: ArrayLike) -> Array:
+        """∂reading/∂TCP in the base frame, shape (n, k, 3)."""
+        ...
+
+    def parameter_jacobian(self, points_in_base: ArrayLike) -> Array:
+        """∂reading/∂parameters, shape (n, k, p)."""
+        ...
+
+    def measurable(
+        self, points_in_base: ArrayLike, *, margin: float = 0.05, min_height: float = 0.1
+    ) -> NDArray[np.bool_]:
+        """Which TCP positions the system can measure, shape (n,); ``margin`` [m] keeps
+        readings away from the ends of the range, ``min_height`` [m] applies to systems
+        that locate points on one side of their frame."""
+        ...
+
+
+class JacobianParts:
+    """Mixin: :meth:`point_jacobian` and :meth:`parameter_jacobian` from ``jacobians``."""
+
+    def point_jacobian(self, points_in_base: ArrayLike) -> Array:
+        return self.jacobians(points_in_base)[1]  # type: ignore[attr-defined]
+
+    def parameter_jacobian(self, points_in_base: ArrayLike) -> Array:
+        return self.jacobians(points_in_base)[2]  # type: ignore[attr-defined]
+
+
+class SystemKind(NamedTuple):
+    """A registry entry: the class and one line saying what it measures."""
+
+    cls: type
+    what: str
+
+
+#: Registry of measurement systems: ``kind`` → class. A new system: a module in this
+#: package with a class that satisfies :class:`MeasurementSystem`, and one entry here
+#: (filled in ``wirecal.measurement.__init__`` so that this module imports no system).
+SYSTEMS: dict[str, SystemKind] = {}
+
+
+def check_system(value: Any, name: str = "system") -> MeasurementSystem:
+    """``value`` when it is a measurement system, else a :class:`DataError` naming the kinds."""
+    if isinstance(value, type) or not isinstance(value, MeasurementSystem):
+        first, *others = [k.cls.__name__ for k in SYSTEMS.values()] or ["measurement system"]
+        more = f" or another measurement system ({', '.join(others)})" if others else ""
+        raise DataError(f"{name}: expected a {first}{more}, got {type(value).__name__}")
+    return value
+
+
+def system_kind(value: Any) -> str:
+    """The registry name of a system (``check_system`` first)."""
+    return check_system(value).kind
