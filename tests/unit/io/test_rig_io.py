@@ -57,7 +57,7 @@ def test_file_values_are_converted_to_si():
 
 
 def test_builtin_rigs_load_by_name_and_match_the_constructors():
-    assert builtin_rig_names() == ["paper-1d", "paper-3wire", "paper-multiplexed"]
+    assert builtin_rig_names() == ["ballbar", "paper-1d", "paper-3wire", "paper-multiplexed"]
     _assert_same_rig(load_rig("paper-1d"), rig_1d(reading_range=(0.0, 5.0)))
     _assert_same_rig(
         load_rig("paper-3wire"), rig_3wire(1.0, 0.015, rig2base=PLACEMENT, reading_range=(0, 5.0))
@@ -149,5 +149,7 @@ def test_top_level_must_be_a_mapping():
 def test_missing_file_and_unknown_builtin_are_one_line_errors(tmp_path):
     with pytest.raises(FileFormatError, match=r"nope.yaml: file not found"):
         load_rig(tmp_path / "nope.yaml")
-    with pytest.raises(FileFormatError, match=r"no built-in rig of that name \(built-in: paper-1d"):
+    with pytest.raises(
+        FileFormatError, match=r"no built-in rig of that name \(built-in: ballbar, paper-1d"
+    ):
         load_rig("paper-9wire")
