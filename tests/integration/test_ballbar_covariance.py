@@ -1,0 +1,74 @@
+"""The ball-bar's parameter covariance against Monte-Carlo: 400 noise seeds on the same 100
+SE4300 poses (σ = 10 µm per reading), each fitted by ``calibrate``; the spread of every
+identified parameter (robot, pivot, offset) matches the predicted standard deviation within
+10 %, and the whole covariance matches as a mean Mahalanobis square per dimension.
+
+Tolerances: the std of a std estimated from n = 400 samples is 1/√(2(n−1)) ≈ 3.5 %, so 10 %
+is about three of them for each of the 15 parameters; ``tr(C⁻¹ Ĉ)/p`` has a relative spread
+of √(2/(n p)) ≈ 1.8 % (p = 15), so 10 % is more than five. About 80 s.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from wirecal.identification import WireModel, calibrate
+from wirecal.io import load_robot
+from wirecal.kinematics import tcp_positions
+from wirecal.measurement import BallBar
+
+pytestmark = pytest.mark.slow
+
+SIGMA = 10e-6  # reading noise [m]
+N_POSES = 100
+N_SEEDS = 400
+TOL = 0.10
+
+NOMINAL = load_robot("se4300")
+BAR = BallBar("ballbar", pivot=(1.5, 0.0, 0.0), reading_range=(0.3, 3.0))
+
+
+@cache
+def monte_carlo():
+    rng = np.random.default_rng(300)
+    q = rng.uniform(NOMINAL.limits[:, 0], NOMINAL.limits[:, 1], (4 * N_POSES, NOMINAL.n_axes))
+    q = q[BAR.measurable(tcp_positions(NOMINAL, q))][:N_POSES]
+    # a truth off nominal: 1 mm / 1 mrad on the link lengths and twists, 1 mm on the pivot
+    x = NOMINAL.parameter_vector()
+    x += rng.normal(size=x.size) * 1e-3
+    truth = NOMINAL.with_parameter_vector(x)
+    true_bar = BAR.with_parameters(BAR.parameter_values() + np.array([1e-3, -1e-3, 2e-3, 0, 0]))
+    exact = true_bar.readings(tcp_positions(truth, q))
+    xs, stds, covs, names = [], [], [], None
+    for seed in range(N_SEEDS):
+        noise = np.random.default_rng(5000 + seed).normal(scale=SIGMA, size=exact.shape)
+        model = WireModel.build(NOMINAL, q, exact + noise, BAR, sigma=SIGMA)
+        result = calibrate(model, free=names)
+        assert result.success, result.message
+        ident = result.identifiability.identifiable
+        if names is None:
+            names = list(result.identified_names)
+        assert list(result.identified_names) == names  # the same base set every seed
+        xs.append(result.x[ident])
+        stds.append(result.std[ident])
+        covs.append(result.covariance)
+    return np.array(xs), np.array(stds), np.array(covs), names
+
+
+def test_ballbar_parameter_spread_matches_the_predicted_std_within_10_percent():
+    xs, stds, _, names = monte_carlo()
+    assert len(names) == 15 and {"bar.pivot.x", "bar.pivot.y", "bar.pivot.z"} <= set(names)
+    ratio = xs.std(axis=0, ddof=1) / stds.mean(axis=0)
+    bad = {n: round(float(r), 3) for n, r in zip(names, ratio, strict=True) if abs(r - 1) > TOL}
+    assert not bad, bad
+
+
+def test_ballbar_covariance_matches_monte_carlo_as_a_whole():
+    xs, _, covs, _ = monte_carlo()
+    predicted = covs.mean(axis=0)
+    empirical = np.cov(xs, rowvar=False)
+    per_dim = np.trace(np.linalg.solve(predicted, empirical)) / xs.shape[1]
+    assert abs(per_dim - 1.0) < TOL, per_dim
