@@ -17,7 +17,7 @@ import pytest
 
 from wirecal.identification import WireModel, calibrate
 from wirecal.io import load_robot
-from wirecal.kinematics import tcp_positions
+from wirecal.kinematics import robot_layout, tcp_positions
 from wirecal.measurement import BallBar
 
 pytestmark = pytest.mark.slow
@@ -36,9 +36,15 @@ def monte_carlo():
     rng = np.random.default_rng(300)
     q = rng.uniform(NOMINAL.limits[:, 0], NOMINAL.limits[:, 1], (4 * N_POSES, NOMINAL.n_axes))
     q = q[BAR.measurable(tcp_positions(NOMINAL, q))][:N_POSES]
-    # a truth off nominal: 1 mm / 1 mrad on the link lengths and twists, 1 mm on the pivot
+    # a truth off nominal that the model reaches exactly: 1 mm / 1 mrad on the robot
+    # parameters the ball-bar identifies (found on nominal readings), 1-2 mm on the pivot
+    nominal_fit = calibrate(
+        WireModel.build(NOMINAL, q, BAR.readings(tcp_positions(NOMINAL, q)), BAR)
+    )
+    layout = robot_layout(NOMINAL)
+    moved = [layout.index(n) for n in nominal_fit.identified_names if n in layout]
     x = NOMINAL.parameter_vector()
-    x += rng.normal(size=x.size) * 1e-3
+    x[moved] += rng.normal(size=len(moved)) * 1e-3
     truth = NOMINAL.with_parameter_vector(x)
     true_bar = BAR.with_parameters(BAR.parameter_values() + np.array([1e-3, -1e-3, 2e-3, 0, 0]))
     exact = true_bar.readings(tcp_positions(truth, q))

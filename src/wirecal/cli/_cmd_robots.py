@@ -172,16 +172,19 @@ def rigs_command() -> None:
         table.add_column(column, overflow="fold")
     for name in builtin_rig_names():
         rig = load_rig(name)
-        wires = isinstance(rig, WireRig)
-        radii = sorted({_fmt(w.radius / _MM) for w in rig.wires}) if wires else ["—"]
+        sensors, radii, side = "1", "—", "—"  # a system without wires (a ball-bar)
+        if isinstance(rig, WireRig):
+            sensors = str(len({w.sensor for w in rig.wires}))
+            radii = ", ".join(sorted({_fmt(w.radius / _MM) for w in rig.wires}))
+            side = "+z" if rig.side > 0 else "-z"
         table.add_row(
             name,
             rig.kind,
             f"{rig.n_readings} ({', '.join(rig.reading_names)})",
-            str(len({w.sensor for w in rig.wires})) if wires else "1",
-            ", ".join(radii),
+            sensors,
+            radii,
             _range_text(rig),
-            ("+z" if rig.side > 0 else "-z") if wires else "—",
+            side,
         )
     _console().print(table)
 

@@ -144,6 +144,8 @@ class WireModel(ResidualModel):
 
     def rig_at(self, x: ArrayLike) -> MeasurementSystem:
         """The measurement system with the instrument parameters of ``x``."""
+        if self.rig is None:
+            raise DataError(f"{self.name} model: built without a measurement system")
         return self.rig.with_parameters(np.asarray(x, dtype=float)[self.n_robot :])
 
     def predicted(self, x: ArrayLike) -> Array:
@@ -154,7 +156,7 @@ class WireModel(ResidualModel):
     def raw_residuals(self, x: ArrayLike) -> Array:
         return (self.readings - self.predicted(x))[self.valid]
 
-    def without_poses(self, drop: ArrayLike) -> WireModel:
+    def without_poses(self, drop: ArrayLike) -> ResidualModel:
         keep = ~np.asarray(drop, dtype=bool)
         return self._same_options(
             WireModel.build(
@@ -224,7 +226,7 @@ def _check_rig(rig: object, name: str) -> None:
 
 def _pose_whiteners(
     robot, q: Array, rig: MeasurementSystem, valid: NDArray[np.bool_], sigma, point_variance: float
-) -> Array:
+) -> tuple[Array, float]:
     """Per-pose inverse Cholesky factors of the reading covariance scaled to its mean
     variance (class docstring), and that mean variance [m²]."""
     k = rig.n_readings

@@ -158,7 +158,7 @@ def wire_rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = 
     lo, hi = top.vector("range", 2, [0.0, math.inf]) if top.has("range") else (0.0, math.inf)
     if not lo < hi:
         raise top.error("range", f"expected [min, max] with min < max, got [{lo}, {hi}]")
-    wires = []
+    wires: list[Wire] = []
     for wf in top.items("wires"):
         wf.check_keys(_WIRE_KEYS, "wire field")
         wname = wf.string("name", f"w{len(wires) + 1}")

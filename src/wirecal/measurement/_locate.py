@@ -119,9 +119,9 @@ def _check_options(n: int, rows, source, max_iterations, xtol) -> None:
         raise DataError(f"source: expected a file name (str), got {type(source).__name__}")
     if isinstance(max_iterations, bool) or not isinstance(max_iterations, Integral):
         raise DataError(f"max_iterations: expected an integer, got {max_iterations!r}")
-    if max_iterations < 1:
+    if int(max_iterations) < 1:
         raise DataError(f"max_iterations: expected >= 1, got {max_iterations}")
-    if isinstance(xtol, bool) or not isinstance(xtol, Real) or not (0 < xtol < math.inf):
+    if isinstance(xtol, bool) or not isinstance(xtol, Real) or not (0 < float(xtol) < math.inf):
         raise DataError(f"xtol: expected a positive finite number [m], got {xtol!r}")
 
 

@@ -409,7 +409,7 @@ def rig_1d(
     the x axis between robot and O is read without wrap. The rig frame is O with the base
     orientation.
     """
-    origin = check_vector(origin, "origin", 3, unit="m", error=ModelError)
+    o = check_vector(origin, "origin", 3, unit="m", error=ModelError)
     check_scalar(radius, "radius", unit="m", lo=0.0, error=ModelError)
     return rig_nwire(
         [[0.0, 0.0, 0.0]],
@@ -417,7 +417,7 @@ def rig_1d(
         radius,
         offsets=offset,
         names=["w1"],
-        rig2base=(*origin, 0.0, 0.0, 0.0),
+        rig2base=(*o.tolist(), 0.0, 0.0, 0.0),
         reading_range=reading_range,
         noise=noise,
         name=name,
