@@ -30,7 +30,7 @@ from wirecal.identification import (
     parameter_units,
 )
 from wirecal.kinematics import RobotModel, parameter_jacobian, tcp_positions
-from wirecal.measurement import WireRig, rig_readings
+from wirecal.measurement import WireRig, check_system, rig_readings
 from wirecal.planning._observability import ObservabilityIndices, observability_indices
 
 Array = NDArray[np.float64]
@@ -47,12 +47,14 @@ def simulated_model(
     """``build_model(kind, …)`` on noise-free data of ``robot`` and ``rig`` at ``q``."""
     check_instance(robot, RobotModel, "robot")
     if rig is not None:
-        check_instance(rig, WireRig, "rig")
+        check_system(rig, "rig")
     if not isinstance(kind, str) or kind not in MODEL_KINDS:
         raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
     qa = robot.check_axes(q)
     tcp = tcp_positions(robot, qa)
     if kind in ("position", *PAIR_MODELS):
+        if rig is not None and not isinstance(rig, WireRig):
+            raise DataError(f"model {kind!r} needs points; {rig.kind} {rig.name!r} gives readings")
         points = rig.to_rig(tcp) if rig is not None else tcp
         return build_model(kind, robot, qa, points=points, rig=rig)
     if rig is None:
