@@ -170,6 +170,12 @@ def setup_geometry(data: Mapping[str, Any], n_drawn: int = 4) -> SetupGeometry |
         frame = _tracker_origin(data.get("parameters"))
         if frame is not None:
             tracker = base2world[:3, :3] @ frame + base2world[:3, 3] * MM
+    elif isinstance(rig, Mapping) and rig.get("kind") == "ballbar":  # one bar: pivot to TCP
+        pivot = _numbers(rig.get("pivot"), 3, "rig.pivot")  # base frame [mm]
+        origin = base2world[:3, :3] @ pivot + base2world[:3, 3] * MM
+        anchors = origin[None, :]
+        names = (str(rig.get("reading", "bar")),)
+        rig_name = str(rig.get("name", ""))
     else:
         anchors_b, origin_b = rig_anchors_in_base(rig)
         anchors = anchors_b @ base2world[:3, :3].T + base2world[:3, 3] * MM

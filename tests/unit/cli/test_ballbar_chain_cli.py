@@ -110,3 +110,15 @@ def test_a_ballbar_file_with_metres_under_mm_is_refused(tmp_path, capsys):
     assert main(["show", str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert "look like metres" in err and "bar.yaml" in err and "line" in err
+
+
+def test_report_draws_the_bar_from_its_pivot(chain, tmp_path):
+    from wirecal.report import setup_geometry
+
+    res = json.loads(chain["res"].read_text(encoding="utf-8"))
+    geometry = setup_geometry(res)
+    np.testing.assert_allclose(geometry.anchors, [res["rig"]["pivot"]], atol=1e-12)  # mm
+    assert geometry.wire_names == ("bar",)
+    out = tmp_path / "r.html"
+    assert main(["report", str(chain["res"]), "-o", str(out)]) == 0
+    assert out.stat().st_size > 10_000
