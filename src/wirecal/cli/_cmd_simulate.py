@@ -246,7 +246,9 @@ def simulate(
             save_rig(true_rig, stage(rig_truth_out))
     n_val = 0 if q_val is None else len(q_val)
     what = (
-        f"rig {true_rig.name!r} ({true_rig.n_readings} readings)" if true_rig else "laser tracker"
+        f"rig {true_rig.name!r} ({true_rig.n_readings} reading(s) per pose)"
+        if true_rig
+        else "laser tracker"
     )
     console.print(
         f"simulated {len(q_cal)} calibration + {n_val} validation poses × {repeats} "
