@@ -15,14 +15,11 @@ from wirecal.measurement._noise import WireNoise, add_reading_noise, points_in_s
 from wirecal.measurement._rig import (
     RIG_FIELDS,
     WireRig,
-    rig_1d,
-    rig_3wire,
     rig_jacobians,
     rig_measurable,
-    rig_multiplexed,
-    rig_nwire,
     rig_readings,
 )
+from wirecal.measurement._rig_builders import rig_1d, rig_3wire, rig_multiplexed, rig_nwire
 from wirecal.measurement._simulate import draw_rig_errors, rig_with_errors, simulate_readings
 from wirecal.measurement._system import (
     SYSTEMS,
