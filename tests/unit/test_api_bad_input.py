@@ -13,6 +13,7 @@ import warnings
 
 import pytest
 from api_cases_lower import CHECKERS, GEOMETRY, KINEMATICS, ur5
+from api_cases_systems import SYSTEMS
 from api_cases_upper import MEASUREMENT, PLANNING
 from api_probe import has_nan
 
@@ -22,7 +23,7 @@ from wirecal._errors import DataError, WirecalError
 LAYERS = {
     "geometry": GEOMETRY + CHECKERS,
     "kinematics": KINEMATICS,
-    "measurement": MEASUREMENT,
+    "measurement": MEASUREMENT + SYSTEMS,
     "planning": PLANNING,
 }
 CASES = [(layer, c) for layer, cases in LAYERS.items() for c in cases]
@@ -59,6 +60,8 @@ def test_a_bad_argument_is_refused_with_a_wirecal_error_naming_it(case, arg, lab
 def test_every_public_callable_is_probed():
     probed = {c.name.split(".")[0] for _, c in CASES}
     exempt = {"locate", "point_covariance"}  # measurement/_locate.py: the locate work
+    # the system protocol (not instantiated) and the type of its registry's entries
+    exempt |= {"MeasurementSystem", "SystemKind"}
     for module in (geometry, kinematics, measurement, planning):
         for name in module.__all__:
             obj = getattr(module, name)
