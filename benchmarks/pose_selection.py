@@ -35,7 +35,7 @@ from wirecal.planning import (
     select_low_sensitivity,
     select_random,
 )
-from wirecal.simulation import average_rows, paper_true_se4300, simulate_wire_data
+from wirecal.simulation import paper_true_se4300, simulate_wire_data
 
 SYSTEMS = (
     ("S1 3-wire", "paper-3wire", "wire"),
@@ -59,7 +59,8 @@ def _mc_error(nominal, truth, rig, kind, q_sel, q_vals, sigma, rng) -> list[floa
         repeats=REPEATS,
         rng=rng,
     )
-    q, readings, _, _ = average_rows(data)
+    avg = data.averaged()
+    q, readings = avg.q, avg.readings
     res = calibrate(build_model(kind, nominal, q, readings=readings, rig=rig, sigma=sigma))
     out = []
     for q_val in q_vals:

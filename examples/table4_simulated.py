@@ -48,11 +48,10 @@ from wirecal.evaluation import (
     pose_repeatability,
 )
 from wirecal.identification import build_model, calibrate
-from wirecal.io import Dataset, calibrated_robot, load_robot, save_robot, write_measurements
+from wirecal.io import calibrated_robot, load_robot, save_robot, write_measurements
 from wirecal.kinematics import tcp_positions
-from wirecal.measurement import WireNoise, points_in_sphere
+from wirecal.measurement import Dataset, WireNoise, points_in_sphere
 from wirecal.simulation import (
-    average_rows,
     paper_scenario,
     simulate_tracker_data,
     simulate_wire_data,
@@ -83,7 +82,8 @@ def calibrations(seed: int = 0) -> dict:
         repeats=TEACH_REPEATS,
         rng=rng,
     )
-    q, _, points, _ = average_rows(tracker)
+    avg = tracker.averaged()
+    q, points = avg.q, avg.points
     pm = build_model("position", nominal, q, points=points)
     tracker_result = calibrate(pm, fix=["rig.*"])  # tracker registered to the base
     rig = scn.rigs["paper-multiplexed"]
@@ -97,7 +97,8 @@ def calibrations(seed: int = 0) -> dict:
         repeats=TEACH_REPEATS,
         rng=rng,
     )
-    q, readings, _, _ = average_rows(wire)
+    avg = wire.averaged()
+    q, readings = avg.q, avg.readings
     wm = build_model("wire", nominal, q, readings=readings, rig=rig)
     wire_result = calibrate(wm)
     return {

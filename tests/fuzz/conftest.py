@@ -102,7 +102,8 @@ class Seeds:
         # the ISO cube program (wirecal cube searches 4000 samples for ~30 s; the same search,
         # smaller, through the library; the cube command itself is fuzzed in the long budget)
         from wirecal.evaluation import cycle_program, iso_cube
-        from wirecal.io import Dataset, load_robot, write_measurements
+        from wirecal.io import load_robot, write_measurements
+        from wirecal.measurement import Dataset
 
         se4300 = load_robot("se4300")
         found = iso_cube(

@@ -35,7 +35,6 @@ from wirecal.io import load_robot
 from wirecal.kinematics import tcp_positions
 from wirecal.measurement import WireNoise
 from wirecal.simulation import (
-    average_rows,
     paper_scenario,
     simulate_tracker_data,
     simulate_wire_data,
@@ -71,7 +70,8 @@ def _wire(nominal, scn, seed):
         repeats=5,
         rng=np.random.default_rng(200 + seed),
     )
-    q, readings, _, _ = average_rows(data)
+    avg = data.averaged()
+    q, readings = avg.q, avg.readings
     return calibrate(
         build_model("wire", nominal, q, readings=readings, rig=rig), fix=["rig.z", "rig.rz"]
     )

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import typer
 
-from wirecal._errors import DataError, ModelError
+from wirecal._errors import DataError
 from wirecal.cli._app import app
 from wirecal.cli._common import (
     ANGLE_HELP,
@@ -32,8 +32,6 @@ from wirecal.cli._common import (
     table,
 )
 from wirecal.cli._outputs import check_outputs
-
-POINT_MODELS = ("position", "distance", "distance-all")
 
 
 def _patterns(values: list[str] | None) -> list[str] | None:
@@ -75,20 +73,6 @@ def _tolerance_spec(spec: str | None) -> dict[str, float] | None:
             )
         out[key.strip()] = number
     return out
-
-
-def _located(rig, readings, file: str, rows):
-    from wirecal.measurement import locate
-
-    loc = locate(rig, readings)
-    bad = np.flatnonzero(~loc.ok)
-    if bad.size:
-        raise DataError(
-            f"{file}: row {rows[bad[0]]}: {bad.size} pose(s) could not be located from the "
-            "wire readings (a position/distance model needs a located point per pose; "
-            "use --model wire for incomplete readings)"
-        )
-    return loc.points_in_rig
 
 
 @app.command()
@@ -140,11 +124,25 @@ def calibrate(
     repeats: str = typer.Option(
         "average", "--repeats", help="repeated readings of one point id: average | weight"
     ),
-    sigma_mm: float | None = typer.Option(
+    sigma_mm: str | None = typer.Option(
         None,
         "--sigma",
-        help="stated measurement noise σ in mm, per coordinate or reading, for the χ² test; "
-        "default none (no test)",
+        help="noise σ of one raw measurement in mm: of one wire reading (one value, or one "
+        "per wire 'a,b,c' in the rig's order) or of one point coordinate; weights the fit "
+        "and states the χ² test's noise; default the rig file's 'noise:' σ, else none",
+    ),
+    repeatability_mm: float | None = typer.Option(
+        None,
+        "--repeatability",
+        help="robot repeatability: radius in mm of the sphere each visit lands in (variance "
+        "ρ²/5 per axis), for the weighting and the χ² test; default 0",
+    ),
+    weighting: str = typer.Option(
+        "auto",
+        "--weighting",
+        help="auto: generalised least squares when a noise is known (--sigma, the rig file's "
+        "noise, --repeatability), with the readings each averaged pose counts (point ids) | "
+        "gls: the same, an error without a noise | none: unweighted (the paper's)",
     ),
     max_nfev: int | None = typer.Option(None, "--max-nfev", help="cap on function evaluations"),
     split_column: str = typer.Option("split", "--split-column", help="name of the split column"),
@@ -165,8 +163,7 @@ def calibrate(
     """Identify the kinematic errors of ROBOT from DATA; report what the data determine."""
     import json
 
-    from wirecal.identification import BASE_MODES, MODEL_KINDS, build_model, expand_tolerances
-    from wirecal.identification import calibrate as identify
+    from wirecal.identification import BASE_MODES, MODEL_KINDS, model_kind
     from wirecal.io import (
         atomic_write_many,
         calibrated_robot,
@@ -177,6 +174,7 @@ def calibrate(
         result_to_dict,
         rig_to_dict,
     )
+    from wirecal.pipeline import WEIGHTINGS, CalibrationOptions, OptionError, run_calibration
 
     if model not in MODEL_KINDS:
         raise DataError(f"--model: expected one of {', '.join(MODEL_KINDS)}, got {model!r}")
@@ -184,8 +182,12 @@ def calibrate(
         raise DataError(f"--repeats: expected 'average' or 'weight', got {repeats!r}")
     if base not in BASE_MODES:
         raise DataError(f"--base: expected one of {', '.join(BASE_MODES)}, got {base!r}")
-    if sigma_mm is not None and not (sigma_mm > 0 and np.isfinite(sigma_mm)):
-        raise DataError(f"--sigma: expected a noise > 0 mm, got {sigma_mm}")
+    if weighting not in WEIGHTINGS:
+        raise DataError(f"--weighting: expected one of {', '.join(WEIGHTINGS)}, got {weighting!r}")
+    sigma = _sigma_spec(sigma_mm)
+    rho_mm = 0.0 if repeatability_mm is None else repeatability_mm
+    if not (rho_mm >= 0 and np.isfinite(rho_mm)):
+        raise DataError(f"--repeatability: expected a sphere radius >= 0 mm, got {rho_mm}")
     if tcp_only and free:
         raise DataError("--tcp-only frees the tool and the frame: give it or --free, not both")
     tool_mm = _floats3(tool, "--tool") if tool is not None else None
@@ -210,80 +212,53 @@ def calibrate(
         allow_out_of_limits=allow_out_of_limits,
     )
     print_ignored(ds)
-    if repeats == "average":
-        ds = ds.averaged()
-    cal, val = ds.calibration(), ds.validation()
-    if cal.n_rows == 0:
-        raise DataError(
-            f"{data}: no calibration rows (every row is marked 'validation' in column "
-            f"{split_column!r})"
-        )
-    if tool_mm is not None:
-        nominal = nominal.replace(tool=tuple(v * 1e-3 for v in tool_mm))
-    sigma = sigma_mm * 1e-3 if sigma_mm is not None else None
-
-    def measured_points(part):
-        if part.points is not None:
-            return part.points
-        if part.readings is not None and the_rig is not None and model in POINT_MODELS:
-            return _located(the_rig, part.readings, str(data), part.rows)
-        return None
-
-    free_p, fix_p = _patterns(free), _patterns(fix)
+    if model_kind(model).needs_system and the_rig is None:
+        raise DataError(f"{data}: model {model!r} needs wire readings and the rig (--rig)")
     try:
-        res_model = build_model(
-            model,
-            nominal,
-            cal.q,
-            points=measured_points(cal),
-            readings=cal.readings,
-            rig=the_rig,
-            sigma=sigma,
+        options = CalibrationOptions(
+            model=model,
+            free=_patterns(free),
+            fix=_patterns(fix),
             base=base,
-        )
-        if free_p is not None:
-            _check_patterns(res_model.layout, free_p, "--free")
-        if fix_p is not None:
-            _check_patterns(res_model.layout, fix_p, "--fix")
-        tolerances = None
-        if tol_spec is not None:
-            try:
-                tolerances = expand_tolerances(
-                    res_model.layout.names, tol_spec, length_factor=1e-3, angle_factor=np.pi / 180
-                )
-            except DataError as exc:
-                raise DataError(f"--tolerance: {exc}") from None
-        result = identify(
-            res_model,
-            free=free_p,
-            fix=fix_p,
             tcp_only=tcp_only,
-            tolerances=tolerances,
-            method=method,
+            tool=None
+            if tool_mm is None
+            else (tool_mm[0] * 1e-3, tool_mm[1] * 1e-3, tool_mm[2] * 1e-3),
+            tolerances=tol_spec,
+            tolerance_units=("mm", "deg"),
+            weighting=weighting,
+            sigma=sigma,
+            repeatability=rho_mm * 1e-3,
             loss=loss,
+            method=method,
             max_nfev=max_nfev,
+            repeats=repeats,
         )
-        validation = None
-        if val.n_rows:
-            validation = _validate(model, result, val, measured_points, the_rig)
+        run = run_calibration(nominal, ds, the_rig, options)
+    except OptionError as exc:
+        raise DataError(f"{_FLAGS.get(exc.option, exc.option)}: {exc.detail}") from None
     except DataError as exc:
         if str(exc).startswith((str(data), "--")):
             raise
         raise DataError(f"{data}: {exc}") from None
-    plaus = result.plausibility()
+    result, plaus, validation = run.result, run.plausibility, run.validation
     calibrated = calibrated_robot(result, plaus)
-    extra = {"rig": rig_to_dict(the_rig)} if the_rig is not None else None
+    extra = {"rig": rig_to_dict(the_rig)} if the_rig is not None else {}
+    extra["weighting"] = run.weighting.description()
     data_dict = result_to_dict(
         result,
         dataset_file=str(data),
         validation=validation,
         extra=extra,
-        rows=cal.rows,
+        rows=run.calibration_rows,
         detail=json_detail,
         plaus=plaus,
     )
-    _print_summary(result, plaus, validation, cal.rows)
-    refusal = _refusal(result, plaus)
+    _print_summary(result, plaus, validation, run.calibration_rows)
+    console.print(f"weighting: {run.weighting.description()}")
+    for note in run.notes:
+        console.print(f"  note: {note}")
+    refusal = run.refusal
     if refusal and output is not None and not force:
         # neither file: the JSON alone would pass for a result with a calibrated robot
         raise DataError(f"{data}: calibrated robot not written: {refusal} (--force writes it)")
@@ -303,142 +278,39 @@ def calibrate(
         console.print(f"warning: {refusal}")
 
 
-def _refusal(result, plaus) -> str:
-    """Why the result must not be used as a calibrated robot ('' when it may)."""
-    if not result.success:
-        return f"the solver did not converge ({result.message})"
-    std = plaus.std_flags
-    if std:
-        names = ", ".join(f.name for f in std[:4]) + (" …" if len(std) > 4 else "")
-        return (
-            f"{len(std)} standard deviation(s) exceed their tolerance ({names}): the data "
-            "do not determine them; fix them or measure more varied poses"
-        )
-    # a change beyond tolerance that no frame/tool trade explains (swapped or mirrored
-    # columns, wrong robot model, gross errors) must not leave as a calibrated robot
-    bad = [f for f in plaus.flags if f.kind == "change" and f.cause != "frame/tool trade"]
-    if bad:
-        names = ", ".join(f.name for f in bad[:4]) + (" …" if len(bad) > 4 else "")
-        return (
-            f"{len(bad)} parameter change(s) exceed their tolerance ({names}; cause: "
-            f"{bad[0].cause}): check the column mapping, units and robot model"
-        )
-    return ""
+#: Fields of CalibrationOptions -> the flag that sets them.
+_FLAGS = {
+    "free": "--free",
+    "fix": "--fix",
+    "tolerances": "--tolerance",
+    "sigma": "--sigma",
+    "repeatability": "--repeatability",
+    "weighting": "--weighting",
+    "tool": "--tool",
+    "tcp_only": "--tcp-only",
+    "max_nfev": "--max-nfev",
+    "loss": "--loss",
+    "method": "--method",
+    "model": "--model",
+}
 
 
-def _check_patterns(layout, patterns: list[str], option: str) -> None:
+def _si3(mm: tuple[float, float, float]) -> tuple[float, float, float]:
+    return mm[0] * 1e-3, mm[1] * 1e-3, mm[2] * 1e-3
+
+
+def _sigma_spec(spec: str | None) -> float | tuple[float, ...] | None:
+    """``--sigma 0.05`` or ``--sigma 0.05,0.08,0.05`` (one per wire) [mm] -> m."""
+    if spec is None:
+        return None
+    parts = [p for p in re.split(r"[,\s]+", spec.strip()) if p]
     try:
-        layout.select(patterns)
-    except ModelError as exc:
-        raise ModelError(
-            f"{option}: {exc}; parameters are named like j1.a, j2.beta, tool.z, rig.x, w1.offset"
-        ) from None
-
-
-def _frame(x, layout):
-    from wirecal.geometry import transform_from_pose
-
-    return transform_from_pose(np.array([x[layout.index(f"rig.{c}")] for c in _FRAME6]))
-
-
-_FRAME6 = ("x", "y", "z", "rx", "ry", "rz")
-
-
-def _validate(kind, result, val, measured_points, rig) -> dict:
-    """Errors on the rows marked ``validation``, before and after, registered alike: the
-    nominal robot with the frame/instrument fitted to it on the calibration data
-    (``result.x_before``), and the calibrated robot with its own."""
-    from wirecal.evaluation import validate
-    from wirecal.identification import ResidualStats, build_model
-
-    mdl = result.model
-    layout = mdl.layout
-    robot_before, robot_after = mdl.robot_at(result.x_before), result.robot
-    pts = measured_points(val)
-    if kind in POINT_MODELS and pts is not None:
-        if kind == "position":
-            v = validate(
-                robot_before,
-                robot_after,
-                val.q,
-                pts,
-                measured2base=_frame(result.x, layout),
-                measured2base_before=_frame(result.x_before, layout),
-            )
-            block = v.as_block()
-            block["registration"] = result.registration
-            block["quantity"] = "position error"
-            return block
-        v = validate(robot_before, robot_after, val.q, pts)
-        block = v.as_block()
-        block["registration"] = (
-            "distances need no frame; position errors after each robot's best-fit rigid "
-            "transform onto the measured points"
-        )
-        block["quantity"] = "distance error"
-        return block
-    # wire models: reading residuals at the validation poses with the instrument parameters
-    # of each fit
-    vm = build_model(kind, mdl.robot, val.q, readings=val.readings, rig=rig)
-    sb = ResidualStats.of(vm.residuals(result.x_before), vm.row_pose, vm.n_poses)
-    sa = ResidualStats.of(vm.residuals(result.x), vm.row_pose, vm.n_poses)
-    block = {
-        "registration": result.registration,
-        "quantity": "wire reading residual",
-        "per_pose_before_m": sb.per_pose_rms,
-        "per_pose_after_m": sa.per_pose_rms,
-        "stats": {
-            "reading_before": {"rms_mm": sb.rms * 1e3, "max_mm": sb.max_abs * 1e3},
-            "reading_after": {"rms_mm": sa.rms * 1e3, "max_mm": sa.max_abs * 1e3},
-        },
-    }
-    block.update(_located_tcp_errors(result, val, robot_before, robot_after))
-    return _merge_position_stats(block)
-
-
-def _located_tcp_errors(result, val, robot_before, robot_after) -> dict:
-    """TCP position errors at validation poses whose readings locate a point (a rig of 3 or
-    more wires, every reading present), each robot with its own registration."""
-    from wirecal.evaluation import error_stats
-    from wirecal.kinematics import tcp_positions
-    from wirecal.measurement import locate
-
-    mdl = result.model
-    if not hasattr(mdl, "rig_at") or mdl.rig.n_wires < 3:
-        return {}
-    ok_rows = np.all(np.isfinite(val.readings), axis=1)
-    if ok_rows.sum() == 0:
-        return {}
-    located = {}
-    for key, x in (("before", result.x_before), ("after", result.x)):
-        loc = locate(mdl.rig_at(x), val.readings[ok_rows])
-        frame = _frame(x, mdl.layout)
-        located[key] = (loc.ok, loc.points_in_rig @ frame[:3, :3].T + frame[:3, 3])
-    both = located["before"][0] & located["after"][0]
-    if not both.any():
-        return {}
-    q = val.q[ok_rows][both]
-    errors = {
-        key: np.linalg.norm(located[key][1][both] - tcp_positions(robot, q), axis=1)
-        for key, robot in (("before", robot_before), ("after", robot_after))
-    }
-    return {
-        "position_note": (
-            f"TCP position errors of {int(both.sum())} of {val.n_rows} validation poses, "
-            "located from their readings through each fit's rig"
-        ),
-        "position_before_m": errors["before"],
-        "position_after_m": errors["after"],
-        "stats_position": {
-            "position_before": error_stats(errors["before"]).as_mm_dict(),
-            "position_after": error_stats(errors["after"]).as_mm_dict(),
-        },
-    }
-
-
-def _merge_position_stats(block: dict) -> dict:
-    block["stats"].update(block.pop("stats_position", {}))
-    return block
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if not values or not all(v > 0 and np.isfinite(v) for v in values):
+        raise DataError(f"--sigma: expected a noise > 0 mm (one, or one per wire), got {spec}")
+    return values[0] * 1e-3 if len(values) == 1 else tuple(v * 1e-3 for v in values)
 
 
 def _param_rows(result, plaus):

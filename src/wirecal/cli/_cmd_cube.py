@@ -31,7 +31,8 @@ def cube(
 ) -> None:
     """Largest cube found in the workspace, its poses P1 … P5, and the cycle program."""
     from wirecal.evaluation import cycle_program, iso_cube
-    from wirecal.io import Dataset, load_robot, write_measurements
+    from wirecal.io import load_robot, write_measurements
+    from wirecal.measurement import Dataset
 
     check_count(cycles, "--cycles", 1, MAX_CYCLES)
     check_seed(seed)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import textwrap
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -17,7 +18,7 @@ import typer
 
 from wirecal._errors import DataError
 from wirecal.cli._app import app
-from wirecal.cli._common import dataset_of, fmt
+from wirecal.cli._common import fmt
 
 
 def outcome_json(outcome, rig, csv_name: str) -> dict:
@@ -189,6 +190,7 @@ def demo(
         calibrated_robot,
         load_rig,
         load_robot,
+        read_measurements,
         save_result_json,
         save_rig,
         save_robot,
@@ -197,6 +199,7 @@ def demo(
     from wirecal.measurement import WireNoise
     from wirecal.simulation import (
         DEMO_SYSTEMS,
+        model_rig,
         paper_scenario,
         run_system,
         simulate_system,
@@ -224,13 +227,20 @@ def demo(
     outcomes, results = [], []
     for system, rig_name, model in DEMO_SYSTEMS:
         rig = scn.rigs[rig_name]
+        csv = output / f"data-{rig_name}.csv"
         if rig_name not in data_by_rig:
-            data_by_rig[rig_name] = simulate_system(scn, rig_name, rng)
-            write_measurements(
-                output / f"data-{rig_name}.csv", dataset_of(data_by_rig[rig_name], nominal), nominal
-            )
-            save_rig(rig, output / f"rig-{rig_name}.yaml")
-        o = run_system(scn, system, rig_name, model, rng, data=data_by_rig[rig_name])
+            write_measurements(csv, simulate_system(scn, rig_name, rng), nominal)
+        # the rig each model identifies with, carrying the sensor noise it was simulated
+        # with; the demo identifies from the files it writes, read back as `wirecal
+        # calibrate se4300 data-….csv --model … --rig rig-….yaml --repeatability …` reads
+        # them, so both give the same numbers (one pipeline)
+        kind, model_rig_ = model_rig(scn, rig_name, model)
+        rig_file = output / f"rig-{rig_name}{model.removeprefix(kind)}.yaml"
+        save_rig(replace(model_rig_, noise=scn.noise), rig_file)
+        file_rig = load_rig(rig_file)
+        if rig_name not in data_by_rig:
+            data_by_rig[rig_name] = read_measurements(csv, nominal, file_rig)
+        o = run_system(scn, system, rig_name, model, rng, data=data_by_rig[rig_name], rig=file_rig)
         outcomes.append(o)
         stem = f"{rig_name}-{model}"
         save_robot(calibrated_robot(o.result), output / f"calibrated-{stem}.yaml")

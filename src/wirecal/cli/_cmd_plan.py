@@ -61,7 +61,8 @@ def plan(
 ) -> None:
     """Choose N calibration poses of ROBOT for RIG; write their axis values (deg) to teach."""
     from wirecal.identification import MODEL_KINDS
-    from wirecal.io import Dataset, load_rig, load_robot, write_measurements
+    from wirecal.io import load_rig, load_robot, write_measurements
+    from wirecal.measurement import Dataset
     from wirecal.planning import (
         assess_design,
         candidate_poses,

@@ -17,7 +17,7 @@ import typer
 from wirecal._errors import DataError
 from wirecal.cli._app import app
 from wirecal.cli._checks import check_count, check_number, check_seed
-from wirecal.cli._common import LIMITS_HELP, console, dataset_of
+from wirecal.cli._common import LIMITS_HELP, console
 from wirecal.cli._outputs import check_outputs
 
 #: Largest number of poses (-n, --validation) and of readings per pose (--repeats).
@@ -235,7 +235,7 @@ def simulate(
             repeats=repeats,
             rng=rng,
         )
-    dataset = dataset_of(data, nominal)
+    dataset = data.with_axis_names(nominal.axis_names)
     if ids is not None:  # the file's point ids, per simulated row
         dataset = replace(dataset, point_ids=ids[data.point_ids])
     with atomic_files() as stage:  # all files or none

@@ -64,22 +64,6 @@ def check_decimal(decimal: str) -> str:
     return decimal
 
 
-def dataset_of(data, robot):
-    """The io Dataset of simulated rows (``wirecal.simulation.SimulatedData``), for the
-    standard CSV writer."""
-    from wirecal.io import Dataset
-
-    return Dataset(
-        q=data.q,
-        points=data.points,
-        readings=data.readings,
-        wire_names=data.wire_names,
-        point_ids=data.point_ids,
-        split=data.split,
-        axis_names=robot.axis_names,
-    )
-
-
 def table(title: str, columns: list[str], rows: list[list[str]], right: int = 1) -> Table:
     """A rich table; columns from index ``right`` on are right-aligned (numbers)."""
     # the consoles print without markup: units like "[mm]" and text from data stay as is
@@ -114,7 +98,6 @@ __all__ = [
     "check_decimal",
     "column_mapping",
     "console",
-    "dataset_of",
     "err_console",
     "fmt",
     "out_path",

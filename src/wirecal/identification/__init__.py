@@ -7,7 +7,13 @@ All values SI (metres, radians); see DESIGN.md section 4.
 
 from __future__ import annotations
 
-from wirecal.identification._build import MODEL_KINDS, build_model
+from wirecal.identification._build import (
+    MODEL_KINDS,
+    MODEL_REGISTRY,
+    ModelKind,
+    build_model,
+    model_kind,
+)
 from wirecal.identification._identifiability import (
     FixedParameter,
     Identifiability,
@@ -51,11 +57,13 @@ __all__ = [
     "LOSSES",
     "METHODS",
     "MODEL_KINDS",
+    "MODEL_REGISTRY",
     "TOOL_PATTERNS",
     "CalibrationResult",
     "DistanceModel",
     "FixedParameter",
     "Identifiability",
+    "ModelKind",
     "Plausibility",
     "PlausibilityFlag",
     "PositionModel",
@@ -71,6 +79,7 @@ __all__ = [
     "distance_pairs",
     "expand_tolerances",
     "free_mask",
+    "model_kind",
     "parameter_class",
     "parameter_priority",
     "parameter_units",

@@ -1,11 +1,17 @@
-"""One front door from measured arrays to a residual model, by model name.
+"""One front door from measured arrays to a residual model, by model name, and the
+registry of model kinds that every layer asks instead of repeating the names.
 
 ``position``/``distance``/``distance-all`` take measured points (tracker points, or wire
 readings located through the rig first); ``point-distance`` and ``wire`` take raw readings
-and the rig.
+and the rig. A new kind is one module (its :class:`ResidualModel`) plus one
+:class:`ModelKind` entry in ``_REGISTRY`` below.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
 
 from numpy.typing import ArrayLike
 
@@ -20,7 +26,178 @@ from wirecal.identification._wire_models import WireModel, point_distance_model
 from wirecal.kinematics import RobotModel
 from wirecal.measurement import WireRig
 
-MODEL_KINDS = ("position", "distance", "distance-all", "point-distance", "wire")
+
+@dataclass(frozen=True)
+class ModelKind:
+    """What one identification model kind needs and sees.
+
+    Attributes
+    ----------
+    name : str
+        The kind's name (``--model`` of ``wirecal calibrate``).
+    data : {'points', 'readings'}
+        What the residuals compare: measured points (tracker points, or wire readings
+        located through the rig first) or raw wire readings.
+    sees_frame : bool
+        The residuals depend on the measurement frame (so the frame is identified and a
+        validation compares positions in it); ``False`` for distances, which are frame-free
+        and compared after a best-fit rigid transform.
+    pairs : bool
+        Residual rows belong to pairs of poses (distances).
+    single_wire : bool
+        Needs a rig of exactly one wire (``point-distance``).
+    quantity : str
+        What a residual is, for tables and result files.
+    builder : callable
+        ``builder(robot, q, *, points, readings, rig, sigma, point_covariance,
+        reading_sigma, point_variance) -> ResidualModel``.
+    summary : str
+        One line for help texts.
+    """
+
+    name: str
+    data: str
+    sees_frame: bool
+    pairs: bool
+    single_wire: bool
+    quantity: str
+    builder: Callable[..., ResidualModel]
+    summary: str
+
+    @property
+    def locates(self) -> bool:
+        """Wire readings are located to points (through the rig) before this model."""
+        return self.data == "points"
+
+    @property
+    def needs_system(self) -> bool:
+        """The model evaluates the measurement system itself (raw readings need the rig)."""
+        return self.data == "readings"
+
+
+def _needs_points(kind: str, points: ArrayLike | None) -> ArrayLike:
+    if points is None:
+        raise DataError(
+            f"model {kind!r} needs measured points (x, y, z), or readings and a rig to locate them"
+        )
+    return points
+
+
+def _needs_readings(kind: str, readings: ArrayLike | None, rig: WireRig | None) -> None:
+    if rig is None or readings is None:
+        raise DataError(f"model {kind!r} needs wire readings and the rig they were read with")
+
+
+def _position(robot, q, *, points, rig, sigma, **_) -> ResidualModel:
+    frame = rig.rig2base if rig is not None else None
+    return PositionModel.build(robot, q, _needs_points("position", points), frame, sigma=sigma)
+
+
+def _distance(pairs: str, kind: str) -> Callable[..., ResidualModel]:
+    def build(robot, q, *, points, sigma, point_covariance, **_) -> ResidualModel:
+        pts = _needs_points(kind, points)
+        return DistanceModel.build(
+            robot, q, pts, pairs, sigma=sigma, point_covariance=point_covariance
+        )
+
+    return build
+
+
+def _point_distance(
+    robot, q, *, readings, rig, sigma, reading_sigma, point_variance, **_
+) -> ResidualModel:
+    _needs_readings("point-distance", readings, rig)
+    return point_distance_model(
+        robot,
+        q,
+        readings,
+        rig,
+        sigma=sigma,
+        reading_sigma=reading_sigma,
+        point_variance=point_variance,
+    )
+
+
+def _wire(robot, q, *, readings, rig, sigma, reading_sigma, point_variance, **_) -> ResidualModel:
+    _needs_readings("wire", readings, rig)
+    return WireModel.build(
+        robot,
+        q,
+        readings,
+        rig,
+        sigma=sigma,
+        reading_sigma=reading_sigma,
+        point_variance=point_variance,
+    )
+
+
+_REGISTRY = {
+    k.name: k
+    for k in (
+        ModelKind(
+            "position",
+            "points",
+            sees_frame=True,
+            pairs=False,
+            single_wire=False,
+            quantity="position residual",
+            builder=_position,
+            summary="measured points vs FK, measurement frame identified",
+        ),
+        ModelKind(
+            "distance",
+            "points",
+            sees_frame=False,
+            pairs=True,
+            single_wire=False,
+            quantity="distance residual",
+            builder=_distance("consecutive", "distance"),
+            summary="distances between consecutive points (paper eq. 4-5), frame-free",
+        ),
+        ModelKind(
+            "distance-all",
+            "points",
+            sees_frame=False,
+            pairs=True,
+            single_wire=False,
+            quantity="distance residual",
+            builder=_distance("all", "distance-all"),
+            summary="distances between all pairs of points, frame-free",
+        ),
+        ModelKind(
+            "point-distance",
+            "readings",
+            sees_frame=True,
+            pairs=False,
+            single_wire=True,
+            quantity="wire reading residual",
+            builder=_point_distance,
+            summary="one wire's readings vs |FK - P_o| with pulley wrap (paper eq. 6-7)",
+        ),
+        ModelKind(
+            "wire",
+            "readings",
+            sees_frame=True,
+            pairs=False,
+            single_wire=False,
+            quantity="wire reading residual",
+            builder=_wire,
+            summary="every wire's raw readings vs the wire model at FK, rig identified",
+        ),
+    )
+}
+
+#: The registry of model kinds, by name (read-only).
+MODEL_REGISTRY: Mapping[str, ModelKind] = MappingProxyType(_REGISTRY)
+#: The registered model kinds' names.
+MODEL_KINDS = tuple(_REGISTRY)
+
+
+def model_kind(name: object) -> ModelKind:
+    """The registered :class:`ModelKind` of ``name``; DataError naming the choices."""
+    if not isinstance(name, str) or name not in _REGISTRY:
+        raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {name!r}")
+    return _REGISTRY[name]
 
 
 def build_model(
@@ -64,16 +241,14 @@ def build_model(
         place, so the calibrated robot carries the measured base (not for the distance
         models, which do not see the frame).
     """
-    if not isinstance(kind, str) or kind not in MODEL_KINDS:
-        raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
+    entry = model_kind(kind)
     if not isinstance(base, str) or base not in BASE_MODES:
         raise DataError(f"base must be one of {', '.join(BASE_MODES)}, got {base!r}")
     if not isinstance(robot, RobotModel):
         raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
     if rig is not None and not isinstance(rig, WireRig):
         raise DataError(f"rig: expected a WireRig, got {type(rig).__name__}")
-    return _build(
-        kind,
+    return entry.builder(
         robot,
         q,
         points=points,
@@ -84,42 +259,3 @@ def build_model(
         reading_sigma=reading_sigma,
         point_variance=point_variance,
     ).with_base(base)
-
-
-def _build(
-    kind, robot, q, *, points, readings, rig, sigma, point_covariance, reading_sigma, point_variance
-) -> ResidualModel:
-    if kind in ("position", "distance", "distance-all"):
-        if points is None:
-            raise DataError(
-                f"model {kind!r} needs measured points (x, y, z), or readings and a rig "
-                "to locate them"
-            )
-        if kind == "position":
-            frame = rig.rig2base if rig is not None else None
-            return PositionModel.build(robot, q, points, frame, sigma=sigma)
-        pairs = "consecutive" if kind == "distance" else "all"
-        return DistanceModel.build(
-            robot, q, points, pairs, sigma=sigma, point_covariance=point_covariance
-        )
-    if rig is None or readings is None:
-        raise DataError(f"model {kind!r} needs wire readings and the rig (--rig)")
-    if kind == "point-distance":
-        return point_distance_model(
-            robot,
-            q,
-            readings,
-            rig,
-            sigma=sigma,
-            reading_sigma=reading_sigma,
-            point_variance=point_variance,
-        )
-    return WireModel.build(
-        robot,
-        q,
-        readings,
-        rig,
-        sigma=sigma,
-        reading_sigma=reading_sigma,
-        point_variance=point_variance,
-    )

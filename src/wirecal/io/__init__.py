@@ -28,7 +28,6 @@ from wirecal.io._common import (
     read_yaml,
 )
 from wirecal.io._csv_table import read_header
-from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import read_measurements
 from wirecal.io._measurements_write import write_measurements, write_points
 from wirecal.io._parse import read_json, read_yaml_marked
@@ -60,7 +59,6 @@ from wirecal.io._robot import (
 from wirecal.io._targets import Targets, read_axes, read_targets
 
 __all__ = [
-    "Dataset",
     "Expression",
     "Fields",
     "Targets",

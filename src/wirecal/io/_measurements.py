@@ -52,7 +52,6 @@ from wirecal.io._columns import (
 )
 from wirecal.io._common import angle_factor, length_factor
 from wirecal.io._csv_table import Table, check_sep
-from wirecal.io._dataset import SPLITS, Dataset
 from wirecal.io._plausibility import (
     DEFAULT_REPEAT_TOLERANCE,
     check_angle_units,
@@ -63,6 +62,7 @@ from wirecal.io._plausibility import (
     nominal_readings,
 )
 from wirecal.kinematics import RobotModel
+from wirecal.measurement import SPLITS, Dataset
 
 POINT_NAMES = ("x", "y", "z")
 VALIDATION = "validation"

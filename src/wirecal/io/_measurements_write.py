@@ -12,9 +12,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
 from wirecal.io._common import angle_factor, atomic_open, length_factor
-from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import POINT_NAMES, _check_sep
 from wirecal.kinematics import RobotModel
+from wirecal.measurement import Dataset
 
 
 def _format(values: NDArray[np.float64], decimal: str) -> list[list[str]]:

@@ -28,7 +28,6 @@ from numpy.typing import NDArray
 
 from wirecal._errors import FileFormatError
 from wirecal.io._csv_table import Table, check_sep
-from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import (
     _point_ids,
     _robot_axes,
@@ -40,6 +39,7 @@ from wirecal.io._measurements import (
 )
 from wirecal.io._plausibility import check_angle_units
 from wirecal.kinematics import RobotModel
+from wirecal.measurement import Dataset
 
 POSITION = ("x", "y", "z")
 ROTATION = ("rx", "ry", "rz")

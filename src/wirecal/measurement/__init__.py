@@ -7,6 +7,7 @@ SI units throughout (metres, radians); points are batch-first ``(n_points, 3)``,
 
 from __future__ import annotations
 
+from wirecal.measurement._dataset import SPLITS, Dataset
 from wirecal.measurement._locate import STATUSES, LocateResult, locate, point_covariance
 from wirecal.measurement._noise import WireNoise, add_reading_noise, points_in_sphere, quantise
 from wirecal.measurement._rig import (
@@ -34,8 +35,10 @@ from wirecal.measurement._wire import (
 
 __all__ = [
     "RIG_FIELDS",
+    "SPLITS",
     "STATUSES",
     "WIRE_FIELDS",
+    "Dataset",
     "LocateResult",
     "PointSystem",
     "Wire",

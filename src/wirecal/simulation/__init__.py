@@ -7,12 +7,7 @@ numbers.
 
 from __future__ import annotations
 
-from wirecal.simulation._campaign import (
-    SimulatedData,
-    average_rows,
-    simulate_tracker_data,
-    simulate_wire_data,
-)
+from wirecal.simulation._campaign import simulate_tracker_data, simulate_wire_data
 from wirecal.simulation._paper import (
     DEMO_SYSTEMS,
     PAPER_1D_STRAIGHT,
@@ -27,7 +22,10 @@ from wirecal.simulation._run import (
     SystemOutcome,
     evaluate_system,
     identify_system,
+    model_rig,
+    run_scenario_calibration,
     run_system,
+    scenario_options,
     simulate_system,
     table1_rows,
     table2_rows,
@@ -47,22 +45,23 @@ __all__ = [
     "PAPER_SYSTEMS",
     "PAPER_TABLE2_TRUE_MM_DEG",
     "PaperScenario",
-    "SimulatedData",
     "StudyRow",
     "SystemOutcome",
-    "average_rows",
     "axis_ranges",
     "draw_errors",
     "evaluate_system",
     "identify_system",
     "low_sensitivity_poses",
+    "model_rig",
     "paper_rigs",
     "paper_scenario",
     "paper_true_se4300",
     "random_poses",
     "robot_with_errors",
     "robot_with_values",
+    "run_scenario_calibration",
     "run_system",
+    "scenario_options",
     "simulate_system",
     "simulate_tracker_data",
     "simulate_wire_data",

@@ -23,20 +23,17 @@ from wirecal.evaluation import (
     predicted_rms_error,
 )
 from wirecal.geometry import fit_rigid_transform
-from wirecal.identification import CalibrationResult, build_model, calibrate
+from wirecal.identification import MODEL_KINDS, CalibrationResult, model_kind
 from wirecal.kinematics import robot_layout, tcp_positions
-from wirecal.measurement import locate
-from wirecal.simulation._campaign import SimulatedData, average_rows, simulate_wire_data
+from wirecal.measurement import Dataset, WireRig
+from wirecal.pipeline import CalibrationOptions, CalibrationRun, run_calibration
+from wirecal.simulation._campaign import simulate_wire_data
 from wirecal.simulation._paper import PaperScenario
 
-MODELS = (
-    "point-distance",
-    "point-distance-straight",
-    "distance",
-    "distance-all",
-    "wire",
-    "position",
-)
+#: The registered model kinds, and ``point-distance-straight``: the paper's eq. (7), the
+#: ``point-distance`` model on the rig with its pulley radius taken as 0 (wrap ignored).
+STRAIGHT = "-straight"
+MODELS = (*MODEL_KINDS, f"point-distance{STRAIGHT}")
 
 
 def _scenario_arg(scn, rig_name: str | None = None) -> PaperScenario:
@@ -57,7 +54,6 @@ def _model_arg(model) -> str:
 
 
 Array = NDArray[np.float64]
-REGISTERED_MODELS = ("distance", "distance-all")
 
 
 @dataclass(frozen=True)
@@ -67,7 +63,7 @@ class SystemOutcome:
     system: str
     rig_name: str
     model: str
-    data: SimulatedData
+    data: Dataset
     result: CalibrationResult
     position_before: Array
     position_after: Array
@@ -78,6 +74,7 @@ class SystemOutcome:
     n_located_failed: int
     position_after_registered: Array
     predicted_rms_registered: float
+    run: CalibrationRun | None = None
 
     @property
     def achieved_rms(self) -> float:
@@ -96,7 +93,7 @@ class SystemOutcome:
         }
 
 
-def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator) -> SimulatedData:
+def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator) -> Dataset:
     """The rows one rig of the scenario records (true robot, noise, repeats)."""
     _scenario_arg(scn, rig_name)
     if not isinstance(rng, np.random.Generator):
@@ -113,86 +110,72 @@ def simulate_system(scn: PaperScenario, rig_name: str, rng: np.random.Generator)
     )
 
 
-def located_covariance(scn: PaperScenario, rig, points_in_base: Array) -> Array | None:
-    """Covariance of located points (n, 3, 3) [m²] under the scenario's noise.
+def model_rig(scn: PaperScenario, rig_name: str, model: str) -> tuple[str, WireRig]:
+    """The registered model kind and the rig it identifies with: ``…-straight`` is the
+    kind on the rig with every pulley radius 0 (the wrap ignored)."""
+    rig = scn.rigs[rig_name]
+    if model.endswith(STRAIGHT):
+        model = model.removesuffix(STRAIGHT)
+        rig = replace(rig, wires=tuple(replace(w, radius=0.0) for w in rig.wires))
+    return model, rig
 
-    Sensor noise propagates through the wire Jacobian. The robot's repeatability (uniform in
-    a ball of radius ρ: variance ρ²/5 per axis) either moves the point every wire sees alike
-    (all wires read on one visit: it adds (ρ²/5) I to the point) or, for routings read on
-    separate visits, adds ρ²/5 to each reading's variance. Both shrink with the repeats.
-    """
-    from wirecal.measurement import point_covariance
 
-    k = scn.repeats
-    sigma = scn.noise.sigma_per_wire(rig.n_wires)
-    ball = scn.repeatability**2 / 5.0
-    if not np.any(sigma > 0) and ball == 0:
-        return None  # noise-free: nothing to weight by
-    if len(set(rig.occasions)) == 1:
-        common = (ball / k) * np.eye(3)
-        if not np.all(sigma > 0):  # a perfect sensor: only the common displacement
-            return np.broadcast_to(common, (len(points_in_base), 3, 3)).copy()
-        return point_covariance(rig, points_in_base, sigma / np.sqrt(k)) + common
-    return point_covariance(rig, points_in_base, np.sqrt((sigma**2 + ball) / k))
+def scenario_options(
+    scn: PaperScenario, rig_name: str, model: str, **changes
+) -> CalibrationOptions:
+    """The pipeline options of the scenario: its noise (sensor σ per wire, the
+    repeatability sphere) as the noise model, generalised least squares unless
+    ``scn.weighted`` is False, poses that locate no point left out."""
+    sigma = scn.noise.sigma_per_wire(scn.rigs[rig_name].n_wires)
+    return CalibrationOptions(
+        model=model,
+        weighting="auto" if scn.weighted else "none",
+        sigma=tuple(sigma.tolist()) if np.all(sigma > 0) else None,
+        repeatability=scn.repeatability,
+        unlocated="drop",
+        **changes,
+    )
 
 
 def identify_system(
-    scn: PaperScenario, rig_name: str, model: str, data: SimulatedData
+    scn: PaperScenario, rig_name: str, model: str, data: Dataset
 ) -> tuple[CalibrationResult, int]:
-    """Average the repeats, locate if the model needs points, identify.
+    """Average the repeats, locate if the model needs points, identify — through
+    :func:`wirecal.pipeline.run_calibration`, as ``wirecal calibrate`` does on the
+    scenario's CSV files. Returns the result and the calibration poses not located.
 
     ``model`` is a model kind of :func:`wirecal.identification.build_model`, or
     ``point-distance-straight`` (the paper's eq. (7): the same model on a rig whose pulley
     radius is taken as 0, i.e. the wrap ignored).
     """
-    rig = scn.rigs[rig_name]
-    if model.endswith("-straight"):
-        model = model.removesuffix("-straight")
-        rig = replace(rig, wires=tuple(replace(w, radius=0.0) for w in rig.wires))
-    q, readings, _, split = average_rows(data)
-    cal = split == "calibration"
-    # stated noise of an averaged reading for the chi-square test: sensor noise plus the
-    # repeatability displacement along the wire (variance ρ²/5); none when noise-free
-    sensor = scn.noise.sigma_per_wire(rig.n_wires)
-    sigma = float(np.sqrt(np.mean(sensor**2) + scn.repeatability**2 / 5.0) / np.sqrt(scn.repeats))
-    sigma = sigma if sigma > 0 else None
-    failed = 0
-    if model in ("position", "distance", "distance-all"):
-        loc = locate(rig, readings[cal])
-        failed = int(np.sum(~loc.ok))
-        ok = loc.ok
-        if ok.sum() < 10:
-            raise DataError(f"{rig_name}: only {ok.sum()} calibration rows could be located")
-        cov = (
-            located_covariance(scn, rig, loc.points[ok])
-            if model == "distance" and scn.weighted
-            else None
-        )
-        res_model = build_model(
-            model,
-            scn.nominal,
-            q[cal][ok],
-            # distances are frame-free: the base-frame points match the covariance's frame
-            # (the position model takes rig-frame points and identifies rig2base)
-            points=loc.points[ok] if model != "position" else loc.points_in_rig[ok],
-            rig=rig,
-            point_covariance=cov,
-        )
-    else:
-        weighted = scn.weighted and (sigma is not None or scn.repeatability > 0)
-        res_model = build_model(
-            model,
-            scn.nominal,
-            q[cal],
-            readings=readings[cal],
-            rig=rig,
-            sigma=sigma,
-            reading_sigma=(
-                scn.noise.sigma_per_wire(rig.n_wires) / np.sqrt(scn.repeats) if weighted else None
-            ),
-            point_variance=scn.repeatability**2 / 5.0 / scn.repeats,
-        )
-    return calibrate(res_model), failed
+    run = run_scenario_calibration(scn, rig_name, model, data)
+    return run.result, run.n_unlocated
+
+
+def run_scenario_calibration(
+    scn: PaperScenario,
+    rig_name: str,
+    model: str,
+    data: Dataset,
+    *,
+    rig: WireRig | None = None,
+    validate: bool = False,
+) -> CalibrationRun:
+    """The :class:`~wirecal.pipeline.CalibrationRun` of one system × model on ``data``,
+    with ``rig`` (default: the scenario's, :func:`model_rig`); a rig that states its own
+    ``noise`` weights with it, as ``wirecal calibrate --rig`` does."""
+    _scenario_arg(scn, rig_name)
+    _model_arg(model)
+    if not isinstance(data, Dataset):
+        raise DataError(f"data: expected a wirecal.measurement.Dataset, got {type(data).__name__}")
+    kind, own = model_rig(scn, rig_name, model)
+    if rig is not None and not isinstance(rig, WireRig):
+        raise DataError(f"rig: expected a WireRig or None, got {type(rig).__name__}")
+    rig = own if rig is None else rig
+    opts = scenario_options(scn, rig_name, kind, validate=validate)
+    if rig.noise is not None:  # the rig file's noise, as the command line reads it
+        opts = replace(opts, sigma=None)
+    return run_calibration(scn.nominal, data, rig, opts)
 
 
 def evaluate_system(scn: PaperScenario, result: CalibrationResult, model: str) -> dict:
@@ -208,7 +191,7 @@ def evaluate_system(scn: PaperScenario, result: CalibrationResult, model: str) -
     # the frame carries what trades with the base (j1.d, j1.theta): the calibrated TCP where
     # the instrument, placed as in the scenario (the truth), sees it
     calibrated = result.tcp_in_given_frame(q_val)
-    registered = model in REGISTERED_MODELS
+    registered = not model_kind(model.removesuffix(STRAIGHT)).sees_frame
     pos_before = position_errors(nominal, truth)
     if registered:
         pos_after = fit_rigid_transform(truth, calibrated).residuals
@@ -235,13 +218,18 @@ def run_system(
     rig_name: str,
     model: str,
     rng: np.random.Generator,
-    data: SimulatedData | None = None,
+    data: Dataset | None = None,
+    rig: WireRig | None = None,
 ) -> SystemOutcome:
-    """Simulate (unless ``data`` is given), identify and evaluate one system × model."""
+    """Simulate (unless ``data`` is given), identify and evaluate one system × model.
+
+    ``rig``: the rig to identify with (e.g. as read back from the file written for it);
+    default the scenario's (:func:`model_rig`)."""
     _scenario_arg(scn, rig_name)
     _model_arg(model)
     data = simulate_system(scn, rig_name, rng) if data is None else data
-    result, failed = identify_system(scn, rig_name, model, data)
+    run = run_scenario_calibration(scn, rig_name, model, data, rig=rig)
+    result, failed = run.result, run.n_unlocated
     ev = evaluate_system(scn, result, model)
     return SystemOutcome(
         system=system,
@@ -250,6 +238,7 @@ def run_system(
         data=data,
         result=result,
         n_located_failed=failed,
+        run=run,
         **ev,
     )
 

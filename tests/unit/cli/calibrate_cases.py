@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from wirecal.io import Dataset, load_rig, load_robot, write_measurements
+from wirecal.io import load_rig, load_robot, write_measurements
 from wirecal.kinematics import tcp_positions
-from wirecal.measurement import WireNoise
+from wirecal.measurement import Dataset, WireNoise
 from wirecal.simulation import (
     paper_scenario,
     paper_true_se4300,

@@ -198,8 +198,11 @@ def test_bad_option_values_exit_2_with_one_line(tracker_csv, tmp_path, capsys, a
 def test_sigma_help_states_its_unit_and_default(capsys):
     main(["calibrate", "--help"])
     help_text = " ".join(capsys.readouterr().out.replace("│", " ").split())
-    assert "stated measurement noise σ in mm" in help_text and "default none" in help_text
+    assert "noise σ of one raw measurement in mm" in help_text
+    assert "default the rig file's 'noise:' σ, else none" in help_text
     for option in ("--base", "--tool", "--tcp-only", "--tolerance", "--force", "--json-detail"):
+        assert option in help_text
+    for option in ("--weighting", "--repeatability"):
         assert option in help_text
 
 

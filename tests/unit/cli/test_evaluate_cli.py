@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from wirecal.cli._app import main
-from wirecal.io import Dataset, load_result_json, load_robot, save_robot, write_measurements
+from wirecal.io import load_result_json, load_robot, save_robot, write_measurements
 from wirecal.kinematics import tcp_positions
+from wirecal.measurement import Dataset
 from wirecal.report import render_report
 from wirecal.simulation import robot_with_errors
 

@@ -12,8 +12,9 @@ import pytest
 from wirecal.cli._app import main
 from wirecal.evaluation import register_by_axes
 from wirecal.geometry import transform_from_pose
-from wirecal.io import Dataset, load_robot, save_robot, write_measurements
+from wirecal.io import load_robot, save_robot, write_measurements
 from wirecal.kinematics import tcp_positions
+from wirecal.measurement import Dataset
 from wirecal.simulation import paper_true_se4300, random_poses
 
 D2R = np.pi / 180

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wirecal._errors import DataError
-from wirecal.io import Dataset
+from wirecal.measurement import Dataset
 
 
 def small() -> Dataset:

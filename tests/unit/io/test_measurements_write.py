@@ -12,8 +12,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from wirecal._errors import DataError, FileFormatError
-from wirecal.io import Dataset, read_measurements, write_measurements, write_points
+from wirecal.io import read_measurements, write_measurements, write_points
 from wirecal.kinematics import Axis, Joint, RobotModel
+from wirecal.measurement import Dataset
 
 
 def test_written_file_declares_units_and_converts_to_mm_and_degrees(tmp_path):

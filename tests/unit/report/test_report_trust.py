@@ -13,8 +13,9 @@ import pytest
 from report_cases import flagged_result, make_result
 
 from wirecal.cli._app import main
-from wirecal.io import Dataset, load_result_json, load_robot, save_robot, write_measurements
+from wirecal.io import load_result_json, load_robot, save_robot, write_measurements
 from wirecal.kinematics import tcp_positions
+from wirecal.measurement import Dataset
 from wirecal.report import render_report
 from wirecal.report._trust import solver_text
 from wirecal.simulation import robot_with_errors

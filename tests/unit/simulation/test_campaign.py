@@ -11,7 +11,6 @@ from wirecal.kinematics import tcp_positions
 from wirecal.measurement import WireNoise, rig_readings
 from wirecal.planning import candidate_poses
 from wirecal.simulation import (
-    average_rows,
     paper_rigs,
     random_poses,
     simulate_tracker_data,
@@ -50,7 +49,7 @@ def test_repeats_give_rows_sharing_a_point_id_and_averaging_shrinks_the_noise(ro
     np.testing.assert_array_equal(np.bincount(data.point_ids), np.full(30, k))
     exact = rig_readings(rig, tcp_positions(robot, poses))
     single = data.readings - exact[data.point_ids]
-    _, mean, _, _ = average_rows(data)
+    mean = data.averaged().readings
     averaged = mean - exact
     # 360 single errors of σ = 0.2 mm: sample std within ±15 %; the mean of 4 has σ/2
     assert abs(np.std(single) / sigma - 1) < 0.15

@@ -1,7 +1,8 @@
 """The in-memory measurement :class:`Dataset`: axis values with measured points and/or wire
 readings, all in SI units, with the file rows they came from.
 
-It depends on numpy only, so a lower layer can take it over unchanged if one needs it.
+It depends on numpy only and lives in the measurement layer, so read files (io) and
+simulated campaigns (simulation) are the same type and the pipeline takes either.
 """
 
 from __future__ import annotations
@@ -17,10 +18,22 @@ from wirecal._errors import DataError
 SPLITS = ("calibration", "validation", "")
 
 
-def _frozen(value: ArrayLike, dtype: Any = float) -> NDArray:
+def _frozen(value: ArrayLike, dtype: Any = float) -> NDArray[Any]:
     arr = np.array(value, dtype=dtype, copy=True)
     arr.flags.writeable = False
     return arr
+
+
+#: Marks a per-row column that was not given (filled with its default in ``__post_init__``).
+_UNSET: NDArray[Any] = _frozen(np.empty(0))
+
+
+def _unset() -> NDArray[Any]:
+    return _UNSET
+
+
+def _given(value: Any) -> bool:
+    return value is not None and value is not _UNSET
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,12 +72,12 @@ class Dataset:
     points: NDArray[np.float64] | None = None
     readings: NDArray[np.float64] | None = None
     wire_names: tuple[str, ...] = ()
-    point_ids: NDArray[Any] | None = None
-    split: NDArray[np.str_] | None = None
-    rows: NDArray[np.int64] | None = None
+    point_ids: NDArray[Any] = field(default_factory=_unset)
+    split: NDArray[np.str_] = field(default_factory=_unset)
+    rows: NDArray[np.int64] = field(default_factory=_unset)
     file: str = ""
     axis_names: tuple[str, ...] = ()
-    counts: NDArray[np.int64] | None = field(default=None)
+    counts: NDArray[np.int64] = field(default_factory=_unset)
     ignored_columns: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
@@ -101,11 +114,11 @@ class Dataset:
         if len(axes) != q.shape[1]:
             raise DataError(f"Dataset: {q.shape[1]} axis columns but axis names {axes}")
         set_(self, "axis_names", axes)
-        ids = np.arange(n) if self.point_ids is None else np.asarray(self.point_ids)
+        ids = np.asarray(self.point_ids) if _given(self.point_ids) else np.arange(n)
         if ids.shape != (n,):
             raise DataError(f"Dataset: point_ids must have shape ({n},), got {ids.shape}")
         set_(self, "point_ids", _frozen(ids, ids.dtype))
-        split = np.full(n, "", dtype="<U11") if self.split is None else np.asarray(self.split)
+        split = np.asarray(self.split) if _given(self.split) else np.full(n, "", dtype="<U11")
         if split.shape != (n,):
             raise DataError(f"Dataset: split must have shape ({n},), got {split.shape}")
         bad = ~np.isin(split, SPLITS)
@@ -117,7 +130,7 @@ class Dataset:
         set_(self, "split", _frozen(split, "<U11"))
         for name, default in (("rows", np.arange(1, n + 1)), ("counts", np.ones(n))):
             value = getattr(self, name)
-            arr = default if value is None else np.asarray(value)
+            arr = np.asarray(value) if _given(value) else default
             if arr.shape != (n,):
                 raise DataError(f"Dataset: {name} must have shape ({n},), got {arr.shape}")
             set_(self, name, _frozen(arr, np.int64))
@@ -169,7 +182,7 @@ class Dataset:
         if m.dtype != bool and not np.issubdtype(m.dtype, np.integer):
             raise DataError(f"select: expected a boolean mask or integer indices, got {m.dtype}")
 
-        def pick(a: NDArray | None) -> NDArray | None:
+        def pick(a: NDArray[np.float64] | None) -> NDArray[np.float64] | None:
             return None if a is None else a[m]
 
         return self._replace(
@@ -192,6 +205,10 @@ class Dataset:
     def validation(self) -> Dataset:
         """Rows marked ``validation``."""
         return self.select(self.split == "validation")
+
+    def with_axis_names(self, names: tuple[str, ...]) -> Dataset:
+        """A copy whose ``q`` columns carry ``names`` (one per axis)."""
+        return self._replace(axis_names=tuple(names))
 
     def with_split(self, split: ArrayLike) -> Dataset:
         """A copy with a new ``split`` column, shape (n_rows,)."""
@@ -239,7 +256,7 @@ class Dataset:
                 f"{self.rows[j]} is marked {str(self.split[j])!r}"
             )
 
-        def mean(a: NDArray) -> NDArray:
+        def mean(a: NDArray[np.float64]) -> NDArray[np.float64]:
             # weighted by counts so that averaging averaged data gives the overall mean
             if a.shape[1] == 0:  # e.g. a wire-only file has no axis columns
                 return np.empty((n_groups, 0))

@@ -1,0 +1,35 @@
+"""Pipeline: one path from a dataset, a robot, a measurement system and options to the
+calibration result with its validation, used by ``wirecal calibrate``, ``wirecal demo``,
+``wirecal simulate``/``study`` and the Python API alike.
+
+>>> run = run_calibration(robot, dataset, rig, CalibrationOptions(model="wire"))
+>>> run.result, run.validation, run.plausibility, run.refusal, run.to_dict()
+
+SI units throughout (metres, radians).
+"""
+
+from __future__ import annotations
+
+from wirecal.pipeline._options import (
+    REPEATS,
+    UNLOCATED,
+    WEIGHTINGS,
+    CalibrationOptions,
+    OptionError,
+)
+from wirecal.pipeline._run import CalibrationRun, refusal_reason, run_calibration
+from wirecal.pipeline._weighting import NoiseModel, Weighting, located_covariance
+
+__all__ = [
+    "REPEATS",
+    "UNLOCATED",
+    "WEIGHTINGS",
+    "CalibrationOptions",
+    "CalibrationRun",
+    "NoiseModel",
+    "OptionError",
+    "Weighting",
+    "located_covariance",
+    "refusal_reason",
+    "run_calibration",
+]

@@ -1,0 +1,329 @@
+"""One calibration: dataset + robot + measurement system + options -> result + validation.
+
+The steps, in order (each raises a :mod:`wirecal._errors` exception on bad input, so a
+caller that writes files writes nothing when one fails):
+
+1. repeated readings of one point id averaged (``repeats='average'``) or kept;
+2. the rows marked ``validation`` set aside (unmarked rows calibrate);
+3. points for the point models: measured, or located from the readings through the rig;
+4. the noise model and the weighting it gives the model kind (:mod:`._weighting`);
+5. the residual model (:func:`wirecal.identification.build_model`), the free/fix patterns
+   and tolerances checked against its parameter names;
+6. the solve (:func:`wirecal.identification.calibrate`);
+7. validation on the validation rows (:mod:`._validation`), the plausibility of the
+   result and the refusal: why it must not be written as a calibrated robot ('' if it may).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import DataError, ModelError
+from wirecal.identification import (
+    CalibrationResult,
+    ModelKind,
+    Plausibility,
+    build_model,
+    calibrate,
+    expand_tolerances,
+    model_kind,
+)
+from wirecal.kinematics import RobotModel
+from wirecal.measurement import Dataset, WireRig, locate
+from wirecal.pipeline._options import CalibrationOptions, OptionError
+from wirecal.pipeline._validation import validation_block
+from wirecal.pipeline._weighting import NoiseModel, Weighting, noise_model, weighting_for
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True, eq=False)
+class CalibrationRun:
+    """The outcome of :func:`run_calibration` (SI units).
+
+    Attributes
+    ----------
+    result : CalibrationResult
+    validation : dict or None
+        Errors before/after on the validation rows (the result file's ``validation``
+        block; keys ending in ``_m`` in metres), None without validation rows.
+    plausibility : Plausibility
+    refusal : str
+        '' when the result may be written as a calibrated robot, else the reason.
+    options : CalibrationOptions
+    calibration_rows : ndarray of int
+        File line of each calibration pose (after averaging: its first row).
+    n_unlocated : int
+        Calibration poses left out because their readings located no point.
+    noise : NoiseModel
+    weighting : Weighting
+    notes : tuple of str
+    """
+
+    result: CalibrationResult
+    validation: dict[str, Any] | None
+    plausibility: Plausibility
+    refusal: str
+    options: CalibrationOptions
+    calibration_rows: NDArray[np.int64]
+    n_unlocated: int = 0
+    noise: NoiseModel = field(default_factory=NoiseModel)
+    weighting: Weighting = field(default_factory=Weighting)
+    notes: tuple[str, ...] = ()
+
+    @property
+    def ok(self) -> bool:
+        """The result may be written as a calibrated robot."""
+        return not self.refusal
+
+    def parameters(self) -> list[dict[str, Any]]:
+        """Identified parameters: name, nominal, value, std (SI: m, rad, 1)."""
+        r = self.result
+        ident = r.identifiability
+        return [
+            {
+                "name": r.layout.names[k],
+                "nominal": float(r.model.x0[k]),
+                "value": float(r.x[k]),
+                "std": float(r.std[k]),
+            }
+            for k in np.flatnonzero(ident.identifiable)
+        ]
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able summary in SI (metres, radians); ``parameters_mm_deg`` repeats the
+        parameters in mm and deg for reading."""
+        r = self.result
+        is_angle = dict(zip(r.layout.names, r.layout.is_angle(), strict=True))
+        params = self.parameters()
+        view = []
+        for p in params:
+            f = 1.0 if p["name"].endswith(".scale") else 180 / np.pi if is_angle[p["name"]] else 1e3
+            view.append({k: (v * f if k != "name" else v) for k, v in p.items()})
+        return {
+            "model": r.model.name,
+            "success": bool(r.success),
+            "n_poses": int(r.model.n_poses),
+            "n_residuals": int(r.model.n_residuals),
+            "rank": int(r.identifiability.rank),
+            "residual_rms_before_m": float(r.before.rms),
+            "residual_rms_after_m": float(r.after.rms),
+            "parameters": params,
+            "parameters_mm_deg": view,
+            "validation_stats_mm": None if self.validation is None else self.validation["stats"],
+            "plausibility": {
+                "ok": bool(self.plausibility.ok),
+                "summary": self.plausibility.summary,
+            },
+            "refusal": self.refusal,
+            "n_unlocated": self.n_unlocated,
+            "noise": self.noise.to_dict(),
+            "weighting": self.weighting.description(),
+            "notes": list(self.notes),
+            "options": self.options.to_dict(),
+        }
+
+    def __repr__(self) -> str:
+        r = self.result
+        lines = [
+            f"CalibrationRun({r.model.name} model, {r.model.n_poses} poses, rank "
+            f"{r.identifiability.rank}, {'converged' if r.success else 'NOT converged'}; "
+            f"{self.weighting.description()})",
+            f"  residual RMS before {r.before.rms * 1e3:.4f} mm, after {r.after.rms * 1e3:.4f} mm",
+        ]
+        if self.validation is not None:
+            for key, b in self.validation["stats"].items():
+                if key.endswith("_before") and "rms_mm" in b:
+                    a = self.validation["stats"].get(key.replace("_before", "_after"), {})
+                    lines.append(
+                        f"  validation {key.removesuffix('_before')} RMS before "
+                        f"{b['rms_mm']:.4f} mm, after {a.get('rms_mm', float('nan')):.4f} mm"
+                    )
+        shown = self.to_dict()["parameters_mm_deg"]
+        for p in shown[:8]:
+            lines.append(f"  {p['name']:<12} {p['value']:+.5g} ± {p['std']:.3g}  (mm, deg)")
+        if len(shown) > 8:
+            lines.append(f"  … {len(shown) - 8} more parameters")
+        lines.append(f"  plausibility: {self.plausibility.summary}")
+        if self.refusal:
+            lines.append(f"  refused as a calibrated robot: {self.refusal}")
+        return "\n".join(lines)
+
+
+def refusal_reason(result: CalibrationResult, plaus: Plausibility) -> str:
+    """Why the result must not be used as a calibrated robot ('' when it may)."""
+    if not result.success:
+        return f"the solver did not converge ({result.message})"
+    std = plaus.std_flags
+    if std:
+        names = ", ".join(f.name for f in std[:4]) + (" …" if len(std) > 4 else "")
+        return (
+            f"{len(std)} standard deviation(s) exceed their tolerance ({names}): the data "
+            "do not determine them; fix them or measure more varied poses"
+        )
+    # a change beyond tolerance that no frame/tool trade explains (swapped or mirrored
+    # columns, wrong robot model, gross errors) must not leave as a calibrated robot
+    bad = [f for f in plaus.flags if f.kind == "change" and f.cause != "frame/tool trade"]
+    if bad:
+        names = ", ".join(f.name for f in bad[:4]) + (" …" if len(bad) > 4 else "")
+        return (
+            f"{len(bad)} parameter change(s) exceed their tolerance ({names}; cause: "
+            f"{bad[0].cause}): check the column mapping, units and robot model"
+        )
+    return ""
+
+
+def _located(rig: WireRig, part: Dataset, unlocated: str) -> tuple[Any, NDArray[np.bool_]]:
+    loc = locate(rig, part.readings)
+    bad = np.flatnonzero(~loc.ok)
+    if bad.size and unlocated == "refuse":
+        where = f"{part.file}: " if part.file else ""
+        raise DataError(
+            f"{where}row {part.rows[bad[0]]}: {bad.size} pose(s) could not be located from the "
+            "wire readings (a position/distance model needs a located point per pose; "
+            "the wire model takes incomplete readings)"
+        )
+    return loc, loc.ok
+
+
+def _check_patterns(layout, patterns: tuple[str, ...] | None, option: str) -> None:
+    if patterns is None:
+        return
+    try:
+        layout.select(list(patterns))
+    except ModelError as exc:
+        raise OptionError(
+            option,
+            f"{exc}; parameters are named like j1.a, j2.beta, tool.z, rig.x, w1.offset",
+        ) from None
+
+
+def _data_arg(data: Any) -> Dataset:
+    if not isinstance(data, Dataset):
+        raise DataError(f"data: expected a wirecal.measurement.Dataset, got {type(data).__name__}")
+    return data
+
+
+def _points(kind: ModelKind, part: Dataset, system, unlocated: str):
+    """(points for the model, points in the base frame of located rows or None, kept rows)."""
+    if part.points is not None:
+        return part.points, None, np.ones(part.n_rows, dtype=bool)
+    if part.readings is None or not isinstance(system, WireRig):
+        return None, None, np.ones(part.n_rows, dtype=bool)
+    loc, ok = _located(system, part, unlocated)
+    # the position model takes rig-frame points and identifies rig2base; distances are
+    # frame-free and take the base-frame points their covariance is computed in
+    pts = loc.points_in_rig if kind.sees_frame else loc.points
+    return pts[ok], loc.points[ok], ok
+
+
+def run_calibration(
+    robot: RobotModel,
+    data: Dataset,
+    system: Any = None,
+    options: CalibrationOptions | None = None,
+) -> CalibrationRun:
+    """Identify ``robot`` from ``data`` measured with ``system`` (module docstring).
+
+    Parameters
+    ----------
+    robot : RobotModel
+        The nominal robot (its tool is the start value of ``tool.*``).
+    data : Dataset
+        Axis values with measured points and/or wire readings (SI), as read by
+        :func:`wirecal.io.read_measurements` or simulated by :mod:`wirecal.simulation`.
+    system : WireRig or None
+        The measurement system the readings come from (``None`` for measured points); a
+        point model locates readings through it, a reading model evaluates it.
+    options : CalibrationOptions, optional
+        Defaults: :class:`CalibrationOptions` ().
+    """
+    opts = CalibrationOptions() if options is None else options
+    if not isinstance(opts, CalibrationOptions):
+        raise DataError(f"options: expected CalibrationOptions, got {type(opts).__name__}")
+    if not isinstance(robot, RobotModel):
+        raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
+    ds = _data_arg(data)
+    kind = model_kind(opts.model)
+    if opts.tool is not None:
+        robot = robot.replace(tool=opts.tool)
+    if opts.repeats == "average":
+        ds = ds.averaged()
+    cal, val = ds.calibration(), ds.validation()
+    if cal.n_rows == 0:
+        where = f"{ds.file}: " if ds.file else ""
+        raise DataError(f"{where}no calibration rows (every row is marked 'validation')")
+    notes: list[str] = []
+    points, located, kept = (None, None, np.ones(cal.n_rows, dtype=bool))
+    if kind.locates:
+        points, located, kept = _points(kind, cal, system, opts.unlocated)
+        n_dropped = int(np.sum(~kept))
+        if n_dropped:
+            notes.append(f"{n_dropped} calibration pose(s) not located: left out")
+            if kept.sum() < 10:
+                raise DataError(f"only {int(kept.sum())} calibration rows could be located")
+    q = cal.q[kept]
+    counts = cal.counts[kept] if opts.repeats == "average" else np.ones(int(kept.sum()), np.int64)
+    measured_points = points is not None and located is None
+    noise = noise_model(
+        opts.sigma, opts.repeatability, system, "points" if measured_points else "readings"
+    )
+    weighting = weighting_for(kind, opts.weighting, noise, system, counts, located)
+    if weighting.note and opts.weighting != "none" and not weighting.weighted and noise.known:
+        notes.append(f"not weighted: {weighting.note}")
+    res_model = build_model(
+        kind.name,
+        robot,
+        q,
+        points=points,
+        readings=None if kind.locates else cal.readings,
+        rig=system,
+        base=opts.base,
+        **weighting.kwargs,
+    )
+    _check_patterns(res_model.layout, opts.free, "free")
+    _check_patterns(res_model.layout, opts.fix, "fix")
+    tolerances = None
+    if opts.tolerances is not None:
+        try:
+            tolerances = expand_tolerances(
+                res_model.layout.names,
+                opts.tolerances,
+                length_factor=opts.length_factor,
+                angle_factor=opts.angle_factor,
+            )
+        except DataError as exc:
+            raise OptionError("tolerances", str(exc).removeprefix("tolerances: ")) from None
+    result = calibrate(
+        res_model,
+        free=list(opts.free) if opts.free else None,
+        fix=list(opts.fix) if opts.fix else None,
+        tcp_only=opts.tcp_only,
+        tolerances=tolerances,
+        method=opts.method,
+        loss=opts.loss,
+        max_nfev=opts.max_nfev,
+    )
+    validation = None
+    if opts.validate and val.n_rows:
+        val_points = None
+        if kind.locates:
+            val_points, _, _ = _points(kind, val, system, "refuse")
+        validation = validation_block(kind, result, val, val_points, system)
+    plaus = result.plausibility()
+    return CalibrationRun(
+        result=result,
+        validation=validation,
+        plausibility=plaus,
+        refusal=refusal_reason(result, plaus),
+        options=opts,
+        calibration_rows=cal.rows[kept],
+        n_unlocated=int(np.sum(~kept)),
+        noise=noise,
+        weighting=weighting,
+        notes=tuple(notes),
+    )
