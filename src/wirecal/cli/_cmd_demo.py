@@ -48,7 +48,11 @@ def outcome_json(outcome, rig, csv_name: str) -> dict:
         outcome.result,
         dataset_file=csv_name,
         validation=validation,
-        extra={"rig": rig_to_dict(rig), "system": outcome.system},
+        extra={
+            "rig": rig_to_dict(rig),
+            "system": outcome.system,
+            "weighting": outcome.run.weighting.description(),
+        },
     )
 
 

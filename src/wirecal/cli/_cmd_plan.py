@@ -60,7 +60,7 @@ def plan(
     seed: int = typer.Option(0, "--seed", help="random seed"),
 ) -> None:
     """Choose N calibration poses of ROBOT for RIG; write their axis values (deg) to teach."""
-    from wirecal.identification import MODEL_KINDS
+    from wirecal.identification import MODEL_KINDS, model_kind
     from wirecal.io import load_rig, load_robot, write_measurements
     from wirecal.measurement import Dataset
     from wirecal.planning import (
@@ -88,7 +88,7 @@ def plan(
     nominal = load_robot(robot)
     the_rig = load_rig(rig) if rig else None
     kind = model or ("wire" if the_rig is not None else "position")
-    if kind in ("wire", "point-distance") and the_rig is None:
+    if model_kind(kind).needs_system and the_rig is None:
         raise DataError(f"--model {kind} needs a wire rig (--rig)")
     if criterion == "sensitivity" and the_rig is None:
         raise DataError("--criterion sensitivity needs a wire rig (--rig)")

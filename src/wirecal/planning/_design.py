@@ -23,6 +23,7 @@ from wirecal.evaluation import predicted_rms_error
 from wirecal.geometry import check_instance, check_scalar
 from wirecal.identification import (
     MODEL_KINDS,
+    MODEL_REGISTRY,
     ResidualModel,
     analyse_identifiability,
     build_model,
@@ -37,7 +38,7 @@ Array = NDArray[np.float64]
 
 #: Models whose rows belong to pairs of poses; pose selection uses the position model's
 #: per-pose rows for them (the same robot parameters, less the frame).
-PAIR_MODELS = ("distance", "distance-all")
+PAIR_MODELS = tuple(k for k, v in MODEL_REGISTRY.items() if v.pairs)
 Patterns = str | Iterable[str] | None
 
 
@@ -52,7 +53,7 @@ def simulated_model(
         raise DataError(f"model must be one of {', '.join(MODEL_KINDS)}, got {kind!r}")
     qa = robot.check_axes(q)
     tcp = tcp_positions(robot, qa)
-    if kind in ("position", *PAIR_MODELS):
+    if MODEL_REGISTRY[kind].data == "points":
         points = rig.to_rig(tcp) if rig is not None else tcp
         return build_model(kind, robot, qa, points=points, rig=rig)
     if rig is None:
