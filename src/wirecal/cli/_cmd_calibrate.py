@@ -9,8 +9,10 @@ written); changes beyond tolerance are flagged in the table, the JSON and the fi
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import typer
@@ -34,11 +36,11 @@ from wirecal.cli._common import (
 from wirecal.cli._outputs import check_outputs
 
 
-def _patterns(values: list[str] | None) -> list[str] | None:
-    """``--free a --free b`` or ``--free 'a,b'``: one flat list of globs."""
+def _patterns(values: list[str] | None) -> tuple[str, ...] | None:
+    """``--free a --free b`` or ``--free 'a,b'``: one flat tuple of globs."""
     if not values:
         return None
-    out = [p for v in values for p in re.split(r"[,\s]+", v) if p]
+    out = tuple(p for v in values for p in re.split(r"[,\s]+", v) if p)
     return out or None
 
 
@@ -243,7 +245,7 @@ def calibrate(
         raise DataError(f"{data}: {exc}") from None
     result, plaus, validation = run.result, run.plausibility, run.validation
     calibrated = calibrated_robot(result, plaus)
-    extra = {"rig": rig_to_dict(the_rig)} if the_rig is not None else {}
+    extra: dict[str, Any] = {"rig": rig_to_dict(the_rig)} if the_rig is not None else {}
     extra["weighting"] = run.weighting.description()
     data_dict = result_to_dict(
         result,
@@ -268,9 +270,12 @@ def calibrate(
     if json_out is not None:
         json_text = json.dumps(data_dict, indent=1, allow_nan=False) + "\n"
     # both files or neither (issue 13.6)
-    atomic_write_many(
-        {p: t for p, t in ((json_out, json_text), (output, robot_text)) if p is not None}
-    )
+    files: dict[str | os.PathLike[str], str | bytes] = {}
+    if json_out is not None and json_text is not None:
+        files[json_out] = json_text
+    if output is not None and robot_text is not None:
+        files[output] = robot_text
+    atomic_write_many(files)
     for p, what in ((output, "calibrated robot"), (json_out, "result")):
         if p is not None:
             console.print(f"wrote {what}: {p}")

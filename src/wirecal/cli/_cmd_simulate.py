@@ -119,7 +119,10 @@ def simulate(
     output: Path = typer.Option(..., "-o", "--output", help="measurement CSV to write"),
     truth_out: Path | None = typer.Option(None, "--truth-out", help="true robot YAML to write"),
     rig_truth_out: Path | None = typer.Option(
-        None, "--rig-truth-out", help="true rig YAML to write (with its offset/scale errors)"
+        None,
+        "--rig-truth-out",
+        help="true rig YAML to write (with its offset/scale errors and the simulated noise, "
+        "which 'calibrate --rig' weights by)",
     ),
 ) -> None:
     """Simulate a calibration campaign: true robot + instrument + noise -> DATA.csv."""
@@ -210,6 +213,7 @@ def simulate(
         q_val = candidate_poses(nominal, true_rig, n_validation, rng).q if n_validation else None
         ids = None
 
+    noise = None
     if true_rig is not None:
         noise = WireNoise(
             sigma=sigma_mm * 1e-3, linearity=linearity_mm * 1e-3, resolution=resolution_mm * 1e-3
@@ -243,7 +247,8 @@ def simulate(
         if truth_out is not None:
             save_robot(true_robot.replace(name=f"{nominal.name}-true"), stage(truth_out))
         if rig_truth_out is not None and true_rig is not None:
-            save_rig(true_rig, stage(rig_truth_out))
+            # with the noise it was simulated with: `calibrate --rig` weights by it
+            save_rig(replace(true_rig, noise=noise), stage(rig_truth_out))
     n_val = 0 if q_val is None else len(q_val)
     what = f"rig {true_rig.name!r} ({true_rig.n_wires} wires)" if true_rig else "laser tracker"
     console.print(

@@ -178,6 +178,7 @@ def refusal_reason(result: CalibrationResult, plaus: Plausibility) -> str:
 
 
 def _located(rig: WireRig, part: Dataset, unlocated: str) -> tuple[Any, NDArray[np.bool_]]:
+    assert part.readings is not None  # _points checked
     loc = locate(rig, part.readings)
     bad = np.flatnonzero(~loc.ok)
     if bad.size and unlocated == "refuse":

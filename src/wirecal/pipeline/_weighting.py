@@ -118,7 +118,11 @@ def _one_count(counts: NDArray[np.int64]) -> int | None:
 
 
 def located_covariance(
-    rig: WireRig, points_in_base: Array, sigma: Array, repeatability: float, k: Array
+    rig: WireRig,
+    points_in_base: Array,
+    sigma: Array,
+    repeatability: float,
+    k: NDArray[np.int64],
 ) -> Array | None:
     """Covariance of located points (n, 3, 3) [m²] (module docstring); ``k`` readings
     averaged per pose (n,). None when noise-free."""
