@@ -55,6 +55,18 @@ RIG = {"rig": "object"}
 
 MEASUREMENT = [
     Case(
+        "Dataset",
+        m.Dataset,
+        lambda: {
+            "q": candidates().q[:5],
+            "points": _in_rig(),
+            "readings": _in_rig(),
+            "wire_names": ("w1", "w2", "w3"),
+        },
+        {"q": "array", "points": "array?", "readings": "nan_ok?"},
+        skip={"q": ("wrong_shape",)},  # a dataset takes any number of axes
+    ),
+    Case(
         "Wire",
         m.Wire,
         lambda: {"name": "w", "anchor": (1.0, 0.0, 0.0), "axis": (1.0, 0.0, 0.0), "radius": 0.01},

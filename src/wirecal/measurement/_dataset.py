@@ -36,6 +36,15 @@ def _given(value: Any) -> bool:
     return value is not None and value is not _UNSET
 
 
+def _floats(value: Any, what: str) -> NDArray[np.float64]:
+    if isinstance(value, str | bytes):
+        raise DataError(f"Dataset: {what} must be numbers, got a string")
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise DataError(f"Dataset: {what} must be numbers, got {type(value).__name__}") from None
+
+
 @dataclass(frozen=True, eq=False)
 class Dataset:
     """Joint values with measured points and/or wire readings, in SI units.
@@ -81,7 +90,7 @@ class Dataset:
     ignored_columns: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        q = np.asarray(self.q, dtype=float)
+        q = _floats(self.q, "q")
         if q.ndim != 2:
             raise DataError(f"Dataset: q must have shape (n_rows, n_axes), got {q.shape}")
         n = q.shape[0]
@@ -90,15 +99,19 @@ class Dataset:
         set_ = object.__setattr__
         set_(self, "q", _frozen(q))
         if self.points is not None:
-            pts = np.asarray(self.points, dtype=float)
+            pts = _floats(self.points, "points")
             if pts.shape != (n, 3):
                 raise DataError(f"Dataset: points must have shape ({n}, 3), got {pts.shape}")
+            if not np.all(np.isfinite(pts)):
+                raise DataError("Dataset: points must be finite numbers [m]")
             set_(self, "points", _frozen(pts))
         wires = tuple(str(w) for w in self.wire_names)
         if self.readings is not None:
-            rd = np.asarray(self.readings, dtype=float)
+            rd = _floats(self.readings, "readings")
             if rd.ndim != 2 or rd.shape[0] != n:
                 raise DataError(f"Dataset: readings must have shape ({n}, n_wires), got {rd.shape}")
+            if np.any(np.isinf(rd)):
+                raise DataError("Dataset: readings must be finite (NaN marks one not measured)")
             wires = wires or tuple(f"w{k + 1}" for k in range(rd.shape[1]))
             if len(wires) != rd.shape[1]:
                 raise DataError(
@@ -152,6 +165,21 @@ class Dataset:
 
     def __len__(self) -> int:
         return self.n_rows
+
+    def __repr__(self) -> str:
+        what = []
+        if self.points is not None:
+            what.append("points")
+        if self.readings is not None:
+            what.append(f"readings of {self.n_wires} wire(s) ({', '.join(self.wire_names)})")
+        marks = {m: int(np.sum(self.split == m)) for m in SPLITS if np.any(self.split == m)}
+        split = ", ".join(f"{v} {k or 'unmarked'}" for k, v in marks.items())
+        ids = len(np.unique(self.point_ids))
+        where = f", file {self.file!r}" if self.file else ""
+        return (
+            f"Dataset({self.n_rows} rows × {self.n_axes} axes ({', '.join(self.axis_names)}), "
+            f"{' and '.join(what) or 'axes only'}, {ids} point ids, {split or 'no rows'}{where})"
+        )
 
     def _replace(self, **changes: Any) -> Dataset:
         values = {

@@ -200,6 +200,10 @@ def test_dataset_lives_in_measurement_and_simulation_produces_it(setup):
     nominal, _, data = _data(setup, "paper-1d", repeats=2)
     assert isinstance(data, Dataset) and data.axis_names == nominal.axis_names
     assert data.n_rows == 140 and data.averaged().n_rows == 70
+    assert repr(data) == (
+        "Dataset(140 rows × 4 axes (q1, q2, q3, q4), readings of 1 wire(s) (w1), 70 point ids, "
+        "80 calibration, 60 validation)"
+    )
     plain = Dataset(q=np.zeros((3, 2)))
     np.testing.assert_array_equal(plain.point_ids, [0, 1, 2])
     np.testing.assert_array_equal(plain.rows, [1, 2, 3])
