@@ -282,3 +282,8 @@ def demo(
         + ("" if no_report else ", report.html")
         + ")"
     )
+    out.print(
+        "the same numbers from the files: wirecal calibrate se4300 "
+        f"{output}/data-paper-3wire.csv --model wire --rig {output}/rig-paper-3wire.yaml "
+        f"--repeatability {repeatability_mm:g}"
+    )

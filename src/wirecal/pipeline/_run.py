@@ -274,8 +274,10 @@ def run_calibration(
         opts.sigma, opts.repeatability, system, "points" if measured_points else "readings"
     )
     weighting = weighting_for(kind, opts.weighting, noise, system, counts, located)
-    if weighting.note and opts.weighting != "none" and not weighting.weighted and noise.known:
-        notes.append(f"not weighted: {weighting.note}")
+    plain = weighting.note.startswith("iid")  # equal weights are the right ones there
+    if weighting.note and opts.weighting != "none" and not weighting.weighted and not plain:
+        if noise.known:
+            notes.append(f"not weighted: {weighting.note}")
     res_model = build_model(
         kind.name,
         robot,

@@ -191,9 +191,15 @@ def weighting_for(
             kw["sigma"] = float(np.sqrt(ps**2 + ball) / np.sqrt(k))
         elif mode == "gls":
             raise DataError(_NO_NOISE)
-        return Weighting(kw, weighted=False, note="" if kw else "no noise stated")
+        note = "iid coordinates: equal weights are the generalised ones" if kw else ""
+        return Weighting(kw, weighted=False, note=note or "no noise stated")
+    if kind.name != "distance" and mode == "gls":
+        raise DataError(
+            f"weighting: model {kind.name!r} takes no covariances of located points; the "
+            "'distance' and 'wire' models weigh them"
+        )
     if kind.name != "distance" or mode == "none":
-        note = "weighting none" if mode == "none" else f"model {kind.name!r}: iid points"
+        note = "weighting none" if mode == "none" else f"model {kind.name!r} takes no covariances"
         return Weighting({}, note=note)
     if not noise.known or (noise.reading_sigma is None and ball == 0):
         if mode == "gls":
