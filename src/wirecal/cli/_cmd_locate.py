@@ -83,8 +83,8 @@ def locate(
     the_rig = load_rig(rig)
     if getattr(the_rig, "n_wires", 0) < 3:
         raise DataError(
-            f"rig {the_rig.name!r} ({the_rig.kind}) has {getattr(the_rig, 'n_wires', 0)} "
-            "wire(s); locate needs at least 3"
+            f"rig {the_rig.name!r} has {getattr(the_rig, 'n_wires', 0)} wire(s); locate "
+            "needs at least 3"
         )
     mapping = column_mapping(columns)
     if robot is not None:
