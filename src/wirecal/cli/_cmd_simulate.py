@@ -250,7 +250,11 @@ def simulate(
             # with the noise it was simulated with: `calibrate --rig` weights by it
             save_rig(replace(true_rig, noise=noise), stage(rig_truth_out))
     n_val = 0 if q_val is None else len(q_val)
-    what = f"rig {true_rig.name!r} ({true_rig.n_wires} wires)" if true_rig else "laser tracker"
+    what = (
+        f"rig {true_rig.name!r} ({true_rig.n_readings} reading(s) per pose)"
+        if true_rig
+        else "laser tracker"
+    )
     console.print(
         f"simulated {len(q_cal)} calibration + {n_val} validation poses × {repeats} "
         f"reading(s) with {what}, seed {seed}: wrote {output}"

@@ -24,7 +24,7 @@ from wirecal.identification._models import (
 )
 from wirecal.identification._wire_models import WireModel, point_distance_model
 from wirecal.kinematics import RobotModel
-from wirecal.measurement import WireRig
+from wirecal.measurement import MeasurementSystem, WireRig, check_system
 
 
 @dataclass(frozen=True)
@@ -83,13 +83,13 @@ def _needs_points(kind: str, points: ArrayLike | None) -> ArrayLike:
     return points
 
 
-def _needs_readings(kind: str, readings: ArrayLike | None, rig: WireRig | None) -> None:
+def _needs_readings(kind: str, readings: ArrayLike | None, rig: MeasurementSystem | None) -> None:
     if rig is None or readings is None:
         raise DataError(f"model {kind!r} needs wire readings and the rig they were read with")
 
 
 def _position(robot, q, *, points, rig, sigma, **_) -> ResidualModel:
-    frame = rig.rig2base if rig is not None else None
+    frame = rig.rig2base if isinstance(rig, WireRig) else None
     return PositionModel.build(robot, q, _needs_points("position", points), frame, sigma=sigma)
 
 
@@ -207,7 +207,7 @@ def build_model(
     *,
     points: ArrayLike | None = None,
     readings: ArrayLike | None = None,
-    rig: WireRig | None = None,
+    rig: MeasurementSystem | None = None,
     sigma: float | None = None,
     point_covariance: ArrayLike | None = None,
     reading_sigma: float | ArrayLike | None = None,
@@ -246,8 +246,8 @@ def build_model(
         raise DataError(f"base must be one of {', '.join(BASE_MODES)}, got {base!r}")
     if not isinstance(robot, RobotModel):
         raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
-    if rig is not None and not isinstance(rig, WireRig):
-        raise DataError(f"rig: expected a WireRig, got {type(rig).__name__}")
+    if rig is not None:
+        check_system(rig, "rig")
     return entry.builder(
         robot,
         q,

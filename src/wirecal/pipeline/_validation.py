@@ -77,7 +77,7 @@ def _located_tcp_errors(result, val, robot_before, robot_after) -> dict:
     """TCP position errors at validation poses whose readings locate a point (a rig of 3 or
     more wires, every reading present), each robot with its own registration."""
     mdl = result.model
-    if not hasattr(mdl, "rig_at") or mdl.rig.n_wires < 3:
+    if not hasattr(mdl, "rig_at") or getattr(mdl.rig, "n_wires", 0) < 3:
         return {}
     ok_rows = np.all(np.isfinite(val.readings), axis=1)
     if ok_rows.sum() == 0:

@@ -79,7 +79,7 @@ def simulate_wire_data(
     return Dataset(
         q=q_all[ids],
         readings=np.vstack(blocks),
-        wire_names=true_rig.wire_names,
+        wire_names=true_rig.reading_names,
         point_ids=ids,
         split=split,
         axis_names=true_robot.axis_names,
