@@ -92,47 +92,54 @@ def _chain(
     theta = p.theta[None, :] + np.where(prismatic, 0.0, joint_var)
     dist = p.d[None, :] + np.where(prismatic, joint_var, 0.0)
 
-    rots = np.empty((n_poses, nj + 1, 3, 3))
-    origins = np.empty((n_poses, nj + 1, 3))
-    aux_axis = np.empty((n_poses, nj, 3))
-    aux_origin = np.empty((n_poses, nj, 3))
-    rots[:, 0] = _axis_rotation(p.base[5], 2) @ _axis_rotation(p.base[4], 1)
-    rots[:, 0] = rots[:, 0] @ _axis_rotation(p.base[3], 0)
-    origins[:, 0] = p.base[:3]
+    # The recursion runs on pose-last arrays (rc[i, row, col, pose]): every operation is
+    # then on contiguous runs of n poses and each rotation product is one small BLAS call.
+    # A pose-first layout runs numpy's inner loops along the 3 components and a stacked
+    # (n, 3, 3) matmul costs ~0.3 µs per pose and joint: FK was several times slower.
+    # The chain hands out pose-first views of the same memory.
+    rc = np.empty((nj + 1, 3, 3, n_poses))
+    oc = np.empty((nj + 1, 3, n_poses))
+    axc = np.empty((nj, 3, n_poses))
+    aoc = np.empty((nj, 3, n_poses))
+    base_rot = _axis_rotation(p.base[5], 2) @ _axis_rotation(p.base[4], 1)
+    rc[0] = (base_rot @ _axis_rotation(p.base[3], 0))[:, :, None]
+    oc[0] = p.base[:3, None]
     mdh = robot.convention == "mdh"
     consts = _axis_rotation(p.alpha, 0) @ _axis_rotation(p.beta, 1)  # K_i = Rx(α_i) Ry(β_i)
-    cos_t, sin_t = np.cos(theta), np.sin(theta)
+    cos_t, sin_t, dist_t = np.cos(theta.T), np.sin(theta.T), dist.T  # (nj, n)
+    cols = np.empty((3, 3, n_poses))  # three column vectors [which, row, pose]
     for i in range(nj):
-        r_prev, o_prev = rots[:, i], origins[:, i]
-        c, s = cos_t[:, i], sin_t[:, i]
+        r_prev, o_prev = rc[i], oc[i]
+        c, s = cos_t[i], sin_t[i]
         k = consts[i]
         if not mdh:
-            # Rz(θ) Rx(α) Ry(β): constant K = Rx(α) Ry(β) rotated by Rz(θ) row-wise.
-            local = np.empty((n_poses, 3, 3))
-            local[:, 0] = c[:, None] * k[0] - s[:, None] * k[1]
-            local[:, 1] = s[:, None] * k[0] + c[:, None] * k[1]
-            local[:, 2] = k[2]
-            x_int = c[:, None] * r_prev[:, :, 0] + s[:, None] * r_prev[:, :, 1]
-            o_new = o_prev + p.a[i] * x_int + dist[:, i, None] * r_prev[:, :, 2]
-            rots[:, i + 1] = r_prev @ local
-            origins[:, i + 1] = o_new
-            aux_axis[:, i] = x_int
-            aux_origin[:, i] = o_new
+            # R_prev Rz(θ) K: the columns x', y', z_{i-1} of R_prev Rz(θ) combined by K's rows
+            np.multiply(c, r_prev[:, 0], out=cols[0])
+            cols[0] += s * r_prev[:, 1]
+            np.multiply(c, r_prev[:, 1], out=cols[1])
+            cols[1] -= s * r_prev[:, 0]
+            cols[2] = r_prev[:, 2]
+            rc[i + 1] = np.tensordot(k, cols, axes=(0, 0)).transpose(1, 0, 2)
+            oc[i + 1] = o_prev + p.a[i] * cols[0] + dist_t[i] * cols[2]
+            axc[i] = cols[0]
+            aoc[i] = oc[i + 1]
         else:
-            # Rx(α) Ry(β) Rz(θ): constant K = Rx(α) Ry(β) times Rz(θ) column-wise.
-            local = np.empty((n_poses, 3, 3))
-            local[:, :, 0] = c[:, None] * k[:, 0] + s[:, None] * k[:, 1]
-            local[:, :, 1] = -s[:, None] * k[:, 0] + c[:, None] * k[:, 1]
-            local[:, :, 2] = k[:, 2]
-            r_new = r_prev @ local
-            x_prev = r_prev[:, :, 0]
-            o_mid = o_prev + p.a[i] * x_prev
-            rots[:, i + 1] = r_new
-            origins[:, i + 1] = o_mid + dist[:, i, None] * r_new[:, :, 2]
+            # R_prev K Rz(θ): the columns of R_prev K, the first two turned by θ
+            rk = np.tensordot(k, r_prev.transpose(1, 0, 2), axes=(0, 0))  # [col, row, pose]
+            r_new = rc[i + 1]
+            np.multiply(c, rk[0], out=r_new[:, 0])
+            r_new[:, 0] += s * rk[1]
+            np.multiply(c, rk[1], out=r_new[:, 1])
+            r_new[:, 1] -= s * rk[0]
+            r_new[:, 2] = rk[2]
+            o_mid = o_prev + p.a[i] * r_prev[:, 0]
+            oc[i + 1] = o_mid + dist_t[i] * r_new[:, 2]
             ca, sa = np.cos(p.alpha[i]), np.sin(p.alpha[i])
-            aux_axis[:, i] = ca * r_prev[:, :, 1] + sa * r_prev[:, :, 2]
-            aux_origin[:, i] = o_mid
-    tcp = origins[:, -1] + rots[:, -1] @ p.tool
+            axc[i] = ca * r_prev[:, 1] + sa * r_prev[:, 2]
+            aoc[i] = o_mid
+    tcp = (oc[-1] + np.tensordot(p.tool, rc[-1], axes=(0, 1))).T
+    rots, origins = np.moveaxis(rc, -1, 0), np.moveaxis(oc, -1, 0)
+    aux_axis, aux_origin = np.moveaxis(axc, -1, 0), np.moveaxis(aoc, -1, 0)
     return _Chain(rots, origins, aux_axis, aux_origin, tcp, p)
 
 
@@ -195,7 +202,11 @@ def _tcp_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
 
 def tcp_positions(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
     """TCP positions in the world frame, shape (n_poses, 3) [m]."""
-    return _blocked(lambda r, qq, pp: _chain(r, qq, pp, checked=True).tcp, robot, q, params)
+    return _blocked(_tcp_positions, robot, q, params)
+
+
+def _tcp_positions(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
+    return np.ascontiguousarray(_chain(robot, q, params, checked=True).tcp)
 
 
 def _joint_columns(robot: RobotModel, ch: _Chain) -> tuple[Array, Array]:
