@@ -209,12 +209,18 @@ def _tcp_positions(robot: RobotModel, q: Array, params: ArrayLike | None) -> Arr
     return np.ascontiguousarray(_chain(robot, q, params, checked=True).tcp)
 
 
-def _joint_columns(robot: RobotModel, ch: _Chain) -> tuple[Array, Array]:
-    """Linear and angular columns per joint field, each (n, 3, n_joints, 5)."""
+def _joint_columns(
+    robot: RobotModel, ch: _Chain, lin: Array | None = None, ang: Array | None = None
+) -> tuple[Array, Array]:
+    """Linear and angular columns per joint field, each (n, 3, n_joints, 5), written into
+    ``lin`` / ``ang`` when given (zero-filled, ideally pose-last views as in _chain)."""
     p_tcp = ch.tcp
     n, nj = p_tcp.shape[0], robot.n_joints
-    lin = np.zeros((n, 3, nj, _NF))
-    ang = np.zeros((n, 3, nj, _NF))
+    # pose-last storage behind pose-first views, as in _chain (contiguous runs of poses)
+    if lin is None:
+        lin = np.moveaxis(np.zeros((3, nj, _NF, n)), -1, 0)
+    if ang is None:
+        ang = np.moveaxis(np.zeros((3, nj, _NF, n)), -1, 0)
     ia, id_, ial, ith, ibe = range(_NF)
     for i in range(nj):
         r_prev, o_prev = ch.rotations[:, i], ch.origins[:, i]
@@ -257,15 +263,16 @@ def parameter_jacobian(
     """
     ch = _chain(robot, q, params)
     n, nj = ch.tcp.shape[0], robot.n_joints
-    lin, ang = _joint_columns(robot, ch)
     rows = 6 if orientation else 3
-    jac = np.zeros((n, rows, _NF * nj + 9))
-    jac[:, :3, : _NF * nj] = lin.reshape(n, 3, _NF * nj)
-    if orientation:
-        jac[:, 3:, : _NF * nj] = ang.reshape(n, 3, _NF * nj)
+    m = _NF * nj
+    # pose-last like the chain, the joint columns written in place (views of jac_pl)
+    jac_pl = np.zeros((rows, m + 9, n))
+    jac = np.moveaxis(jac_pl, -1, 0)
+    lin = np.moveaxis(jac_pl[:3, :m].reshape(3, nj, _NF, n), -1, 0)
+    ang = np.moveaxis(jac_pl[3:, :m].reshape(3, nj, _NF, n), -1, 0) if orientation else None
+    _joint_columns(robot, ch, lin, ang)
     b = ch.params.base
     t = b[:3]
-    m = _NF * nj
     jac[:, :3, m : m + 3] = np.eye(3)
     ez = np.array([0.0, 0.0, 1.0])
     rz = rot_z(b[5])
