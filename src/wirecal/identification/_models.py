@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
 from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z, transform_from_pose
+from wirecal.identification._blocks import robot_columns_into
 from wirecal.kinematics import (
     ParameterLayout,
     RobotModel,
@@ -265,11 +266,14 @@ class ResidualModel:
         return self.jacobian(x)
 
 
-def _frame_apply(pose6: Array, points: Array) -> tuple[Array, Array]:
-    """``rig2base`` applied to points in the rig frame, and its (n, 3, 6) Jacobian."""
+def _frame_apply(pose6: Array, points: Array, jacobian: bool = True) -> tuple[Array, Array]:
+    """``rig2base`` applied to points in the rig frame, and its (n, 3, 6) Jacobian (an
+    empty array with ``jacobian=False``)."""
     r = matrix_from_euler_zyx(pose6[3], pose6[4], pose6[5])
     rotated = points @ r.T
     out = rotated + pose6[:3]
+    if not jacobian:
+        return out, np.zeros((0, 3, 6))
     jac = np.zeros((points.shape[0], 3, 6))
     jac[:, :, :3] = np.eye(3)
     rz = rot_z(pose6[5])
@@ -278,8 +282,8 @@ def _frame_apply(pose6: Array, points: Array) -> tuple[Array, Array]:
         rz @ np.array([0, 1.0, 0]),
         np.array([0, 0, 1.0]),
     )
-    for k, axis in enumerate(axes):
-        jac[:, :, 3 + k] = np.cross(axis, rotated)
+    for k, axis in enumerate(axes):  # axis × p for every p, as one product with [axis]×
+        jac[:, :, 3 + k] = rotated @ np.cross(axis, np.eye(3))
     return out, jac
 
 
@@ -333,25 +337,26 @@ class PositionModel(ResidualModel):
 
     def residuals(self, x: ArrayLike) -> Array:
         xv = np.asarray(x, dtype=float)
-        meas, _ = _frame_apply(xv[self.n_robot :], self.points)
+        meas, _ = _frame_apply(xv[self.n_robot :], self.points, jacobian=False)
         return (meas - tcp_positions(self.robot, self.q, self.robot_part(xv))).ravel()
 
     def jacobian(self, x: ArrayLike) -> Array:
         return self._jacobian(np.asarray(x, dtype=float), self.points)
 
     def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
-        xv = np.asarray(x, dtype=float)
-        n = self.n_robot
-        if np.all(np.asarray(cols) >= n):  # frame only: no robot Jacobian needed
-            _, jf = _frame_apply(xv[n:], self.points)
-            return jf.reshape(3 * self.n_poses, -1)[:, np.asarray(cols) - n]
-        return self.jacobian(xv)[:, cols]
+        return self._jacobian(np.asarray(x, dtype=float), self.points, np.asarray(cols))
 
-    def _jacobian(self, xv: Array, points: Array) -> Array:
-        _, jf = _frame_apply(xv[self.n_robot :], points)
-        jr = parameter_jacobian(self.robot, self.q, self.robot_part(xv))
-        n = self.q.shape[0]
-        return np.concatenate([-jr, jf], axis=2).reshape(3 * n, -1)
+    def _jacobian(self, xv: Array, points: Array, cols: NDArray[np.intp] | None = None) -> Array:
+        n = self.n_robot
+        cols = np.arange(len(self.layout)) if cols is None else cols
+        out = np.empty((self.n_poses, 3, cols.size))
+        robot = np.flatnonzero(cols < n)
+        robot_columns_into(out, self.robot, self.q, self.robot_part(xv), cols[robot], robot, -1.0)
+        frame = np.flatnonzero(cols >= n)
+        if frame.size:
+            _, jf = _frame_apply(xv[n:], points)
+            out[:, :, frame] = jf[:, :, cols[frame] - n]
+        return out.reshape(3 * self.n_poses, cols.size)
 
     def structural_jacobian(self, x: ArrayLike) -> Array:
         xv = np.asarray(x, dtype=float)

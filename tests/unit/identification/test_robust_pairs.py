@@ -48,7 +48,9 @@ def test_bad_points_are_flagged_as_poses_and_fitted_out(pairs, bad):
     drop = np.zeros(len(q), dtype=bool)
     drop[list(bad)] = True
     clean = calibrate(model.without_poses(drop), method="lm")
-    np.testing.assert_allclose(result.x, clean.x, rtol=0, atol=1e-9)  # [m, rad]
+    # two solvers to the same minimum: where they stop (xtol 1e-14) in the weakest direction
+    # (j3.alpha, std ~1 mrad) moves by ~2e-9 with the last bit of the FK's rounding
+    np.testing.assert_allclose(result.x, clean.x, rtol=0, atol=1e-8)  # [m, rad]
 
 
 def test_whitened_distance_model_fits_the_bad_pose_out():
