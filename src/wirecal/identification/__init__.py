@@ -8,6 +8,8 @@ All values SI (metres, radians); see DESIGN.md section 4.
 from __future__ import annotations
 
 from wirecal.identification._build import MODEL_KINDS, build_model
+from wirecal.identification._chi2 import chi2_test
+from wirecal.identification._covariance import parameter_covariance
 from wirecal.identification._identifiability import (
     FixedParameter,
     Identifiability,
@@ -37,7 +39,7 @@ from wirecal.identification._plausibility import (
     expand_tolerances,
     plausibility,
 )
-from wirecal.identification._result import CalibrationResult, ResidualStats, chi2_test
+from wirecal.identification._result import CalibrationResult, ResidualStats
 from wirecal.identification._solve import LOSSES, METHODS, calibrate, free_mask
 from wirecal.identification._wire_models import WireModel, point_distance_model
 
@@ -72,6 +74,7 @@ __all__ = [
     "expand_tolerances",
     "free_mask",
     "parameter_class",
+    "parameter_covariance",
     "parameter_priority",
     "parameter_units",
     "plausibility",

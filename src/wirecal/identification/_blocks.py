@@ -33,10 +33,37 @@ def robot_columns_into(
     one block of poses at a time; ``out`` has shape (n_poses, 3, k)."""
     if robot_cols.size == 0:
         return
+    span = out_cols[0] + np.arange(out_cols.size)
+    contiguous = bool(np.array_equal(out_cols, span))
     for start in range(0, q.shape[0], BLOCK):
         stop = min(start + BLOCK, q.shape[0])
         jac = parameter_jacobian(robot, q[start:stop], params)
-        block = jac[:, :, robot_cols]
-        if sign != 1.0:
-            block *= sign
-        out[start:stop, :, out_cols] = block
+        # gather along the parameter axis of kinematics' pose-last storage (a view here)
+        block = jac.transpose(1, 2, 0)[:, robot_cols].transpose(2, 0, 1)
+        if contiguous:  # the usual case: the robot's columns first, in order
+            np.multiply(block, sign, out=out[start:stop, :, span[0] : span[-1] + 1])
+        else:
+            out[start:stop, :, out_cols] = sign * block
+
+
+def gram_equivalent(jac: Array, free: NDArray[np.bool_], rows: int = 65536) -> Array:
+    """A (k, n) stand-in for the tall Jacobian ``jac`` (m, n) in the identifiability
+    analysis: the R factor of its k free columns (``JᵀJ = RᵀR`` there), zeros in the fixed
+    columns, which the analysis does not read. Short Jacobians are returned as they are.
+
+    R is accumulated over blocks of ``rows`` rows (R ← R of [R; next block]), so no m × k
+    copy is made; the analysis would otherwise make three (~160 MB each for a
+    200,000-pose position fit).
+    """
+    cols = np.flatnonzero(free)
+    if jac.shape[0] <= 4 * max(cols.size, 1):
+        return jac
+    r = np.zeros((0, cols.size))
+    for start in range(0, jac.shape[0], rows):
+        block = jac[start : start + rows][:, cols]
+        if not np.all(np.isfinite(block)):
+            return jac  # the analysis names the fault
+        r = np.asarray(np.linalg.qr(np.vstack([r, block]), mode="r"))  # (typed QRResult)
+    out = np.zeros((cols.size, jac.shape[1]))
+    out[:, cols] = r
+    return out

@@ -338,7 +338,20 @@ class PositionModel(ResidualModel):
     def residuals(self, x: ArrayLike) -> Array:
         xv = np.asarray(x, dtype=float)
         meas, _ = _frame_apply(xv[self.n_robot :], self.points, jacobian=False)
-        return (meas - tcp_positions(self.robot, self.q, self.robot_part(xv))).ravel()
+        return (meas - self._tcp(self.robot_part(xv))).ravel()
+
+    def _tcp(self, robot_x: Array) -> Array:
+        """TCP positions at ``robot_x``, remembered for the last vector asked: a fit of the
+        frame alone (the "before" registration) moves no joint, and would otherwise run
+        FK over every pose at each of its evaluations."""
+        key = robot_x.tobytes()
+        memo = self.__dict__.get("_tcp_memo")
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        tcp = tcp_positions(self.robot, self.q, robot_x)
+        tcp.flags.writeable = False
+        object.__setattr__(self, "_tcp_memo", (key, tcp))
+        return tcp
 
     def jacobian(self, x: ArrayLike) -> Array:
         return self._jacobian(np.asarray(x, dtype=float), self.points)

@@ -1,5 +1,4 @@
-"""The :class:`CalibrationResult`, its residual statistics and the χ² test against the
-stated noise (with the sentence that interprets it)."""
+"""The :class:`CalibrationResult` and its residual statistics."""
 
 from __future__ import annotations
 
@@ -7,7 +6,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.stats
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, WirecalError
@@ -42,41 +40,6 @@ class ResidualStats:
         with np.errstate(invalid="ignore", divide="ignore"):
             per_pose = np.sqrt(sq / cnt)
         return cls(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
-
-
-def chi2_test(ssr: float, sigma: float, dof: float) -> dict:
-    """χ² of ``SSR/σ²`` on ``dof`` degrees of freedom, with a sentence that interprets it.
-
-    Returns ``{"statistic", "dof", "p_value", "ratio", "interpretation"}``; ``ratio`` is
-    χ²/dof, whose square root is the residuals' size in units of the stated noise.
-    """
-    stat = ssr / sigma**2
-    ratio = stat / dof
-    p_high = float(scipy.stats.chi2.sf(stat, dof))
-    p_low = float(scipy.stats.chi2.cdf(stat, dof))
-    times = float(np.sqrt(ratio))
-    if p_high < 1e-3:
-        text = (
-            f"residuals {times:.2g}× the stated noise: unmodelled errors remain, or the noise "
-            "is understated"
-        )
-    elif p_low < 1e-3:
-        text = (
-            f"residuals {times:.2g}× the stated noise: smaller than stated; the stated noise "
-            "is too large (or the data were smoothed)"
-        )
-    else:
-        text = (
-            f"residuals {times:.2g}× the stated noise: consistent with it (the model "
-            "explains the data down to the noise)"
-        )
-    return {
-        "statistic": float(stat),
-        "dof": dof,
-        "p_value": p_high,
-        "ratio": float(ratio),
-        "interpretation": text,
-    }
 
 
 @dataclass(frozen=True)

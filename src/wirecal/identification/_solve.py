@@ -1,21 +1,27 @@
-"""The identification solve: mask, identifiability, ``scipy.optimize.least_squares``,
-robust refit with outlier flags, covariance and the :class:`CalibrationResult`.
+"""The identification solve: free set, identifiability, least squares, robust refit with
+outlier flags, covariance, χ² and the :class:`CalibrationResult`.
 
-Front door in the manner of ``least_squares``: options are strings checked up front;
-non-convergence is a field of the result, not an exception.
+Front door in the manner of ``least_squares``: options are strings checked up front
+(``_checks``); non-convergence is a field of the result, not an exception. The steps live
+in their own modules: ``_checks`` and ``_bounds`` (arguments), ``_fit`` (one least-squares
+run), ``_outliers`` (robust flags, identifiability after them), ``_covariance`` and
+``_chi2`` (uncertainty and the noise test).
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable, Mapping
-from dataclasses import replace
 
 import numpy as np
-import scipy.optimize
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
+from wirecal.identification._blocks import gram_equivalent
+from wirecal.identification._bounds import parameter_bounds
+from wirecal.identification._checks import LOSSES, METHODS, check_model, check_options, free_mask
+from wirecal.identification._chi2 import fit_chi2
+from wirecal.identification._covariance import fit_covariance, strong_correlations
+from wirecal.identification._fit import FitSettings, fit_columns
 from wirecal.identification._identifiability import (
     Identifiability,
     analyse_identifiability,
@@ -23,110 +29,13 @@ from wirecal.identification._identifiability import (
     parameter_units,
 )
 from wirecal.identification._models import ResidualModel
+from wirecal.identification._outliers import flag_outlier_poses, reanalysed
 from wirecal.identification._plausibility import resolve_tolerances
-from wirecal.identification._result import (
-    QUANTITIES,
-    CalibrationResult,
-    ResidualStats,
-    chi2_test,
-)
+from wirecal.identification._result import QUANTITIES, CalibrationResult, ResidualStats
+
+__all__ = ["LOSSES", "METHODS", "calibrate", "flag_outlier_poses", "free_mask"]
 
 Array = NDArray[np.float64]
-
-METHODS = ("trf", "lm")
-LOSSES = ("linear", "soft_l1", "huber", "cauchy")
-
-
-def flag_outlier_poses(model: ResidualModel, x: ArrayLike, k: float) -> NDArray[np.intp]:
-    """Poses whose residuals exceed ``k`` robust σ, found one at a time (0-based, sorted).
-
-    σ is 1.4826 × the median absolute deviation of the model's raw (unwhitened) residuals.
-    The worst pose — by the RMS of every residual row that involves it (a distance involves
-    two poses) — is flagged and its rows set aside, then the next, until none exceeds k σ:
-    a bad point raises the pairs of its partners too, and must not take them along.
-    """
-    r = np.asarray(model.raw_residuals(x), dtype=float)
-    involved = model.row_poses()
-    sig = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-15)
-    alive = np.ones(r.size, dtype=bool)
-    flagged: list[int] = []
-    while alive.any() and len(flagged) < model.n_poses:
-        sq = np.zeros(model.n_poses)
-        cnt = np.zeros(model.n_poses)
-        for col in involved.T:
-            np.add.at(sq, col[alive], r[alive] ** 2)
-            np.add.at(cnt, col[alive], 1.0)
-        stat = np.sqrt(np.divide(sq, cnt, out=np.zeros_like(sq), where=cnt > 0))
-        worst = int(np.argmax(stat))
-        if stat[worst] <= k * sig:
-            break
-        flagged.append(worst)
-        alive &= ~np.any(involved == worst, axis=1)
-    return np.array(sorted(flagged), dtype=np.intp)
-
-
-def _check_model(model: object) -> ResidualModel:
-    if not isinstance(model, ResidualModel):
-        raise DataError(f"model: expected a residual model, got {type(model).__name__}")
-    return model
-
-
-def _patterns(value: object, what: str) -> str | list[str] | None:
-    if value is None or isinstance(value, str):
-        return value
-    try:
-        items = list(value)  # type: ignore[call-overload]
-    except TypeError:
-        raise DataError(
-            f"{what}: expected glob patterns (str or list of str), got {value!r}"
-        ) from None
-    if not all(isinstance(p, str) for p in items):
-        raise DataError(f"{what}: expected glob patterns (str or list of str), got {value!r}")
-    return items
-
-
-def free_mask(
-    model: ResidualModel,
-    free: str | Iterable[str] | None = None,
-    fix: str | Iterable[str] | None = None,
-    *,
-    tcp_only: bool = False,
-) -> NDArray[np.bool_]:
-    """The free parameters of ``model``: its default set (less its default fix) or ``free``,
-    less ``fix``; glob patterns.
-
-    ``tcp_only``: of the default set only the tool and the measurement frame and
-    instrument (and the base when it is measured) — the robot's joints stay as given, as in
-    a controller's TCP routine. Raises DataError when nothing is left free.
-    """
-    model = _check_model(model)
-    free = _patterns(free, "free")
-    fix = _patterns(fix, "fix")
-    if not isinstance(tcp_only, bool | np.bool_):
-        raise DataError(f"tcp_only: expected True or False, got {tcp_only!r}")
-    if tcp_only and free is not None:
-        raise DataError("tcp_only frees the tool and the frame: give it or a free list, not both")
-    if free is None:
-        mask = model.layout.mask(free=model.default_free)
-        if model.default_fix:
-            mask &= ~model.layout.select(model.default_fix)
-    else:
-        mask = model.layout.mask(free=free)
-    if tcp_only:
-        mask &= np.array([parameter_class(n) != "joint" for n in model.layout.names])
-    if fix is not None:
-        mask &= ~model.layout.select(fix)
-    if not mask.any():
-        raise DataError(f"{model.name} model: no free parameters (check the free and fix lists)")
-    return mask
-
-
-def _positive(name: str, value: object, *, integer: bool = False) -> None:
-    ok_type = (int, np.integer) if integer else (int, float, np.integer, np.floating)
-    if isinstance(value, bool) or not isinstance(value, ok_type):
-        raise DataError(f"{name}: expected a {'whole ' if integer else ''}number, got {value!r}")
-    if not (math.isfinite(float(value)) and value > 0):
-        raise DataError(f"{name}: expected a finite number > 0, got {value!r}")
 
 
 def _registration_text(model: ResidualModel, reg_names: list[str]) -> str:
@@ -198,19 +107,17 @@ def calibrate(
     instrument parameters of the base set are fitted once with the nominal robot and once,
     jointly, with the calibrated one, on the rows of the final fit.
     """
-    model = _check_model(model)
-    if not isinstance(method, str) or method not in METHODS:
-        raise DataError(f"method must be one of {', '.join(METHODS)}, got {method!r}")
-    if not isinstance(loss, str) or loss not in LOSSES:
-        raise DataError(f"loss must be one of {', '.join(LOSSES)}, got {loss!r}")
-    if bounds is not None and method == "lm":
-        raise DataError("bounds need method 'trf' (Levenberg–Marquardt takes none)")
-    if f_scale is not None:
-        _positive("f_scale [m]", f_scale)
-    if max_nfev is not None:
-        _positive("max_nfev", max_nfev, integer=True)
-    for name, value in (("outlier_k", outlier_k), ("tol", tol), ("rtol", rtol)):
-        _positive(name, value)
+    model = check_model(model)
+    check_options(
+        method=method,
+        loss=loss,
+        bounds=bounds,
+        f_scale=f_scale,
+        max_nfev=max_nfev,
+        outlier_k=outlier_k,
+        tol=tol,
+        rtol=rtol,
+    )
     mask = free_mask(model, free, fix, tcp_only=tcp_only)
     tol_si, change_checked = resolve_tolerances(
         model.layout,
@@ -220,130 +127,54 @@ def calibrate(
         base_measured=model.base == "measured",
     )
     x0 = model.x0.copy()
-    ident = analyse_identifiability(model.structural_jacobian(x0), model.layout, mask, rtol=rtol)
-    cols = np.flatnonzero(ident.identifiable)
-    m = model.n_residuals
-    if m <= cols.size:
-        raise DataError(
-            f"{model.name} model: {m} residuals for {cols.size} identifiable parameters; "
-            "measure more poses"
-        )
-    units = parameter_units(model.layout)
-    lo, hi = np.full(x0.shape, -np.inf), np.full(x0.shape, np.inf)
-    if bounds is not None:
-        lo, hi = _check_bounds(model, bounds, mask, x0)
-    scale = f_scale if f_scale is not None else 3 * (model.sigma or 1e-3 / 3)
-
-    def run(mdl: ResidualModel, loss_: str, meth: str, cols_: NDArray[np.intp], base_x: Array):
-        def fun(z: Array) -> Array:
-            x = base_x.copy()
-            x[cols_] = z
-            return mdl.residuals(x)
-
-        def jac(z: Array) -> Array:
-            x = base_x.copy()
-            x[cols_] = z
-            return mdl.jacobian_columns(x, cols_)
-
-        kw = {}
-        if loss_ != "linear":
-            kw = {"loss": loss_, "f_scale": scale}
-        if meth == "trf":
-            kw["bounds"] = (lo[cols_], hi[cols_])
-        return scipy.optimize.least_squares(
-            fun,
-            base_x[cols_],
-            jac=jac,
-            method=meth,
-            x_scale=units[cols_],
-            max_nfev=max_nfev,
-            ftol=tol,
-            xtol=tol,
-            gtol=tol,
-            **kw,
-        )
-
-    fit_model = model
-    outliers = np.zeros(0, dtype=np.intp)
-    start = x0.copy()
+    jac = gram_equivalent(model.structural_jacobian(x0), mask)
+    ident = analyse_identifiability(jac, model.layout, mask, rtol=rtol)
+    del jac
+    _check_enough(model, model.n_residuals, np.flatnonzero(ident.identifiable).size)
+    lo, hi = parameter_bounds(model, bounds, mask, x0)
+    settings = FitSettings(
+        x_scale=parameter_units(model.layout),
+        lower=lo,
+        upper=hi,
+        f_scale=f_scale if f_scale is not None else 3 * (model.sigma or 1e-3 / 3),
+        max_nfev=max_nfev,
+        tol=tol,
+    )
+    fit_model, ident, outliers, start = model, ident, np.zeros(0, dtype=np.intp), x0
     if loss != "linear":
-        robust = run(model, loss, "trf", cols, x0)
-        start[cols] = robust.x
-        outliers = flag_outlier_poses(model, start, outlier_k)
-        if outliers.size:
-            # the final fit is on the data as if those poses had never been measured
-            drop = np.zeros(model.n_poses, dtype=bool)
-            drop[outliers] = True
-            fit_model = model.without_poses(drop)
-            if fit_model.n_residuals <= cols.size:
-                raise DataError(
-                    f"{model.name} model: {outliers.size} of {model.n_poses} poses flagged as "
-                    f"outliers leave {fit_model.n_residuals} residuals for {cols.size} "
-                    "identifiable parameters; raise outlier_k or measure more poses"
-                )
-            ident = _reanalysed(fit_model, x0, mask, rtol, ident)
-            cols = np.flatnonzero(ident.identifiable)
-            start = np.where(ident.identifiable, start, x0)
-    sol = run(fit_model, "linear", method, cols, start)
+        fit_model, ident, outliers, start = _robust_stage(
+            model, ident, mask, settings, loss, outlier_k, rtol
+        )
+    cols = np.flatnonzero(ident.identifiable)
+    sol = fit_columns(fit_model, cols, start, settings, method=method)
     x = x0.copy()
     x[cols] = sol.x
-    # "before": the nominal robot with the same frame/instrument parameters fitted to it
-    reg = np.array(
-        [
-            ident.identifiable[k] and parameter_class(n) in ("instrument", "base")
-            for k, n in enumerate(model.layout.names)
-        ]
-    )
-    reg_cols = np.flatnonzero(reg)
-    x_before = x0.copy()
-    if reg_cols.size:
-        x_before[reg_cols] = x[reg_cols]  # start from the calibrated robot's registration
-        x_before[reg_cols] = run(fit_model, "linear", "trf", reg_cols, x_before).x
-    r_before = fit_model.residuals(x_before)
-    before = ResidualStats(
-        float(np.sqrt(np.mean(r_before**2))),
-        float(np.max(np.abs(r_before))),
-        ResidualStats.of(model.residuals(x_before), model.row_pose, model.n_poses).per_pose_rms,
-    )
-    r_all = model.residuals(x)  # every pose, outliers included, for the report
-    r = fit_model.residuals(x) if fit_model is not model else r_all
-    jb = fit_model.jacobian_columns(x, cols)
-    cov, std_cols, noise_dof, s, dof, ssr = _covariance(fit_model, x, jb, r, units[cols])
+    r = np.asarray(sol.fun, dtype=float)  # the final fit's rows at x
+    r_all = r if fit_model is model else model.residuals(x)  # every pose, for the report
+    reg_cols = _registration_columns(model, ident)
+    x_before, before = _before(model, fit_model, x0, x, reg_cols, settings)
+    fc = fit_covariance(fit_model, x, np.asarray(sol.jac), r, settings.x_scale[cols])
     std = np.full(x.shape, np.nan)
-    std[cols] = std_cols
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.outer(std_cols, std_cols)
+    std[cols] = fc.std
     names = model.layout.names
-    pairs = tuple(
-        (names[cols[i]], names[cols[j]], float(corr[i, j]))
-        for i in range(cols.size)
-        for j in range(i + 1, cols.size)
-        if abs(corr[i, j]) > 0.9
-    )
-    o1 = float(np.exp(np.mean(np.log(s))) / np.sqrt(r.size)) if s.size else np.nan
-    chi2 = None
-    if model.sigma and dof > 0:
-        # with shared errors the stated sigma is that of the underlying measurements (the
-        # point coordinates) and the expected SSR/σ² is tr(P D Dᵀ), the effective dof
-        chi2 = chi2_test(ssr, model.sigma, noise_dof)
+    s = fc.singular_values
     # per-pose RMS over every row (flagged poses show their large residuals); RMS and max
     # over the rows the final fit used
     per_pose = ResidualStats.of(r_all, model.row_pose, model.n_poses).per_pose_rms
-    after = ResidualStats(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
     return CalibrationResult(
         model=model,
         x=x,
         std=std,
-        covariance=cov,
+        covariance=fc.covariance,
         identifiability=ident,
         before=before,
-        after=after,
+        after=ResidualStats(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose),
         residuals=r_all,
-        sigma_hat=float(np.sqrt(ssr / dof)) if dof > 0 else np.nan,
-        dof=dof,
-        chi2=chi2,
-        correlations=pairs,
-        observability_o1=o1,
+        sigma_hat=float(np.sqrt(fc.ssr / fc.dof)) if fc.dof > 0 else np.nan,
+        dof=fc.dof,
+        chi2=fit_chi2(model.sigma, fc.ssr, fc.dof, fc.noise_dof),
+        correlations=strong_correlations(names, fc.covariance, fc.std, cols),
+        observability_o1=float(np.exp(np.mean(np.log(s))) / np.sqrt(r.size)) if s.size else np.nan,
         outlier_poses=outliers,
         success=bool(sol.success),
         status=int(sol.status),
@@ -359,72 +190,79 @@ def calibrate(
     )
 
 
-def _check_bounds(model, bounds, mask, x0) -> tuple[Array, Array]:
-    try:
-        lo, hi = (np.asarray(b, dtype=float) for b in bounds)
-    except (TypeError, ValueError):
+def _check_enough(model: ResidualModel, m: int, n_cols: int, outliers: int = 0) -> None:
+    if m > n_cols:
+        return
+    if outliers:
         raise DataError(
-            "bounds: expected (lower, upper), each a number or one per parameter"
-        ) from None
-    for name, b in (("lower", lo), ("upper", hi)):
-        if b.shape not in ((), x0.shape):
-            raise DataError(
-                f"bounds: {name} bound must be a number or {x0.size} values (one per "
-                f"parameter of the {model.name} model), got shape {b.shape}"
-            )
-    lo, hi = np.broadcast_to(lo, x0.shape).copy(), np.broadcast_to(hi, x0.shape).copy()
-    bad = np.flatnonzero(mask & ~(lo < hi))  # also catches NaN
-    if bad.size:
-        raise DataError(
-            f"bounds: {model.layout.names[bad[0]]} needs lower < upper, got "
-            f"[{lo[bad[0]]}, {hi[bad[0]]}]"
+            f"{model.name} model: {outliers} of {model.n_poses} poses flagged as "
+            f"outliers leave {m} residuals for {n_cols} "
+            "identifiable parameters; raise outlier_k or measure more poses"
         )
-    outside = np.flatnonzero(mask & ((x0 < lo) | (x0 > hi)))
-    if outside.size:
-        raise DataError(
-            f"bounds: the nominal value of {model.layout.names[outside[0]]} lies outside its bounds"
-        )
-    return lo, hi
-
-
-def _reanalysed(
-    fit_model: ResidualModel, x0: Array, mask: NDArray[np.bool_], rtol: float, old: Identifiability
-) -> Identifiability:
-    """The identifiability of what remains after the outlier poses were removed; what only
-    the flagged poses excited is now fixed, with that reason."""
-    new = analyse_identifiability(
-        fit_model.structural_jacobian(x0), fit_model.layout, mask, rtol=rtol
+    raise DataError(
+        f"{model.name} model: {m} residuals for {n_cols} identifiable parameters; "
+        "measure more poses"
     )
-    lost = set(fit_model.layout.names_where(old.identifiable & ~new.identifiable))
-    if not lost:
-        return new
-    why = "only the poses flagged as outliers determined it"
-    fixed = tuple(replace(f, reason=why) if f.name in lost else f for f in new.fixed)
-    return replace(new, fixed=fixed)
 
 
-def _covariance(fit_model, x, jb, r, units_cols):
-    """Covariance of the base set, its stds, the noise dof, the scaled singular values,
-    the dof and the SSR."""
-    dof = r.size - jb.shape[1]
-    ssr = float(r @ r)
-    sigma_hat2 = ssr / dof if dof > 0 else np.nan
-    # (JᵀJ)⁻¹ through the SVD of the scaled Jacobian for conditioning
-    js = jb * units_cols
-    u_svd, s, vt = np.linalg.svd(js, full_matrices=False)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv_scaled = (vt.T / s**2) @ vt
-    cov = sigma_hat2 * inv_scaled * np.outer(units_cols, units_cols)
-    noise_dof = float(dof)
-    noise = fit_model.noise_map(x)
-    if noise is not None and dof > 0:
-        # Residuals that share measurement errors (r ≈ D ε, ε iid with variance σ_ε²): the
-        # sandwich covariance (JᵀJ)⁻¹ Jᵀ D Dᵀ J (JᵀJ)⁻¹ σ_ε², with σ_ε² from
-        # E[SSR] = σ_ε² tr(P D Dᵀ), P the projector off the columns of J.
-        dt_u = (noise.T @ u_svd).T  # Uᵀ D, (r, q)
-        noise_dof = float(noise.multiply(noise).sum() - np.sum(dt_u**2))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            a_scaled = (vt.T / s) @ dt_u  # (JᵀJ)⁻¹ Jᵀ D in scaled parameters
-        cov = (ssr / noise_dof) * (a_scaled @ a_scaled.T) * np.outer(units_cols, units_cols)
-    std = np.sqrt(np.clip(np.diag(cov), 0, None)) if cov.size else np.zeros(0)
-    return cov, std, noise_dof, s, dof, ssr
+def _robust_stage(
+    model: ResidualModel,
+    ident: Identifiability,
+    mask: NDArray[np.bool_],
+    settings: FitSettings,
+    loss: str,
+    outlier_k: float,
+    rtol: float,
+) -> tuple[ResidualModel, Identifiability, NDArray[np.intp], Array]:
+    """A robust fit (trf), the poses it flags, and the model, identifiability and start
+    of the final fit on the data as if those poses had never been measured."""
+    x0 = model.x0
+    cols = np.flatnonzero(ident.identifiable)
+    start = x0.copy()
+    start[cols] = fit_columns(model, cols, x0, settings, loss=loss).x
+    outliers = flag_outlier_poses(model, start, outlier_k)
+    if not outliers.size:
+        return model, ident, outliers, start
+    drop = np.zeros(model.n_poses, dtype=bool)
+    drop[outliers] = True
+    fit_model = model.without_poses(drop)
+    _check_enough(model, fit_model.n_residuals, cols.size, outliers.size)
+    ident = reanalysed(fit_model, x0, mask, rtol, ident)
+    return fit_model, ident, outliers, np.where(ident.identifiable, start, x0)
+
+
+def _registration_columns(model: ResidualModel, ident: Identifiability) -> NDArray[np.intp]:
+    """The base set's frame, base (when measured) and instrument parameters."""
+    reg = [
+        ident.identifiable[k] and parameter_class(n) in ("instrument", "base")
+        for k, n in enumerate(model.layout.names)
+    ]
+    return np.flatnonzero(np.array(reg, dtype=bool))
+
+
+def _before(
+    model: ResidualModel,
+    fit_model: ResidualModel,
+    x0: Array,
+    x: Array,
+    reg_cols: NDArray[np.intp],
+    settings: FitSettings,
+) -> tuple[Array, ResidualStats]:
+    """ "Before": the nominal robot with the same frame/instrument parameters fitted to it,
+    started from the calibrated robot's registration; its residual statistics (RMS and max
+    over the final fit's rows, per pose over every row)."""
+    x_before = x0.copy()
+    if reg_cols.size:
+        x_before[reg_cols] = x[reg_cols]
+        sol = fit_columns(fit_model, reg_cols, x_before, settings)
+        x_before[reg_cols] = sol.x
+        r_before = np.asarray(sol.fun, dtype=float)
+    else:
+        r_before = fit_model.residuals(x_before)
+    r_every = r_before if fit_model is model else model.residuals(x_before)
+    stats = ResidualStats(
+        float(np.sqrt(np.mean(r_before**2))),
+        float(np.max(np.abs(r_before))),
+        ResidualStats.of(r_every, model.row_pose, model.n_poses).per_pose_rms,
+    )
+    return x_before, stats

@@ -119,13 +119,13 @@ def _chain(
             np.multiply(c, r_prev[:, 1], out=cols[1])
             cols[1] -= s * r_prev[:, 0]
             cols[2] = r_prev[:, 2]
-            rc[i + 1] = np.tensordot(k, cols, axes=(0, 0)).transpose(1, 0, 2)
+            rc[i + 1] = (k.T @ cols.reshape(3, -1)).reshape(3, 3, n_poses).transpose(1, 0, 2)
             oc[i + 1] = o_prev + p.a[i] * cols[0] + dist_t[i] * cols[2]
             axc[i] = cols[0]
             aoc[i] = oc[i + 1]
         else:
             # R_prev K Rz(θ): the columns of R_prev K, the first two turned by θ
-            rk = np.tensordot(k, r_prev.transpose(1, 0, 2), axes=(0, 0))  # [col, row, pose]
+            rk = (k.T @ r_prev.transpose(1, 0, 2).reshape(3, -1)).reshape(3, 3, n_poses)
             r_new = rc[i + 1]
             np.multiply(c, rk[0], out=r_new[:, 0])
             r_new[:, 0] += s * rk[1]
@@ -137,9 +137,9 @@ def _chain(
             ca, sa = np.cos(p.alpha[i]), np.sin(p.alpha[i])
             axc[i] = ca * r_prev[:, 1] + sa * r_prev[:, 2]
             aoc[i] = o_mid
-    tcp = (oc[-1] + np.tensordot(p.tool, rc[-1], axes=(0, 1))).T
-    rots, origins = np.moveaxis(rc, -1, 0), np.moveaxis(oc, -1, 0)
-    aux_axis, aux_origin = np.moveaxis(axc, -1, 0), np.moveaxis(aoc, -1, 0)
+    tcp = (oc[-1] + p.tool @ rc[-1]).T  # rc[-1][row] is (col, pose): Σ_col tool·R
+    rots, origins = rc.transpose(3, 0, 1, 2), oc.transpose(2, 0, 1)
+    aux_axis, aux_origin = axc.transpose(2, 0, 1), aoc.transpose(2, 0, 1)
     return _Chain(rots, origins, aux_axis, aux_origin, tcp, p)
 
 
@@ -209,6 +209,17 @@ def _tcp_positions(robot: RobotModel, q: Array, params: ArrayLike | None) -> Arr
     return np.ascontiguousarray(_chain(robot, q, params, checked=True).tcp)
 
 
+def _cross_into(out: Array, a: Array, b: Array) -> None:
+    """``out[:] = a × b`` for (n, 3) arrays; np.cross's general machinery (axis moves,
+    broadcasting, a new array) costs more than the arithmetic on a block of poses."""
+    np.multiply(a[:, 1], b[:, 2], out=out[:, 0])
+    out[:, 0] -= a[:, 2] * b[:, 1]
+    np.multiply(a[:, 2], b[:, 0], out=out[:, 1])
+    out[:, 1] -= a[:, 0] * b[:, 2]
+    np.multiply(a[:, 0], b[:, 1], out=out[:, 2])
+    out[:, 2] -= a[:, 1] * b[:, 0]
+
+
 def _joint_columns(
     robot: RobotModel, ch: _Chain, lin: Array | None = None, ang: Array | None = None
 ) -> tuple[Array, Array]:
@@ -218,29 +229,29 @@ def _joint_columns(
     n, nj = p_tcp.shape[0], robot.n_joints
     # pose-last storage behind pose-first views, as in _chain (contiguous runs of poses)
     if lin is None:
-        lin = np.moveaxis(np.zeros((3, nj, _NF, n)), -1, 0)
+        lin = np.zeros((3, nj, _NF, n)).transpose(3, 0, 1, 2)
     if ang is None:
-        ang = np.moveaxis(np.zeros((3, nj, _NF, n)), -1, 0)
+        ang = np.zeros((3, nj, _NF, n)).transpose(3, 0, 1, 2)
     ia, id_, ial, ith, ibe = range(_NF)
     for i in range(nj):
         r_prev, o_prev = ch.rotations[:, i], ch.origins[:, i]
         o_i, r_i = ch.origins[:, i + 1], ch.rotations[:, i + 1]
         if robot.convention == "dh":
             z_prev, x_int, y_i = r_prev[:, :, 2], ch.aux_axis[:, i], r_i[:, :, 1]
-            lin[:, :, i, ith] = np.cross(z_prev, p_tcp - o_prev)
+            _cross_into(lin[:, :, i, ith], z_prev, p_tcp - o_prev)
             lin[:, :, i, id_] = z_prev
             lin[:, :, i, ia] = x_int
-            lin[:, :, i, ial] = np.cross(x_int, p_tcp - o_i)
-            lin[:, :, i, ibe] = np.cross(y_i, p_tcp - o_i)
+            _cross_into(lin[:, :, i, ial], x_int, p_tcp - o_i)
+            _cross_into(lin[:, :, i, ibe], y_i, p_tcp - o_i)
             ang[:, :, i, ith] = z_prev
             ang[:, :, i, ial] = x_int
             ang[:, :, i, ibe] = y_i
         else:
             x_prev, y_mid, z_i = r_prev[:, :, 0], ch.aux_axis[:, i], r_i[:, :, 2]
-            lin[:, :, i, ial] = np.cross(x_prev, p_tcp - o_prev)
+            _cross_into(lin[:, :, i, ial], x_prev, p_tcp - o_prev)
             lin[:, :, i, ia] = x_prev
-            lin[:, :, i, ibe] = np.cross(y_mid, p_tcp - ch.aux_origin[:, i])
-            lin[:, :, i, ith] = np.cross(z_i, p_tcp - o_i)
+            _cross_into(lin[:, :, i, ibe], y_mid, p_tcp - ch.aux_origin[:, i])
+            _cross_into(lin[:, :, i, ith], z_i, p_tcp - o_i)
             lin[:, :, i, id_] = z_i
             ang[:, :, i, ial] = x_prev
             ang[:, :, i, ibe] = y_mid
@@ -267,9 +278,9 @@ def parameter_jacobian(
     m = _NF * nj
     # pose-last like the chain, the joint columns written in place (views of jac_pl)
     jac_pl = np.zeros((rows, m + 9, n))
-    jac = np.moveaxis(jac_pl, -1, 0)
-    lin = np.moveaxis(jac_pl[:3, :m].reshape(3, nj, _NF, n), -1, 0)
-    ang = np.moveaxis(jac_pl[3:, :m].reshape(3, nj, _NF, n), -1, 0) if orientation else None
+    jac = jac_pl.transpose(2, 0, 1)
+    lin = jac_pl[:3, :m].reshape(3, nj, _NF, n).transpose(3, 0, 1, 2)
+    ang = jac_pl[3:, :m].reshape(3, nj, _NF, n).transpose(3, 0, 1, 2) if orientation else None
     _joint_columns(robot, ch, lin, ang)
     b = ch.params.base
     t = b[:3]

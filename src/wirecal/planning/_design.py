@@ -27,6 +27,7 @@ from wirecal.identification import (
     analyse_identifiability,
     build_model,
     free_mask,
+    parameter_covariance,
     parameter_units,
 )
 from wirecal.kinematics import RobotModel, parameter_jacobian, tcp_positions
@@ -188,10 +189,7 @@ def assess_design(
     units = parameter_units(model.layout)[cols]
     js = jac[:, cols] * units
     indices = observability_indices(js)
-    _, s, vt = np.linalg.svd(js, full_matrices=False)
-    with np.errstate(divide="ignore"):
-        inv_scaled = (vt.T / s**2) @ vt
-    cov = sigma**2 * inv_scaled * np.outer(units, units)
+    cov, _ = parameter_covariance(jac[:, cols], units, sigma**2)
     std = np.sqrt(np.maximum(np.diag(cov), 0.0))
     robot_sel = cols < model.n_robot
     jp = parameter_jacobian(robot, qv)[:, :, cols[robot_sel]]

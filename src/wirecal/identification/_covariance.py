@@ -1,0 +1,95 @@
+"""Parameter covariance from an identification Jacobian: one computation for the solve
+and for planning's predicted uncertainties.
+
+The Jacobian's columns are scaled by the parameters' units (1 m, 1 rad, 1) first, so that
+the singular value decomposition sees comparable columns; a tall Jacobian is replaced by
+its R factor (``JᵀJ = RᵀR``: the same singular values and right singular vectors, without
+the m × k left factor — 110 MB for a 200,000-pose position fit).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal.identification._models import ResidualModel
+
+Array = NDArray[np.float64]
+
+
+def scaled_svd(js: Array) -> tuple[Array, Array]:
+    """Singular values and right singular vectors (rows of Vᵀ) of ``js`` (m, k)."""
+    if js.shape[0] > 4 * js.shape[1]:
+        js = np.asarray(np.linalg.qr(js, mode="r"))  # an array for mode "r" (typed QRResult)
+    _, s, vt = np.linalg.svd(js, full_matrices=False)
+    return s, vt
+
+
+def parameter_covariance(jac: Array, units: Array, variance: float) -> tuple[Array, Array]:
+    """``variance · (JᵀJ)⁻¹`` of the columns of ``jac`` (m, k) [physical units], computed on
+    the unit-scaled Jacobian, and that Jacobian's singular values.
+
+    A column combination the data do not determine (a zero singular value) shows as inf/NaN
+    entries, not as an error: the caller decides what to report.
+    """
+    s, vt = scaled_svd(jac * units)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv_scaled = (vt.T / s**2) @ vt
+    return variance * inv_scaled * np.outer(units, units), s
+
+
+@dataclass(frozen=True)
+class FitCovariance:
+    """Covariance of the base set, its stds, the scaled singular values, the residuals'
+    dof and SSR, and the noise dof (the expected SSR/σ² of the measurement errors)."""
+
+    covariance: Array
+    std: Array
+    singular_values: Array
+    dof: int
+    ssr: float
+    noise_dof: float
+
+
+def fit_covariance(
+    fit_model: ResidualModel, x: Array, jb: Array, r: Array, units: Array
+) -> FitCovariance:
+    """Covariance of the fitted columns ``jb`` (m, k) at ``x`` with residuals ``r``.
+
+    Independent residuals: ``σ̂² (JᵀJ)⁻¹``, σ̂² = SSR/dof. Residuals that share measurement
+    errors (the model's ``noise_map`` D, r ≈ D ε with ε iid of variance σ_ε²): the sandwich
+    ``(JᵀJ)⁻¹ Jᵀ D Dᵀ J (JᵀJ)⁻¹ σ_ε²``, σ_ε² from ``E[SSR] = σ_ε² tr(P D Dᵀ)``, P the
+    projector off the columns of J.
+    """
+    dof = r.size - jb.shape[1]
+    ssr = float(r @ r)
+    sigma_hat2 = ssr / dof if dof > 0 else np.nan
+    cov, s = parameter_covariance(jb, units, sigma_hat2)
+    noise_dof = float(dof)
+    noise = fit_model.noise_map(x)
+    if noise is not None and dof > 0:
+        js = jb * units
+        _, vt = scaled_svd(js)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dt_u = (vt @ (noise.T @ js).T) / s[:, None]  # Uᵀ D with U = J V S⁻¹, (k, q)
+            a_scaled = (vt.T / s) @ dt_u  # (JᵀJ)⁻¹ Jᵀ D in scaled parameters
+        noise_dof = float(noise.multiply(noise).sum() - np.sum(dt_u**2))
+        cov = (ssr / noise_dof) * (a_scaled @ a_scaled.T) * np.outer(units, units)
+    std = np.sqrt(np.clip(np.diag(cov), 0, None)) if cov.size else np.zeros(0)
+    return FitCovariance(cov, std, s, dof, ssr, noise_dof)
+
+
+def strong_correlations(
+    names: tuple[str, ...] | list[str], cov: Array, std: Array, cols: NDArray[np.intp]
+) -> tuple[tuple[str, str, float], ...]:
+    """Pairs of fitted parameters whose correlation exceeds 0.9 in magnitude."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(std, std)
+    return tuple(
+        (names[cols[i]], names[cols[j]], float(corr[i, j]))
+        for i in range(cols.size)
+        for j in range(i + 1, cols.size)
+        if abs(corr[i, j]) > 0.9
+    )

@@ -1,0 +1,57 @@
+"""Outlier poses of a robust fit, and the identifiability of what remains without them."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from wirecal.identification._blocks import gram_equivalent
+from wirecal.identification._identifiability import Identifiability, analyse_identifiability
+from wirecal.identification._models import ResidualModel
+
+Array = NDArray[np.float64]
+
+
+def flag_outlier_poses(model: ResidualModel, x: ArrayLike, k: float) -> NDArray[np.intp]:
+    """Poses whose residuals exceed ``k`` robust σ, found one at a time (0-based, sorted).
+
+    σ is 1.4826 × the median absolute deviation of the model's raw (unwhitened) residuals.
+    The worst pose — by the RMS of every residual row that involves it (a distance involves
+    two poses) — is flagged and its rows set aside, then the next, until none exceeds k σ:
+    a bad point raises the pairs of its partners too, and must not take them along.
+    """
+    r = np.asarray(model.raw_residuals(x), dtype=float)
+    involved = model.row_poses()
+    sig = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-15)
+    alive = np.ones(r.size, dtype=bool)
+    flagged: list[int] = []
+    while alive.any() and len(flagged) < model.n_poses:
+        sq = np.zeros(model.n_poses)
+        cnt = np.zeros(model.n_poses)
+        for col in involved.T:
+            sq += np.bincount(col[alive], weights=r[alive] ** 2, minlength=model.n_poses)
+            cnt += np.bincount(col[alive], minlength=model.n_poses)
+        stat = np.sqrt(np.divide(sq, cnt, out=np.zeros_like(sq), where=cnt > 0))
+        worst = int(np.argmax(stat))
+        if stat[worst] <= k * sig:
+            break
+        flagged.append(worst)
+        alive &= ~np.any(involved == worst, axis=1)
+    return np.array(sorted(flagged), dtype=np.intp)
+
+
+def reanalysed(
+    fit_model: ResidualModel, x0: Array, mask: NDArray[np.bool_], rtol: float, old: Identifiability
+) -> Identifiability:
+    """The identifiability of what remains after the outlier poses were removed; what only
+    the flagged poses excited is now fixed, with that reason."""
+    jac = gram_equivalent(fit_model.structural_jacobian(x0), mask)
+    new = analyse_identifiability(jac, fit_model.layout, mask, rtol=rtol)
+    lost = set(fit_model.layout.names_where(old.identifiable & ~new.identifiable))
+    if not lost:
+        return new
+    why = "only the poses flagged as outliers determined it"
+    fixed = tuple(replace(f, reason=why) if f.name in lost else f for f in new.fixed)
+    return replace(new, fixed=fixed)
