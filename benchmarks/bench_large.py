@@ -32,10 +32,10 @@ from _common import Section, machine_facts
 
 TITLE = "6. Large inputs: `wirecal calibrate` on 200,000 tracker rows (issue 13.9)"
 GOAL_WALL_S = 20.0
-GOAL_PEAK_MB = 1024.0
+GOAL_PEAK_MIB = 1024.0
 #: The same command before the 13.9 work (main at bafd831, 2026-12-16 19:19 UTC, load
 #: average 1.2, /usr/bin/time -v), kept in the section for comparison.
-BASELINE = "before the 13.9 work (bafd831): 44.5 s wall, 43.2 s CPU, 1544 MB peak RSS"
+BASELINE = "before the 13.9 work (bafd831): 44.5 s wall, 43.2 s CPU, 1508 MiB peak RSS"
 
 
 def _wirecal() -> list[str]:
@@ -46,7 +46,7 @@ def _wirecal() -> list[str]:
 
 
 def _child(cmd: list[str], cwd: Path, env: dict[str, str]) -> tuple[float, float, float]:
-    """Wall time [s], CPU time [s] and peak RSS [MB] of one run of ``cmd``."""
+    """Wall time [s], CPU time [s] and peak RSS [MiB] of one run of ``cmd``."""
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL)
     _, status, usage = os.wait4(proc.pid, 0)
@@ -54,7 +54,7 @@ def _child(cmd: list[str], cwd: Path, env: dict[str, str]) -> tuple[float, float
     proc.returncode = os.waitstatus_to_exitcode(status)
     if proc.returncode != 0:
         raise SystemExit(f"error: {' '.join(cmd)} exited with {proc.returncode}")
-    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0  # kB on Linux
+    return wall, usage.ru_utime + usage.ru_stime, usage.ru_maxrss / 1024.0  # kB on Linux -> MiB
 
 
 def run(rows: int, repeats: int, env: dict[str, str], workdir: Path) -> Section:
@@ -73,20 +73,21 @@ def run(rows: int, repeats: int, env: dict[str, str], workdir: Path) -> Section:
     sec = Section(
         "large",
         TITLE.replace("200,000", f"{rows:,}"),
-        ["run", "wall [s]", "CPU user+sys [s]", "peak RSS [MB]", "result JSON [kB]"],
+        ["run", "wall [s]", "CPU user+sys [s]", "peak RSS [MiB]", "result JSON [kB]"],
     )
-    walls, peaks = [], []
+    walls, peaks, cpus = [], [], []
     for k in range(repeats):
         wall, cpu, peak = _child(cmd, workdir, env)
         size = (workdir / "r.json").stat().st_size / 1024.0
         sec.add(k + 1, f"{wall:.1f}", f"{cpu:.1f}", f"{peak:.0f}", f"{size:.0f}")
         walls.append(wall)
         peaks.append(peak)
+        cpus.append(cpu)
     best_wall, worst_peak = min(walls), max(peaks)
     sec.goals.append(
         (f"wall time ≤ {GOAL_WALL_S:.0f} s: best of {repeats} {best_wall:.1f} s", best_wall <= 20)
     )
-    sec.goals.append((f"peak memory ≤ 1 GB: {worst_peak:.0f} MB", worst_peak <= GOAL_PEAK_MB))
+    sec.goals.append((f"peak memory ≤ 1 GiB: {worst_peak:.0f} MiB", worst_peak <= GOAL_PEAK_MIB))
     facts = dict(machine_facts(env.get("OPENBLAS_NUM_THREADS", "unset (library default)")))
     sec.notes.append(
         f"command: `{' '.join(['wirecal', *cmd[1:]])}` on `wirecal simulate --robot ur5 "
@@ -98,6 +99,13 @@ def run(rows: int, repeats: int, env: dict[str, str], workdir: Path) -> Section:
         f"{facts['BLAS threads (OPENBLAS/OMP/MKL_NUM_THREADS)']}: the machine is shared, so "
         "wall time depends on the load; CPU time is the steadier number"
     )
+    k_best = walls.index(best_wall)
+    if best_wall > 1.5 * cpus[k_best]:
+        sec.notes.append(
+            f"the best run's wall time is {best_wall / cpus[k_best]:.1f}× its CPU time: the "
+            "child waited for a core; with a core to itself (one BLAS thread) the wall time "
+            "is about the CPU time"
+        )
     if rows == 200_000:
         sec.notes.append(BASELINE)
     sec.notes.append(
