@@ -14,6 +14,8 @@ from wirecal.identification._build import (
     build_model,
     model_kind,
 )
+from wirecal.identification._chi2 import chi2_test
+from wirecal.identification._covariance import parameter_covariance
 from wirecal.identification._identifiability import (
     FixedParameter,
     Identifiability,
@@ -43,7 +45,7 @@ from wirecal.identification._plausibility import (
     expand_tolerances,
     plausibility,
 )
-from wirecal.identification._result import CalibrationResult, ResidualStats, chi2_test
+from wirecal.identification._result import CalibrationResult, ResidualStats
 from wirecal.identification._solve import LOSSES, METHODS, calibrate, free_mask
 from wirecal.identification._wire_models import WireModel, point_distance_model
 
@@ -81,6 +83,7 @@ __all__ = [
     "free_mask",
     "model_kind",
     "parameter_class",
+    "parameter_covariance",
     "parameter_priority",
     "parameter_units",
     "plausibility",

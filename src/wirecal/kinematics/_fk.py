@@ -92,47 +92,54 @@ def _chain(
     theta = p.theta[None, :] + np.where(prismatic, 0.0, joint_var)
     dist = p.d[None, :] + np.where(prismatic, joint_var, 0.0)
 
-    rots = np.empty((n_poses, nj + 1, 3, 3))
-    origins = np.empty((n_poses, nj + 1, 3))
-    aux_axis = np.empty((n_poses, nj, 3))
-    aux_origin = np.empty((n_poses, nj, 3))
-    rots[:, 0] = _axis_rotation(p.base[5], 2) @ _axis_rotation(p.base[4], 1)
-    rots[:, 0] = rots[:, 0] @ _axis_rotation(p.base[3], 0)
-    origins[:, 0] = p.base[:3]
+    # The recursion runs on pose-last arrays (rc[i, row, col, pose]): every operation is
+    # then on contiguous runs of n poses and each rotation product is one small BLAS call.
+    # A pose-first layout runs numpy's inner loops along the 3 components and a stacked
+    # (n, 3, 3) matmul costs ~0.3 µs per pose and joint: FK was several times slower.
+    # The chain hands out pose-first views of the same memory.
+    rc = np.empty((nj + 1, 3, 3, n_poses))
+    oc = np.empty((nj + 1, 3, n_poses))
+    axc = np.empty((nj, 3, n_poses))
+    aoc = np.empty((nj, 3, n_poses))
+    base_rot = _axis_rotation(p.base[5], 2) @ _axis_rotation(p.base[4], 1)
+    rc[0] = (base_rot @ _axis_rotation(p.base[3], 0))[:, :, None]
+    oc[0] = p.base[:3, None]
     mdh = robot.convention == "mdh"
     consts = _axis_rotation(p.alpha, 0) @ _axis_rotation(p.beta, 1)  # K_i = Rx(α_i) Ry(β_i)
-    cos_t, sin_t = np.cos(theta), np.sin(theta)
+    cos_t, sin_t, dist_t = np.cos(theta.T), np.sin(theta.T), dist.T  # (nj, n)
+    cols = np.empty((3, 3, n_poses))  # three column vectors [which, row, pose]
     for i in range(nj):
-        r_prev, o_prev = rots[:, i], origins[:, i]
-        c, s = cos_t[:, i], sin_t[:, i]
+        r_prev, o_prev = rc[i], oc[i]
+        c, s = cos_t[i], sin_t[i]
         k = consts[i]
         if not mdh:
-            # Rz(θ) Rx(α) Ry(β): constant K = Rx(α) Ry(β) rotated by Rz(θ) row-wise.
-            local = np.empty((n_poses, 3, 3))
-            local[:, 0] = c[:, None] * k[0] - s[:, None] * k[1]
-            local[:, 1] = s[:, None] * k[0] + c[:, None] * k[1]
-            local[:, 2] = k[2]
-            x_int = c[:, None] * r_prev[:, :, 0] + s[:, None] * r_prev[:, :, 1]
-            o_new = o_prev + p.a[i] * x_int + dist[:, i, None] * r_prev[:, :, 2]
-            rots[:, i + 1] = r_prev @ local
-            origins[:, i + 1] = o_new
-            aux_axis[:, i] = x_int
-            aux_origin[:, i] = o_new
+            # R_prev Rz(θ) K: the columns x', y', z_{i-1} of R_prev Rz(θ) combined by K's rows
+            np.multiply(c, r_prev[:, 0], out=cols[0])
+            cols[0] += s * r_prev[:, 1]
+            np.multiply(c, r_prev[:, 1], out=cols[1])
+            cols[1] -= s * r_prev[:, 0]
+            cols[2] = r_prev[:, 2]
+            rc[i + 1] = (k.T @ cols.reshape(3, -1)).reshape(3, 3, n_poses).transpose(1, 0, 2)
+            oc[i + 1] = o_prev + p.a[i] * cols[0] + dist_t[i] * cols[2]
+            axc[i] = cols[0]
+            aoc[i] = oc[i + 1]
         else:
-            # Rx(α) Ry(β) Rz(θ): constant K = Rx(α) Ry(β) times Rz(θ) column-wise.
-            local = np.empty((n_poses, 3, 3))
-            local[:, :, 0] = c[:, None] * k[:, 0] + s[:, None] * k[:, 1]
-            local[:, :, 1] = -s[:, None] * k[:, 0] + c[:, None] * k[:, 1]
-            local[:, :, 2] = k[:, 2]
-            r_new = r_prev @ local
-            x_prev = r_prev[:, :, 0]
-            o_mid = o_prev + p.a[i] * x_prev
-            rots[:, i + 1] = r_new
-            origins[:, i + 1] = o_mid + dist[:, i, None] * r_new[:, :, 2]
+            # R_prev K Rz(θ): the columns of R_prev K, the first two turned by θ
+            rk = (k.T @ r_prev.transpose(1, 0, 2).reshape(3, -1)).reshape(3, 3, n_poses)
+            r_new = rc[i + 1]
+            np.multiply(c, rk[0], out=r_new[:, 0])
+            r_new[:, 0] += s * rk[1]
+            np.multiply(c, rk[1], out=r_new[:, 1])
+            r_new[:, 1] -= s * rk[0]
+            r_new[:, 2] = rk[2]
+            o_mid = o_prev + p.a[i] * r_prev[:, 0]
+            oc[i + 1] = o_mid + dist_t[i] * r_new[:, 2]
             ca, sa = np.cos(p.alpha[i]), np.sin(p.alpha[i])
-            aux_axis[:, i] = ca * r_prev[:, :, 1] + sa * r_prev[:, :, 2]
-            aux_origin[:, i] = o_mid
-    tcp = origins[:, -1] + rots[:, -1] @ p.tool
+            axc[i] = ca * r_prev[:, 1] + sa * r_prev[:, 2]
+            aoc[i] = o_mid
+    tcp = (oc[-1] + p.tool @ rc[-1]).T  # rc[-1][row] is (col, pose): Σ_col tool·R
+    rots, origins = rc.transpose(3, 0, 1, 2), oc.transpose(2, 0, 1)
+    aux_axis, aux_origin = axc.transpose(2, 0, 1), aoc.transpose(2, 0, 1)
     return _Chain(rots, origins, aux_axis, aux_origin, tcp, p)
 
 
@@ -195,35 +202,56 @@ def _tcp_poses(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
 
 def tcp_positions(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
     """TCP positions in the world frame, shape (n_poses, 3) [m]."""
-    return _blocked(lambda r, qq, pp: _chain(r, qq, pp, checked=True).tcp, robot, q, params)
+    return _blocked(_tcp_positions, robot, q, params)
 
 
-def _joint_columns(robot: RobotModel, ch: _Chain) -> tuple[Array, Array]:
-    """Linear and angular columns per joint field, each (n, 3, n_joints, 5)."""
+def _tcp_positions(robot: RobotModel, q: Array, params: ArrayLike | None) -> Array:
+    return np.ascontiguousarray(_chain(robot, q, params, checked=True).tcp)
+
+
+def _cross_into(out: Array, a: Array, b: Array) -> None:
+    """``out[:] = a × b`` for (n, 3) arrays; np.cross's general machinery (axis moves,
+    broadcasting, a new array) costs more than the arithmetic on a block of poses."""
+    np.multiply(a[:, 1], b[:, 2], out=out[:, 0])
+    out[:, 0] -= a[:, 2] * b[:, 1]
+    np.multiply(a[:, 2], b[:, 0], out=out[:, 1])
+    out[:, 1] -= a[:, 0] * b[:, 2]
+    np.multiply(a[:, 0], b[:, 1], out=out[:, 2])
+    out[:, 2] -= a[:, 1] * b[:, 0]
+
+
+def _joint_columns(
+    robot: RobotModel, ch: _Chain, lin: Array | None = None, ang: Array | None = None
+) -> tuple[Array, Array]:
+    """Linear and angular columns per joint field, each (n, 3, n_joints, 5), written into
+    ``lin`` / ``ang`` when given (zero-filled, ideally pose-last views as in _chain)."""
     p_tcp = ch.tcp
     n, nj = p_tcp.shape[0], robot.n_joints
-    lin = np.zeros((n, 3, nj, _NF))
-    ang = np.zeros((n, 3, nj, _NF))
+    # pose-last storage behind pose-first views, as in _chain (contiguous runs of poses)
+    if lin is None:
+        lin = np.zeros((3, nj, _NF, n)).transpose(3, 0, 1, 2)
+    if ang is None:
+        ang = np.zeros((3, nj, _NF, n)).transpose(3, 0, 1, 2)
     ia, id_, ial, ith, ibe = range(_NF)
     for i in range(nj):
         r_prev, o_prev = ch.rotations[:, i], ch.origins[:, i]
         o_i, r_i = ch.origins[:, i + 1], ch.rotations[:, i + 1]
         if robot.convention == "dh":
             z_prev, x_int, y_i = r_prev[:, :, 2], ch.aux_axis[:, i], r_i[:, :, 1]
-            lin[:, :, i, ith] = np.cross(z_prev, p_tcp - o_prev)
+            _cross_into(lin[:, :, i, ith], z_prev, p_tcp - o_prev)
             lin[:, :, i, id_] = z_prev
             lin[:, :, i, ia] = x_int
-            lin[:, :, i, ial] = np.cross(x_int, p_tcp - o_i)
-            lin[:, :, i, ibe] = np.cross(y_i, p_tcp - o_i)
+            _cross_into(lin[:, :, i, ial], x_int, p_tcp - o_i)
+            _cross_into(lin[:, :, i, ibe], y_i, p_tcp - o_i)
             ang[:, :, i, ith] = z_prev
             ang[:, :, i, ial] = x_int
             ang[:, :, i, ibe] = y_i
         else:
             x_prev, y_mid, z_i = r_prev[:, :, 0], ch.aux_axis[:, i], r_i[:, :, 2]
-            lin[:, :, i, ial] = np.cross(x_prev, p_tcp - o_prev)
+            _cross_into(lin[:, :, i, ial], x_prev, p_tcp - o_prev)
             lin[:, :, i, ia] = x_prev
-            lin[:, :, i, ibe] = np.cross(y_mid, p_tcp - ch.aux_origin[:, i])
-            lin[:, :, i, ith] = np.cross(z_i, p_tcp - o_i)
+            _cross_into(lin[:, :, i, ibe], y_mid, p_tcp - ch.aux_origin[:, i])
+            _cross_into(lin[:, :, i, ith], z_i, p_tcp - o_i)
             lin[:, :, i, id_] = z_i
             ang[:, :, i, ial] = x_prev
             ang[:, :, i, ibe] = y_mid
@@ -246,15 +274,16 @@ def parameter_jacobian(
     """
     ch = _chain(robot, q, params)
     n, nj = ch.tcp.shape[0], robot.n_joints
-    lin, ang = _joint_columns(robot, ch)
     rows = 6 if orientation else 3
-    jac = np.zeros((n, rows, _NF * nj + 9))
-    jac[:, :3, : _NF * nj] = lin.reshape(n, 3, _NF * nj)
-    if orientation:
-        jac[:, 3:, : _NF * nj] = ang.reshape(n, 3, _NF * nj)
+    m = _NF * nj
+    # pose-last like the chain, the joint columns written in place (views of jac_pl)
+    jac_pl = np.zeros((rows, m + 9, n))
+    jac = jac_pl.transpose(2, 0, 1)
+    lin = jac_pl[:3, :m].reshape(3, nj, _NF, n).transpose(3, 0, 1, 2)
+    ang = jac_pl[3:, :m].reshape(3, nj, _NF, n).transpose(3, 0, 1, 2) if orientation else None
+    _joint_columns(robot, ch, lin, ang)
     b = ch.params.base
     t = b[:3]
-    m = _NF * nj
     jac[:, :3, m : m + 3] = np.eye(3)
     ez = np.array([0.0, 0.0, 1.0])
     rz = rot_z(b[5])
