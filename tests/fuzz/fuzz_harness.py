@@ -10,8 +10,17 @@ The contract, for every command that reads a file:
 * never an exception escaping ``wirecal.cli.main`` (the user would see a traceback), never
   another exit code, never a changed input file.
 
-Commands run in-process through :func:`wirecal.cli.main` (fast); ``run_subprocess`` runs the
-real console script for the few cases that must also catch interpreter-level crashes.
+Three runners, from cheapest to most real:
+
+* :func:`run_inprocess`: :func:`wirecal.cli.main` in the test process (milliseconds of
+  overhead; most cases);
+* :func:`run_forked`: the same call in a forked copy of the test process, bounded in memory
+  and time, so that an input that exhausts memory or overflows the C stack kills the copy,
+  not the test run (about 10 ms of overhead instead of the ~2 s CPU a fresh interpreter
+  spends importing numpy/scipy);
+* :func:`run_subprocess`: the real console script (``python -m wirecal.cli``) in a fresh
+  interpreter, for the few cases that prove what only the real entry point does (the exit
+  code the shell sees, a fresh interpreter's warning filters and streams).
 """
 
 from __future__ import annotations
@@ -22,12 +31,14 @@ import io
 import json
 import math
 import os
+import pickle
 import re
 import resource
 import shutil
 import signal
 import subprocess
 import sys
+import time
 import traceback
 import warnings
 from collections.abc import Sequence
@@ -41,6 +52,9 @@ from wirecal.cli import main
 #: CPU seconds one in-process command may take before it counts as a hang (CPU time, not
 #: wall time, so that a loaded machine does not make a slow run look hung).
 TIME_LIMIT_S = float(os.environ.get("WIRECAL_FUZZ_TIME_LIMIT", "60"))
+#: Wall-clock backstop for a child process (forked or console script), whose own limit is
+#: CPU time too: on a machine shared by many jobs a healthy run can take 5x its CPU time.
+WALL_FACTOR = 10
 #: Largest change of an identified parameter that passes without a plausibility flag.
 MAX_CHANGE = {"mm": 50.0, "deg": 5.0, "1": 0.05}
 
@@ -79,6 +93,10 @@ class _Timeout(BaseException):
     pass
 
 
+class _Crash(BaseException):
+    """The forked copy died without answering (a signal, or a hard exit)."""
+
+
 @dataclass
 class Outcome:
     argv: list[str]
@@ -103,15 +121,18 @@ def _alarm(signum, frame):  # pragma: no cover - only on a hang
     raise _Timeout()
 
 
-def run_inprocess(argv: Sequence[str]) -> Outcome:
+def run_inprocess(
+    argv: Sequence[str], *, count: bool = True, cpu_s: float = TIME_LIMIT_S
+) -> Outcome:
     """``wirecal.cli.main(argv)`` with stdout/stderr captured; exceptions are caught and kept."""
-    _RUNS["n"] += 1
+    if count:
+        _RUNS["n"] += 1
     out, err = io.StringIO(), io.StringIO()
     code: int | None = None
     exc: BaseException | None = None
     trace = ""
     old = signal.signal(signal.SIGVTALRM, _alarm)
-    signal.setitimer(signal.ITIMER_VIRTUAL, TIME_LIMIT_S)
+    signal.setitimer(signal.ITIMER_VIRTUAL, cpu_s)
     try:
         with (
             warnings.catch_warnings(record=True) as caught,
@@ -124,7 +145,7 @@ def run_inprocess(argv: Sequence[str]) -> Outcome:
             except SystemExit as e:  # typer/click may still exit on their own
                 code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
             except _Timeout as e:
-                exc, trace = e, f"no answer within {TIME_LIMIT_S:g} s of CPU time"
+                exc, trace = e, f"no answer within {cpu_s:g} s of CPU time"
             except Exception as e:  # the user would see a traceback
                 exc, trace = e, traceback.format_exc()
             except RecursionError as e:  # pragma: no cover - subclass of Exception anyway
@@ -136,16 +157,122 @@ def run_inprocess(argv: Sequence[str]) -> Outcome:
     err_text = err.getvalue() + "".join(
         warnings.formatwarning(w.message, w.category, w.filename, w.lineno) for w in caught
     )
-    return _count(Outcome(list(argv), code, out.getvalue(), err_text, exc, trace))
+    outcome = Outcome(list(argv), code, out.getvalue(), err_text, exc, trace)
+    return _count(outcome) if count else outcome
+
+
+def _vm_size_bytes() -> int:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmSize:"):
+            return int(line.split()[1]) * 1024
+    return 0  # pragma: no cover - not Linux
+
+
+def _child(
+    argv: list[str], memory_mb: int, cpu_s: float, write_fd: int
+) -> None:  # pragma: no cover
+    """In the forked copy: bound memory, run the command in-process, send the outcome back."""
+    try:
+        # the copy already maps what the test process mapped: the limit is on top of that
+        lim = _vm_size_bytes() + memory_mb * 1024 * 1024
+        resource.setrlimit(resource.RLIMIT_AS, (lim, lim))
+        outcome = run_inprocess(argv, count=False, cpu_s=cpu_s)
+        try:
+            exc = pickle.dumps(outcome.exception)
+        except Exception:
+            exc = pickle.dumps(RuntimeError(repr(outcome.exception)))
+        payload = pickle.dumps((outcome.code, outcome.out, outcome.err, exc, outcome.trace))
+        with os.fdopen(write_fd, "wb") as fh:
+            fh.write(payload)
+    finally:
+        os._exit(0)
+
+
+def run_forked(argv: Sequence[str], *, memory_mb: int = 1000, timeout_s: float = 30) -> Outcome:
+    """:func:`run_inprocess` in a forked copy of this process, bounded in memory and time.
+
+    ``timeout_s`` is CPU time (as in :func:`run_inprocess`), with a wall-clock backstop of
+    ``WALL_FACTOR`` times that. A copy killed by a signal (stack overflow, the memory limit
+    hit inside C code) or silent is reported as a crash (``code`` None, the reason in
+    ``trace``), as a user would see it.
+    """
+    _RUNS["n"] += 1
+    argv = list(argv)
+    read_fd, write_fd = os.pipe()
+    with warnings.catch_warnings():
+        # numpy's BLAS threads make the process multi-threaded; the child only runs the
+        # command and leaves with os._exit, and OpenBLAS quiesces its pool at fork
+        warnings.simplefilter("ignore", DeprecationWarning)
+        pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        os.close(read_fd)
+        _child(argv, memory_mb, timeout_s, write_fd)
+    os.close(write_fd)
+    chunks: list[bytes] = []
+    deadline = time.monotonic() + WALL_FACTOR * timeout_s
+    os.set_blocking(read_fd, False)
+    status = None
+    try:
+        while True:
+            try:
+                chunk = os.read(read_fd, 1 << 16)
+                if chunk:
+                    chunks.append(chunk)
+                    continue
+                if chunk == b"":
+                    break  # the child closed its end
+            except BlockingIOError:
+                pass
+            done, st = os.waitpid(pid, os.WNOHANG)
+            if done:
+                status = st
+                # drain whatever it wrote before exiting
+                with contextlib.suppress(BlockingIOError):
+                    while chunk := os.read(read_fd, 1 << 16):
+                        chunks.append(chunk)
+                break
+            if time.monotonic() > deadline:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                return _count(
+                    Outcome(
+                        argv,
+                        None,
+                        "",
+                        "",
+                        _Timeout(),
+                        f"no answer within {WALL_FACTOR * timeout_s:g} s",
+                    )
+                )
+            time.sleep(0.005)
+    finally:
+        os.close(read_fd)
+    if status is None:
+        _, status = os.waitpid(pid, 0)
+    if not chunks:
+        why = (
+            f"killed by signal {os.WTERMSIG(status)}"
+            if os.WIFSIGNALED(status)
+            else f"exited {os.waitstatus_to_exitcode(status)} without an answer"
+        )
+        return _count(Outcome(argv, None, "", "", _Crash(why), f"the process died: {why}"))
+    code, out, err, exc, trace = pickle.loads(b"".join(chunks))
+    return _count(Outcome(argv, code, out, err, pickle.loads(exc), trace))
 
 
 def run_subprocess(argv: Sequence[str], *, memory_mb: int = 1000, timeout_s: float = 30) -> Outcome:
-    """The console script in a child process, bounded in memory and time."""
+    """The console script in a child process, bounded in memory and time.
+
+    ``timeout_s`` is CPU time (the child's RLIMIT_CPU), with a wall-clock backstop of
+    ``WALL_FACTOR`` times that, so that a loaded machine does not make a slow run look hung.
+    """
     _RUNS["n"] += 1
 
     def limits() -> None:  # pragma: no cover - runs in the child
         lim = memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (lim, lim))
+        cpu = math.ceil(timeout_s)
+        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
         os.nice(5)
 
     env = dict(os.environ, PYTHONFAULTHANDLER="1", COLUMNS="100", OPENBLAS_NUM_THREADS="1")
@@ -155,12 +282,15 @@ def run_subprocess(argv: Sequence[str], *, memory_mb: int = 1000, timeout_s: flo
             capture_output=True,
             text=True,
             errors="replace",
-            timeout=timeout_s,
+            timeout=WALL_FACTOR * timeout_s,
             preexec_fn=limits,
             env=env,
         )
     except subprocess.TimeoutExpired as e:
         return Outcome(list(argv), None, "", "", _Timeout(), f"no answer within {e.timeout} s")
+    if proc.returncode == -signal.SIGXCPU:
+        why = f"no answer within {timeout_s:g} s of CPU time"
+        return _count(Outcome(list(argv), None, proc.stdout, proc.stderr, _Timeout(), why))
     return _count(Outcome(list(argv), proc.returncode, proc.stdout, proc.stderr))
 
 
@@ -284,6 +414,8 @@ def check(
     if outcome.exception is not None:
         if isinstance(outcome.exception, _Timeout):
             raise Violation("hang", outcome.trace)
+        if isinstance(outcome.exception, _Crash):
+            raise Violation("crash", outcome.trace)
         last = outcome.trace.strip().splitlines()[-1] if outcome.trace else ""
         raise Violation(f"traceback {type(outcome.exception).__name__}", f"{last}\n{outcome.trace}")
     if outcome.code is None:

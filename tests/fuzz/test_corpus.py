@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 from fuzz_cases import CASES, PROFILE
-from fuzz_harness import check, digest, run_inprocess, run_subprocess
+from fuzz_harness import check, digest, run_forked, run_inprocess, run_subprocess
 
 BAD = Path(__file__).resolve().parent.parent / "data" / "bad"
 BY_NAME = {c.name: c for c in CASES}
@@ -71,7 +71,10 @@ def run_corpus_file(path: Path, case, seeds, tmp_path: Path, *, subprocess: bool
     shutil.copyfile(path, bad)
     argv, outputs = case.argv(bad, out_dir, seeds)
     before = digest(in_dir)
-    outcome = run_subprocess(argv) if subprocess else run_inprocess(argv)
+    # a file that attacks memory or the stack runs in a child: a forked copy of this process
+    # in the short budget (milliseconds), the real console script in the long one (~2 s each)
+    isolated = run_subprocess if PROFILE == "long" else run_forked
+    outcome = isolated(argv) if subprocess else run_inprocess(argv)
     check(outcome, out_dir=out_dir, outputs=outputs, in_dir=in_dir, before=before)
     assert outcome.code in codes, (
         f"{path.name} through {case.name}: exit {outcome.code}, the right outcome is "

@@ -1,8 +1,13 @@
-"""A few runs of the real console script (``python -m wirecal.cli``) in a child process.
+"""Runs in a child process: what kills an interpreter, and the real console script.
 
 In-process runs catch Python exceptions; a child process also catches what kills the
-interpreter (stack overflow in a recursive parser, memory exhaustion, a fatal error) and what
-only the real entry point does (the exit code it hands to the shell).
+interpreter (stack overflow in a recursive parser, memory exhaustion, a fatal error). A
+forked copy of the test process (``run_forked``) catches those at ~10 ms a run; the real
+console script (``python -m wirecal.cli``, ``run_subprocess``, ~2 s CPU a run for the imports)
+also shows what only the real entry point does (the exit code it hands to the shell, a fresh
+interpreter's streams and warning filters). The short budget runs the cases marked ``REAL``
+through the console script and the others forked; the long budget runs every case through the
+console script.
 """
 
 from __future__ import annotations
@@ -13,32 +18,37 @@ from pathlib import Path
 
 import pytest
 from fuzz_cases import CASES, PROFILE, seed_path
-from fuzz_harness import check, digest, run_subprocess
+from fuzz_harness import check, digest, run_forked, run_subprocess
 from fuzz_mutate import mutated_csv, mutated_yaml
 from hypothesis import given, settings
 
 BY_NAME = {c.name: c for c in CASES}
 
 
-def _run(case, seeds, data: bytes, name: str | None = None) -> None:
+def _run(case, seeds, data: bytes, *, real: bool):
     work = Path(tempfile.mkdtemp(prefix=f"fuzz-sub-{case.name}-"))
     try:
         in_dir, out_dir = work / "in", work / "out"
         in_dir.mkdir()
         out_dir.mkdir()
-        bad = in_dir / (name or seed_path(seeds, case.role).name)
+        bad = in_dir / seed_path(seeds, case.role).name
         bad.write_bytes(data)
         argv, outputs = case.argv(bad, out_dir, seeds)
         before = digest(in_dir)
-        outcome = run_subprocess(argv)
+        runner = run_subprocess if real or PROFILE == "long" else run_forked
+        outcome = runner(argv)
         check(outcome, out_dir=out_dir, outputs=outputs, in_dir=in_dir, before=before)
+        return outcome
     finally:
         shutil.rmtree(work, ignore_errors=True)
 
 
 def test_console_script_on_a_valid_file(seeds):
     """The entry point itself: exit 0 and a calibrated robot on the seed file."""
-    _run(BY_NAME["calibrate-position-tracker"], seeds, seeds.tracker.read_bytes())
+    outcome = _run(
+        BY_NAME["calibrate-position-tracker"], seeds, seeds.tracker.read_bytes(), real=True
+    )
+    assert outcome.code == 0, outcome.err
 
 
 @pytest.mark.parametrize(
@@ -50,10 +60,10 @@ def test_console_script_on_a_valid_file(seeds):
     ],
     ids=["flow-lists-100k", "flow-maps-30k", "block-list-20k"],
 )
-def test_deep_nesting_does_not_kill_the_interpreter(case, payload, seeds):
+def test_deep_nesting_does_not_kill_the_interpreter(case, payload, seeds, request):
     c = BY_NAME[case]
     text = seed_path(seeds, c.role).read_text() + payload
-    _run(c, seeds, text.encode())
+    _run(c, seeds, text.encode(), real=request.node.callspec.id in REAL)
 
 
 @pytest.mark.parametrize(
@@ -65,11 +75,14 @@ def test_deep_nesting_does_not_kill_the_interpreter(case, payload, seeds):
     ],
     ids=["nul-only", "200k-columns", "utf16-le-bom"],
 )
-def test_hostile_csv(case, data, seeds):
-    _run(BY_NAME[case], seeds, data)
+def test_hostile_csv(case, data, seeds, request):
+    _run(BY_NAME[case], seeds, data, real=request.node.callspec.id in REAL)
 
 
 SUB_CASES = ["calibrate-wire-3wire", "show-robot", "locate-rig", "evaluate-tracker"]
+#: through the real console script in the short budget too (the others run forked there):
+#: the deepest nesting (the C stack of a fresh interpreter) and an exit-2 file
+REAL = {"flow-lists-100k", "nul-only"}
 
 
 @pytest.mark.parametrize("name", SUB_CASES)
@@ -81,6 +94,6 @@ def test_mutated_input_in_a_subprocess(name, seeds):
     @settings(max_examples=1 if PROFILE == "short" else 15)
     @given(variant=strategy)
     def inner(variant):
-        _run(case, seeds, variant[0])
+        _run(case, seeds, variant[0], real=False)
 
     inner()
