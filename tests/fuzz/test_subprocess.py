@@ -23,6 +23,9 @@ from fuzz_mutate import mutated_csv, mutated_yaml
 from hypothesis import given, settings
 
 BY_NAME = {c.name: c for c in CASES}
+#: through the real console script in the short budget too (the others run forked there):
+#: the deepest nesting, refused with exit 2 by a fresh interpreter on its own C stack
+REAL = {"flow-lists-100k"}
 
 
 def _run(case, seeds, data: bytes, *, real: bool):
@@ -80,9 +83,6 @@ def test_hostile_csv(case, data, seeds, request):
 
 
 SUB_CASES = ["calibrate-wire-3wire", "show-robot", "locate-rig", "evaluate-tracker"]
-#: through the real console script in the short budget too (the others run forked there):
-#: the deepest nesting (the C stack of a fresh interpreter) and an exit-2 file
-REAL = {"flow-lists-100k", "nul-only"}
 
 
 @pytest.mark.parametrize("name", SUB_CASES)
