@@ -26,6 +26,7 @@ Three runners, from cheapest to most real:
 from __future__ import annotations
 
 import contextlib
+import faulthandler
 import hashlib
 import io
 import json
@@ -173,6 +174,9 @@ def _child(
 ) -> None:  # pragma: no cover
     """In the forked copy: bound memory, run the command in-process, send the outcome back."""
     try:
+        # a crash is reported by the parent (the signal); pytest's dump of every thread's
+        # stack would only bury that line
+        faulthandler.disable()
         # the copy already maps what the test process mapped: the limit is on top of that
         lim = _vm_size_bytes() + memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (lim, lim))
