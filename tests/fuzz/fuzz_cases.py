@@ -154,6 +154,24 @@ CASES = [
          weight=0.2),
 ]  # fmt: skip
 
+#: The fast loop's slice (``pytest -m "not slow"``): one case per command and file kind, the
+#: others are marked ``slow`` (tests/fuzz/conftest.py); the default run has them all.
+FAST = {
+    "fk-se4300",
+    "calibrate-position-tracker",
+    "calibrate-wire-3wire",
+    "locate-3wire",
+    "evaluate-tracker",
+    "simulate-poses-tracker",
+    "compensate-targets",
+    "show-robot",
+    "calibrate-robot",
+    "plan-robot",
+    "compensate-calibrated",
+    "locate-rig",
+    "report-result",
+}
+
 UNIT_FLAGS = {
     "": [[]],
     "angle": [[], ["--angle-unit", "rad"], ["--angle-unit", "deg"], ["--angle-unit", "gon"]],

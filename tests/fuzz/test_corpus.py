@@ -83,8 +83,22 @@ def run_corpus_file(path: Path, case, seeds, tmp_path: Path, *, subprocess: bool
     )
 
 
+#: corpus files left out of the fast loop (``-m "not slow"``), with their cost
+SLOW_FILES = {
+    # calibrate runs its solver to the evaluation limit (~8 s CPU) before refusing the result
+    "csv/point-1000x-one-row.csv",
+}
+
+
 @pytest.mark.parametrize(
-    ("row", "name"), PAIRS, ids=[f"{r['file']}::{n}" for r, n in PAIRS]
+    ("row", "name"),
+    [
+        pytest.param(
+            r, n, id=f"{r['file']}::{n}",
+            marks=pytest.mark.slow if r["file"] in SLOW_FILES else (),
+        )
+        for r, n in PAIRS
+    ],
 )  # fmt: skip
 def test_corpus_file(row, name, seeds, tmp_path):
     run_corpus_file(
@@ -100,7 +114,9 @@ def test_corpus_file(row, name, seeds, tmp_path):
 YAML_SLICE = sorted((BAD / "yaml").glob("*")) if (BAD / "yaml").is_dir() else []
 
 
-@pytest.mark.parametrize("name", ["show-robot", "locate-rig"])
+@pytest.mark.parametrize(
+    "name", ["show-robot", pytest.param("locate-rig", marks=pytest.mark.slow)]
+)  # the fast loop reads each file as a robot only
 @pytest.mark.parametrize("path", YAML_SLICE, ids=[p.name for p in YAML_SLICE])
 def test_yaml_slice_corpus(path, name, seeds, tmp_path):
     """Hostile YAML files of the YAML slice, read as a robot and as a rig: the contract only."""

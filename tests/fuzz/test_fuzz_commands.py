@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from fuzz_cases import CASES, PROFILE, UNIT_FLAGS, seed_path
+from fuzz_cases import CASES, FAST, PROFILE, UNIT_FLAGS, seed_path
 from fuzz_harness import Violation, check, digest, record, run_inprocess
 from fuzz_mutate import mutated_csv, mutated_json, mutated_yaml
 from hypothesis import given, settings
@@ -50,22 +50,26 @@ def _examples(case) -> int:
     return max(1, round(settings().max_examples * case.weight))
 
 
-@pytest.mark.parametrize(
-    "case",
-    [c for c in CASES if PROFILE == "long" or not c.long_only],
-    ids=lambda c: c.name,
-)
+def _params(*, seed: bool):
+    """The cases of the budget; outside the fast slice (``FAST``) marked ``slow``."""
+    params = []
+    for c in CASES:
+        if c.long_only and PROFILE != "long":
+            continue
+        # the report's seed renders every figure (~5 s CPU); its mutations are refused early
+        fast = c.name in FAST and not (seed and c.name == "report-result")
+        params.append(pytest.param(c, id=c.name, marks=() if fast else pytest.mark.slow))
+    return params
+
+
+@pytest.mark.parametrize("case", _params(seed=True))
 def test_seed_passes(case, seeds):
     """The unmodified seed honours the contract too (a baseline, not a mutation)."""
     data = seed_path(seeds, case.role).read_bytes()
     run_case(case, seeds, data, "seed as written", [])
 
 
-@pytest.mark.parametrize(
-    "case",
-    [c for c in CASES if PROFILE == "long" or not c.long_only],
-    ids=lambda c: c.name,
-)
+@pytest.mark.parametrize("case", _params(seed=False))
 def test_mutated_input(case, seeds):
     seed_text = seed_path(seeds, case.role).read_text(encoding="utf-8")
     strategy = STRATEGY[case.kind](seed_text)

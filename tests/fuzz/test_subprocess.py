@@ -46,6 +46,7 @@ def _run(case, seeds, data: bytes, *, real: bool):
         shutil.rmtree(work, ignore_errors=True)
 
 
+@pytest.mark.slow  # a fresh interpreter: ~2.5 s CPU
 def test_console_script_on_a_valid_file(seeds):
     """The entry point itself: exit 0 and a calibrated robot on the seed file."""
     outcome = _run(
@@ -57,7 +58,11 @@ def test_console_script_on_a_valid_file(seeds):
 @pytest.mark.parametrize(
     ("case", "payload"),
     [
-        ("show-robot", "deep: " + "[" * 100_000 + "]" * 100_000 + "\n"),
+        pytest.param(
+            "show-robot",
+            "deep: " + "[" * 100_000 + "]" * 100_000 + "\n",
+            marks=pytest.mark.slow,  # the real console script (REAL): ~2.5 s CPU
+        ),
         ("show-robot", "deep: " + "{a: " * 30_000 + "1" + "}" * 30_000 + "\n"),
         ("locate-rig", "deep: " + "- " * 20_000 + "1\n"),
     ],

@@ -1,0 +1,71 @@
+"""What every test directory shares: the ``slow`` marker by directory, and the fast loop's guard.
+
+Two ways to run the suite (README, "Testing"):
+
+* ``python -m pytest`` runs everything (the CI and the README's test command);
+* ``python -m pytest -m "not slow"`` is the fast loop while editing.
+
+``slow`` (declared in pyproject.toml) is set here on everything under ``tests/integration/``
+(Monte-Carlo studies, the paper's scenarios end to end, real-data files) and, in the other
+directories, in the test files themselves (``pytestmark = pytest.mark.slow`` or a decorator)
+for what costs seconds of CPU; ``tests/fuzz/conftest.py`` marks the fuzz cases beyond the
+fast slice. At the end of a fast loop, tests that took more than ``FAST_LIMIT_S`` of CPU
+without the marker are listed, so that the loop stays fast as tests are added.
+"""
+
+from __future__ import annotations
+
+import resource
+from pathlib import Path
+
+import pytest
+
+TESTS = Path(__file__).resolve().parent
+SLOW_DIRS = ("integration",)
+#: CPU seconds above which a test belongs under ``slow`` (see the summary of a fast loop)
+FAST_LIMIT_S = 1.0
+
+_CPU: dict[str, float] = {}
+
+
+def _cpu_s() -> float:
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        try:
+            first = Path(item.path).resolve().relative_to(TESTS).parts[0]
+        except ValueError:  # a test outside tests/ (e.g. a path given on the command line)
+            continue
+        if first in SLOW_DIRS:
+            item.add_marker(pytest.mark.slow)
+
+
+def _fast_loop(config) -> bool:
+    return "not slow" in (config.getoption("markexpr", "") or "")
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item, nextitem):
+    if not _fast_loop(item.config):
+        yield
+        return
+    start = _cpu_s()
+    yield
+    _CPU[item.nodeid] = _cpu_s() - start
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    if not _CPU:
+        return
+    over = sorted(((t, n) for n, t in _CPU.items() if t > FAST_LIMIT_S), reverse=True)
+    terminalreporter.write_line(
+        f"fast loop: {len(_CPU)} tests, {sum(_CPU.values()):.1f} s of CPU in the tests"
+    )
+    for t, name in over[:10]:
+        terminalreporter.write_line(
+            f"  {t:5.1f} s CPU, not marked slow (over {FAST_LIMIT_S:g} s): {name}"
+        )
