@@ -21,8 +21,9 @@ def _error(capsys) -> str:
 
 @pytest.fixture
 def poses_csv(tmp_path):
+    # any axes file does (a few simulated poses: `wirecal cube` searches for ~10 s of CPU)
     path = tmp_path / "poses.csv"
-    assert main(["cube", "se4300", "-o", str(path), "--cycles", "2"]) == 0
+    assert main(["simulate", "--robot", "se4300", "--tracker", "-n", "4", "-o", str(path)]) == 0
     return path
 
 

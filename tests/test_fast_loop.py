@@ -1,0 +1,46 @@
+"""The fast loop (``python -m pytest -m "not slow"``, README "Testing") leaves out what is slow
+and keeps a slice of every directory; the full run keeps everything (issue 11, item 6)."""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _collected(*args: str) -> list[str]:
+    proc = subprocess.run(
+        [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=dict(os.environ, WIRECAL_FUZZ="short"),
+        check=False,
+    )
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    return [ln for ln in proc.stdout.splitlines() if "::" in ln]
+
+
+@pytest.mark.slow  # collects the whole suite twice (~20 s CPU)
+def test_the_fast_loop_is_a_slice_of_the_full_run():
+    full, fast = _collected(), _collected("-m", "not slow")
+    assert set(fast) < set(full)
+
+    def top(ids):
+        return Counter(re.match(r"tests/(\w+)", i).group(1) for i in ids)
+
+    # nothing of tests/integration (Monte-Carlo, end-to-end scenarios) in the fast loop;
+    # every other directory keeps tests there, the fuzz suite a slice of each of its files
+    assert "integration" in top(full) and "integration" not in top(fast)
+    assert {"unit", "fuzz"} <= set(top(fast))
+    fuzz_files = {i.split("::")[0] for i in full if i.startswith("tests/fuzz/")}
+    assert fuzz_files == {i.split("::")[0] for i in fast if i.startswith("tests/fuzz/")}
+    # the Monte-Carlo studies are integration tests
+    assert not [i for i in fast if "statistics" in i.split("::")[0]]
