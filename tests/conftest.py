@@ -6,11 +6,12 @@ Two ways to run the suite (README, "Testing"):
 * ``python -m pytest -m "not slow"`` is the fast loop while editing.
 
 ``slow`` (declared in pyproject.toml) is set here on everything under ``tests/integration/``
-(Monte-Carlo studies, the paper's scenarios end to end, real-data files) and, in the other
-directories, in the test files themselves (``pytestmark = pytest.mark.slow`` or a decorator)
-for what costs seconds of CPU; ``tests/fuzz/conftest.py`` marks the fuzz cases beyond the
-fast slice. At the end of a fast loop, tests that took more than ``FAST_LIMIT_S`` of CPU
-without the marker are listed, so that the loop stays fast as tests are added.
+(Monte-Carlo studies, the paper's scenarios end to end, real-data files) and on the tests
+listed in ``tests/slow_tests.txt`` (measured over 0.25 s of CPU; kept in one list rather than
+spread as decorators over files that other work edits); the fuzz files mark the cases beyond
+their fast slice themselves. At the end of a fast loop, tests that took more than
+``FAST_LIMIT_S`` of CPU without the marker are listed, so that the loop stays fast as tests
+are added.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import pytest
 
 TESTS = Path(__file__).resolve().parent
 SLOW_DIRS = ("integration",)
+SLOW_LIST = TESTS / "slow_tests.txt"
 #: CPU seconds above which a test belongs under ``slow`` (see the summary of a fast loop)
 FAST_LIMIT_S = 1.0
 
@@ -34,13 +36,25 @@ def _cpu_s() -> float:
     return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
+def slow_entries() -> list[str]:
+    """The entries of ``tests/slow_tests.txt``: files, tests or test ids (``#`` comments)."""
+    lines = SLOW_LIST.read_text(encoding="utf-8").splitlines()
+    return [e for e in (ln.split("#", 1)[0].strip() for ln in lines) if e]
+
+
+def listed_slow(nodeid: str, entries) -> bool:
+    """``nodeid`` is an entry, a parameter set of one, or a test of a listed file."""
+    return any(nodeid == e or nodeid.startswith((e + "[", e + "::")) for e in entries)
+
+
 def pytest_collection_modifyitems(config, items):
+    entries = slow_entries()
     for item in items:
         try:
             first = Path(item.path).resolve().relative_to(TESTS).parts[0]
         except ValueError:  # a test outside tests/ (e.g. a path given on the command line)
             continue
-        if first in SLOW_DIRS:
+        if first in SLOW_DIRS or listed_slow(item.nodeid, entries):
             item.add_marker(pytest.mark.slow)
 
 

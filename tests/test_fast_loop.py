@@ -3,6 +3,8 @@ and keeps a slice of every directory; the full run keeps everything (issue 11, i
 
 from __future__ import annotations
 
+import functools
+import importlib.util
 import os
 import re
 import subprocess
@@ -15,9 +17,21 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+@functools.cache
 def _collected(*args: str) -> list[str]:
     proc = subprocess.run(
-        [sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider", *args],
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "--collect-only",
+            "-q",
+            "-o",
+            "addopts=",
+            "-p",
+            "no:cacheprovider",
+            *args,
+        ],
         cwd=ROOT,
         capture_output=True,
         text=True,
@@ -44,3 +58,14 @@ def test_the_fast_loop_is_a_slice_of_the_full_run():
     assert fuzz_files == {i.split("::")[0] for i in fast if i.startswith("tests/fuzz/")}
     # the Monte-Carlo studies are integration tests
     assert not [i for i in fast if "statistics" in i.split("::")[0]]
+
+
+@pytest.mark.slow
+def test_every_entry_of_the_slow_list_names_a_test():
+    spec = importlib.util.spec_from_file_location("_tests_conftest", ROOT / "tests" / "conftest.py")
+    conf = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(conf)
+    full = _collected()
+    listed_slow, slow_entries = conf.listed_slow, conf.slow_entries
+    stale = [e for e in slow_entries() if not any(listed_slow(i, [e]) for i in full)]
+    assert not stale, f"tests/slow_tests.txt names no test any more: {stale}"
