@@ -79,7 +79,7 @@ def pytest_terminal_summary(terminalreporter, config):
     terminalreporter.write_line(
         f"fast loop: {len(_CPU)} tests, {sum(_CPU.values()):.1f} s of CPU in the tests"
     )
-    for t, name in over[:10]:
+    for t, name in over:
         terminalreporter.write_line(
             f"  {t:5.1f} s CPU, not marked slow (over {FAST_LIMIT_S:g} s): {name}"
         )

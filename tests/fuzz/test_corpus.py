@@ -83,11 +83,23 @@ def run_corpus_file(path: Path, case, seeds, tmp_path: Path, *, subprocess: bool
     )
 
 
-#: corpus files left out of the fast loop (``-m "not slow"``), with their cost
-SLOW_FILES = {
-    # calibrate runs its solver to the evaluation limit (~8 s CPU) before refusing the result
-    "csv/point-1000x-one-row.csv",
-}
+#: never in the fast loop: calibrate runs its solver to the evaluation limit (~8 s CPU)
+#: before it refuses the result
+SLOW_FILES = {"csv/point-1000x-one-row.csv"}
+
+
+def _fast_files() -> set[str]:
+    """The fast loop's slice of the corpus: the first file of each folder with each outcome
+    (csv/robot/rig/result × refused/read/either), and every file run in a child process."""
+    first: dict[tuple, str] = {}
+    for row in ROWS:
+        key = (row["file"].split("/")[0], frozenset(row["codes"]))
+        if row["file"] not in SLOW_FILES:
+            first.setdefault(key, row["file"])
+    return set(first.values()) | {r["file"] for r in ROWS if r["subprocess"]}
+
+
+FAST_FILES = _fast_files()
 
 
 @pytest.mark.parametrize(
@@ -95,7 +107,7 @@ SLOW_FILES = {
     [
         pytest.param(
             r, n, id=f"{r['file']}::{n}",
-            marks=pytest.mark.slow if r["file"] in SLOW_FILES else (),
+            marks=() if r["file"] in FAST_FILES else pytest.mark.slow,
         )
         for r, n in PAIRS
     ],
@@ -114,9 +126,8 @@ def test_corpus_file(row, name, seeds, tmp_path):
 YAML_SLICE = sorted((BAD / "yaml").glob("*")) if (BAD / "yaml").is_dir() else []
 
 
-@pytest.mark.parametrize(
-    "name", ["show-robot", pytest.param("locate-rig", marks=pytest.mark.slow)]
-)  # the fast loop reads each file as a robot only
+@pytest.mark.slow  # tests/unit/io/test_yaml_bad_files.py reads the same files in the fast loop
+@pytest.mark.parametrize("name", ["show-robot", "locate-rig"])
 @pytest.mark.parametrize("path", YAML_SLICE, ids=[p.name for p in YAML_SLICE])
 def test_yaml_slice_corpus(path, name, seeds, tmp_path):
     """Hostile YAML files of the YAML slice, read as a robot and as a rig: the contract only."""
