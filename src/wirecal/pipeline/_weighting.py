@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from wirecal._errors import DataError
 from wirecal.identification import ModelKind
-from wirecal.measurement import WireRig, point_covariance
+from wirecal.measurement import MeasurementSystem, WireRig, point_covariance
 
 Array = NDArray[np.float64]
 
@@ -63,23 +63,23 @@ class NoiseModel:
 def noise_model(sigma, repeatability: float, system, data_kind: str) -> NoiseModel:
     """The run's :class:`NoiseModel` from the options' ``sigma``/``repeatability`` and the
     measurement system's own noise. ``data_kind``: 'readings' or 'points' (measured)."""
-    rig = system if isinstance(system, WireRig) else None
+    rig = system if isinstance(system, MeasurementSystem) else None
     if data_kind == "readings":
         if rig is None:
             return NoiseModel(repeatability=repeatability)
         if sigma is not None:
             s = np.atleast_1d(np.asarray(sigma, dtype=float))
             if s.size == 1:
-                s = np.full(rig.n_wires, s[0])
-            if s.shape != (rig.n_wires,):
+                s = np.full(rig.n_readings, s[0])
+            if s.shape != (rig.n_readings,):
                 raise DataError(
-                    f"sigma: expected one value or {rig.n_wires} (one per wire of rig "
+                    f"sigma: expected one value or {rig.n_readings} (one per reading of rig "
                     f"{rig.name!r}), got {s.size}"
                 )
             return NoiseModel(reading_sigma=s, repeatability=repeatability, source="options")
         if rig.noise is not None:
             return NoiseModel(
-                reading_sigma=rig.noise.sigma_per_wire(rig.n_wires),
+                reading_sigma=rig.noise.sigma_per_wire(rig.n_readings),
                 repeatability=repeatability,
                 source=f"rig {rig.name!r} noise",
             )
@@ -157,7 +157,7 @@ def weighting_for(
     ball = noise.repeatability**2 / 5.0
     if kind.data == "readings":
         sensor = noise.reading_sigma
-        n = system.n_wires if isinstance(system, WireRig) else 0
+        n = system.n_readings if isinstance(system, MeasurementSystem) else 0
         s = np.zeros(n) if sensor is None else sensor
         kw: dict[str, Any] = {}
         if k is not None and (sensor is not None or ball > 0):
