@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 from fuzz_cases import CASES, PROFILE
-from fuzz_harness import check, digest, run_inprocess, run_subprocess
+from fuzz_harness import check, digest, run_forked, run_inprocess, run_subprocess
 
 BAD = Path(__file__).resolve().parent.parent / "data" / "bad"
 BY_NAME = {c.name: c for c in CASES}
@@ -71,7 +71,10 @@ def run_corpus_file(path: Path, case, seeds, tmp_path: Path, *, subprocess: bool
     shutil.copyfile(path, bad)
     argv, outputs = case.argv(bad, out_dir, seeds)
     before = digest(in_dir)
-    outcome = run_subprocess(argv) if subprocess else run_inprocess(argv)
+    # a file that attacks memory or the stack runs in a child: a forked copy of this process
+    # in the short budget (milliseconds), the real console script in the long one (~2 s each)
+    isolated = run_subprocess if PROFILE == "long" else run_forked
+    outcome = isolated(argv) if subprocess else run_inprocess(argv)
     check(outcome, out_dir=out_dir, outputs=outputs, in_dir=in_dir, before=before)
     assert outcome.code in codes, (
         f"{path.name} through {case.name}: exit {outcome.code}, the right outcome is "
@@ -80,8 +83,34 @@ def run_corpus_file(path: Path, case, seeds, tmp_path: Path, *, subprocess: bool
     )
 
 
+#: never in the fast loop: calibrate runs its solver to the evaluation limit (~8 s CPU)
+#: before it refuses the result
+SLOW_FILES = {"csv/point-1000x-one-row.csv"}
+
+
+def _fast_files() -> set[str]:
+    """The fast loop's slice of the corpus: the first file of each folder with each outcome
+    (csv/robot/rig/result × refused/read/either), and every file run in a child process."""
+    first: dict[tuple, str] = {}
+    for row in ROWS:
+        key = (row["file"].split("/")[0], frozenset(row["codes"]))
+        if row["file"] not in SLOW_FILES:
+            first.setdefault(key, row["file"])
+    return set(first.values()) | {r["file"] for r in ROWS if r["subprocess"]}
+
+
+FAST_FILES = _fast_files()
+
+
 @pytest.mark.parametrize(
-    ("row", "name"), PAIRS, ids=[f"{r['file']}::{n}" for r, n in PAIRS]
+    ("row", "name"),
+    [
+        pytest.param(
+            r, n, id=f"{r['file']}::{n}",
+            marks=() if r["file"] in FAST_FILES else pytest.mark.slow,
+        )
+        for r, n in PAIRS
+    ],
 )  # fmt: skip
 def test_corpus_file(row, name, seeds, tmp_path):
     run_corpus_file(
@@ -97,6 +126,7 @@ def test_corpus_file(row, name, seeds, tmp_path):
 YAML_SLICE = sorted((BAD / "yaml").glob("*")) if (BAD / "yaml").is_dir() else []
 
 
+@pytest.mark.slow  # tests/unit/io/test_yaml_bad_files.py reads the same files in the fast loop
 @pytest.mark.parametrize("name", ["show-robot", "locate-rig"])
 @pytest.mark.parametrize("path", YAML_SLICE, ids=[p.name for p in YAML_SLICE])
 def test_yaml_slice_corpus(path, name, seeds, tmp_path):
