@@ -1,5 +1,7 @@
-"""Kinematics: DH / modified-DH / Hayati joints, joint coupling, the immutable robot model,
-forward kinematics, analytic parameter and axis Jacobians, and inverse kinematics.
+"""Kinematics: DH / modified-DH / Hayati joints, joint coupling, joint error terms (the
+:data:`JOINT_TERMS` registry), the immutable robot model, forward kinematics, analytic
+parameter and axis Jacobians, inverse kinematics, and the unit of every parameter
+(:func:`parameter_unit`).
 
 All quantities are SI (metres, radians); FK and Jacobians are vectorised over poses.
 """
@@ -16,7 +18,7 @@ from wirecal.kinematics._fk import (
     tcp_positions,
 )
 from wirecal.kinematics._ik import IKResult, ik_numeric, ik_se4300
-from wirecal.kinematics._layout import ANGLE_FIELDS, ParameterLayout
+from wirecal.kinematics._layout import ParameterLayout
 from wirecal.kinematics._model import (
     BASE_FIELDS,
     JOINT_FIELDS,
@@ -29,6 +31,25 @@ from wirecal.kinematics._model import (
 )
 from wirecal.kinematics._structure import describe_structure, parallel_axis_pairs
 
+# Joint error terms: one module each, registered in JOINT_TERMS on import (add new ones here).
+from wirecal.kinematics._term_scale import SCALE, ScaleTerm
+from wirecal.kinematics._terms import (
+    JOINT_TERMS,
+    JointTerm,
+    TermContext,
+    register_term,
+    split_term_name,
+)
+from wirecal.kinematics._units import (
+    ANGLE_FIELDS,
+    UNITS,
+    UnitInfo,
+    edge_unit,
+    parameter_unit,
+    register_unit,
+    unit_info,
+)
+
 
 def robot_layout(robot: RobotModel) -> ParameterLayout:
     """The :class:`ParameterLayout` of every kinematic quantity of ``robot``."""
@@ -39,16 +60,24 @@ __all__ = [
     "ANGLE_FIELDS",
     "BASE_FIELDS",
     "JOINT_FIELDS",
+    "JOINT_TERMS",
+    "SCALE",
     "TOOL_FIELDS",
+    "UNITS",
     "Axis",
     "IKResult",
     "Joint",
+    "JointTerm",
     "ParameterLayout",
     "RobotModel",
+    "ScaleTerm",
+    "TermContext",
+    "UnitInfo",
     "axis_jacobian",
     "coupling_from_mapping",
     "describe_structure",
     "dh_from_mdh",
+    "edge_unit",
     "flange_poses",
     "ik_numeric",
     "ik_se4300",
@@ -56,8 +85,13 @@ __all__ = [
     "mdh_from_dh",
     "parallel_axis_pairs",
     "parameter_jacobian",
+    "parameter_unit",
+    "register_term",
+    "register_unit",
     "robot_layout",
     "robot_parameter_names",
+    "split_term_name",
     "tcp_poses",
     "tcp_positions",
+    "unit_info",
 ]

@@ -15,12 +15,14 @@ Jacobian columns (DESIGN.md section 4), with p the TCP in the world frame:
   o' = o_{i-1} + a x_{i-1}, ∂p/∂θ = z_i × (p − o_i), ∂p/∂d = z_i;
 * base ``Trans(t) Rz Ry Rx``: ∂p/∂t = I, ∂p/∂rz = e_z × (p − t),
   ∂p/∂ry = (Rz e_y) × (p − t), ∂p/∂rx = (Rz Ry e_x) × (p − t);
-* tool point t in the flange frame: ∂p/∂t = R_flange.
+* tool point t in the flange frame: ∂p/∂t = R_flange;
+* joint error terms (``j2.scale`` …, :mod:`wirecal.kinematics._terms`): the chain rule
+  through the per-pose theta or d they change.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -32,6 +34,13 @@ from wirecal.geometry import as_float_array, check_finite, check_instance, rot_y
 # vector's, checked once by _unpack, and the per-call checks would cost ~20 % of a one-pose FK.
 from wirecal.geometry._se3 import _axis_rotation
 from wirecal.kinematics._model import JOINT_FIELDS, RobotModel
+from wirecal.kinematics._terms import (
+    TermEffect,
+    apply_effects,
+    term_axis_columns,
+    term_effects,
+    term_parameter_columns,
+)
 
 Array = NDArray[np.float64]
 _NF = len(JOINT_FIELDS)
@@ -46,23 +55,27 @@ class _Params:
     beta: Array
     base: Array
     tool: Array
+    terms: Array = field(default_factory=lambda: np.zeros(0))  # joint terms, robot.terms order
 
 
 def _unpack(robot: RobotModel, params: ArrayLike | None) -> _Params:
     n = robot.n_joints
+    size = _NF * n + 9 + len(robot.terms)
     if params is None:
         v = robot.parameter_vector()
     else:
-        what = f"{_NF * n + 9} numbers in robot_parameter_names order [m, rad]"
+        what = f"{size} numbers in robot_parameter_names order [m, rad]"
         v = as_float_array(params, "params", what).ravel()
-        if v.shape != (_NF * n + 9,):
+        if v.shape != (size,):
             raise ModelError(
-                f"robot {robot.name!r}: parameter vector must have {_NF * n + 9} values, "
-                f"got {v.shape}"
+                f"robot {robot.name!r}: parameter vector must have {size} values, got {v.shape}"
             )
         check_finite(v, "params", "m, rad")
     j = v[: _NF * n].reshape(n, _NF)
-    return _Params(j[:, 0], j[:, 1], j[:, 2], j[:, 3], j[:, 4], v[_NF * n : _NF * n + 6], v[-3:])
+    m = _NF * n
+    return _Params(
+        j[:, 0], j[:, 1], j[:, 2], j[:, 3], j[:, 4], v[m : m + 6], v[m + 6 : m + 9], v[m + 9 :]
+    )
 
 
 @dataclass(frozen=True)
@@ -75,6 +88,7 @@ class _Chain:
     aux_origin: Array  # (n, n_joints, 3): MDH o' = o_{i-1} + a x_{i-1}; DH unused (= o_i)
     tcp: Array  # (n, 3)
     params: _Params
+    effects: tuple[TermEffect, ...] = ()  # of the robot's joint terms (none: geometric only)
 
 
 def _chain(
@@ -91,6 +105,10 @@ def _chain(
     prismatic = np.array([jt.kind == "prismatic" for jt in robot.joints])
     theta = p.theta[None, :] + np.where(prismatic, 0.0, joint_var)
     dist = p.d[None, :] + np.where(prismatic, joint_var, 0.0)
+    effects: tuple[TermEffect, ...] = ()
+    if robot.terms:
+        effects = tuple(term_effects(robot, qa, joint_var, p.terms))
+        theta, dist = apply_effects(list(effects), theta, dist)
 
     rots = np.empty((n_poses, nj + 1, 3, 3))
     origins = np.empty((n_poses, nj + 1, 3))
@@ -133,7 +151,7 @@ def _chain(
             aux_axis[:, i] = ca * r_prev[:, :, 1] + sa * r_prev[:, :, 2]
             aux_origin[:, i] = o_mid
     tcp = origins[:, -1] + rots[:, -1] @ p.tool
-    return _Chain(rots, origins, aux_axis, aux_origin, tcp, p)
+    return _Chain(rots, origins, aux_axis, aux_origin, tcp, p, effects)
 
 
 def joint_frames(robot: RobotModel, q: ArrayLike, params: ArrayLike | None = None) -> Array:
@@ -248,7 +266,7 @@ def parameter_jacobian(
     n, nj = ch.tcp.shape[0], robot.n_joints
     lin, ang = _joint_columns(robot, ch)
     rows = 6 if orientation else 3
-    jac = np.zeros((n, rows, _NF * nj + 9))
+    jac = np.zeros((n, rows, _NF * nj + 9 + len(robot.terms)))
     jac[:, :3, : _NF * nj] = lin.reshape(n, 3, _NF * nj)
     if orientation:
         jac[:, 3:, : _NF * nj] = ang.reshape(n, 3, _NF * nj)
@@ -266,6 +284,11 @@ def parameter_jacobian(
         if orientation:
             jac[:, 3:, m + 3 + k] = axis
     jac[:, :3, m + 6 : m + 9] = ch.rotations[:, -1]
+    if ch.effects:
+        jac[:, :, m + 9 :] = term_parameter_columns(
+            robot.convention, ch.rotations, ch.origins, ch.tcp, list(ch.effects),
+            len(robot.terms), orientation,
+        )  # fmt: skip
     return jac
 
 
@@ -289,4 +312,9 @@ def axis_jacobian(
     if orientation:
         per_joint_ang = ang[:, :, idx, field]
         out = np.concatenate([out, per_joint_ang @ c], axis=1)
+    if ch.effects:
+        out = out + term_axis_columns(
+            robot.convention, ch.rotations, ch.origins, ch.tcp, list(ch.effects),
+            robot.n_axes, orientation,
+        )  # fmt: skip
     return out

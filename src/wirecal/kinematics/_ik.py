@@ -23,6 +23,7 @@ from wirecal.geometry import (
 )
 from wirecal.kinematics._fk import _unpack, axis_jacobian, flange_poses, tcp_poses
 from wirecal.kinematics._model import RobotModel
+from wirecal.kinematics._terms import periodic_axes
 
 Array = NDArray[np.float64]
 
@@ -190,10 +191,11 @@ def wrap_turns(robot: RobotModel, q: Array, reference: ArrayLike) -> Array:
     """Revolute axes moved by whole turns to the value nearest ``reference``.
 
     Only axes whose coupling coefficients are all integers: a turn of such an axis turns
-    every joint it drives by whole turns, so the pose is the same.
+    every joint it drives by whole turns, so the pose is the same; not axes driving a joint
+    with a non-periodic error term (a scale turns the joint by (1 + s) turns).
     """
     c = robot.coupling_matrix
-    turnable = robot.revolute_axes & np.all(c == np.round(c), axis=0)
+    turnable = robot.revolute_axes & np.all(c == np.round(c), axis=0) & periodic_axes(robot)
     ref = np.broadcast_to(np.asarray(reference, dtype=float), q.shape)
     wrapped = ref + (q - ref + np.pi) % (2 * np.pi) - np.pi
     return np.where(turnable, wrapped, q)

@@ -16,9 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import ModelError
 from wirecal.geometry import as_float_array
-
-#: Quantities whose unit is an angle (everything else is a length) by the name's last part.
-ANGLE_FIELDS = frozenset({"alpha", "theta", "beta", "rx", "ry", "rz", "az", "el"})
+from wirecal.kinematics._units import parameter_unit
 
 
 @dataclass(frozen=True)
@@ -53,9 +51,13 @@ class ParameterLayout:
                 f"unknown parameter {name!r}; known parameters start {list(self.names[:8])}"
             ) from None
 
+    def units(self) -> tuple[str, ...]:
+        """SI unit of every parameter (:func:`wirecal.kinematics.parameter_unit`)."""
+        return tuple(parameter_unit(n) for n in self.names)
+
     def is_angle(self) -> NDArray[np.bool_]:
         """True where a parameter is an angle [rad], shape (n,)."""
-        return np.array([n.rsplit(".", 1)[-1] in ANGLE_FIELDS for n in self.names])
+        return np.array([u == "rad" for u in self.units()], dtype=bool)
 
     def select(self, patterns: str | Iterable[str]) -> NDArray[np.bool_]:
         """Mask of the names matching any of ``patterns`` (exact names or globs).

@@ -34,6 +34,7 @@ from wirecal.geometry import (
     check_instance,
     check_scalar,
 )
+from wirecal.kinematics._terms import check_terms, terms_from_spec
 
 Convention = Literal["dh", "mdh"]
 JointKind = Literal["revolute", "prismatic"]
@@ -107,6 +108,9 @@ class RobotModel:
     tolerances : tuple of (name, value) pairs
         Plausible deviation of a parameter (``j2.a``, ``tool.z``) from its nominal value
         [m or rad]; parameters not named get the identification defaults.
+    terms : tuple of (name, value) pairs
+        Enabled joint error terms beyond geometry (``("j2.scale", 0.0)``, SI; see
+        :mod:`wirecal.kinematics._terms`), in canonical order; :meth:`with_terms` adds them.
     """
 
     name: str
@@ -119,6 +123,7 @@ class RobotModel:
     source: str = ""
     metadata: dict = field(default_factory=dict, compare=False, hash=False)
     tolerances: tuple[tuple[str, float], ...] = ()
+    terms: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         try:  # also accepts a {name: value} mapping
@@ -164,6 +169,7 @@ class RobotModel:
             if v.shape != (n,) or not np.all(np.isfinite(v)):
                 raise ModelError(f"{attr} must be {n} finite numbers, got {getattr(self, attr)!r}")
             object.__setattr__(self, attr, tuple(float(x) for x in v))
+        object.__setattr__(self, "terms", check_terms(self, self.terms))
 
     # -- sizes and views ------------------------------------------------------------------
     @property
@@ -195,22 +201,45 @@ class RobotModel:
         prismatic = np.array([j.kind == "prismatic" for j in self.joints])
         return ~np.any((c != 0) & prismatic[:, None], axis=0)
 
+    @property
+    def term_names(self) -> tuple[str, ...]:
+        """Names of the enabled joint-term parameters (``j2.scale`` …), vector order."""
+        return tuple(n for n, _ in self.terms)
+
+    def with_terms(self, spec: Mapping[str, object]) -> RobotModel:
+        """A copy with joint error terms enabled (added to those it has).
+
+        ``spec`` maps a joint (``"j2"``, 1-based chain position, or its name) to term names
+        (``["scale"]``, nominal value 0) or to ``{term: {parameter: value}}`` (SI), e.g.
+        ``robot.with_terms({"j2": ["scale"], "j3": {"scale": {"scale": 1e-4}}})``; a term
+        named without values keeps the values it has.
+        """
+        new = dict(self.terms)
+        for name, value in terms_from_spec(self, spec).items():
+            new[name] = new.get(name, 0.0) if value is None else value  # type: ignore[arg-type]
+        return dataclasses.replace(self, terms=tuple(new.items()))
+
+    def without_terms(self) -> RobotModel:
+        """A copy with no joint error terms (the geometric model alone)."""
+        return dataclasses.replace(self, terms=())
+
     def replace(self, **changes: object) -> RobotModel:
         """A copy with some fields changed (``dataclasses.replace``)."""
         return dataclasses.replace(self, **changes)
 
     # -- parameter vector -----------------------------------------------------------------
     def parameter_vector(self) -> NDArray[np.float64]:
-        """All kinematic quantities in :func:`robot_parameter_names` order [m, rad]."""
+        """All kinematic quantities in :func:`robot_parameter_names` order [m, rad, 1 …]."""
         values = [getattr(j, f) for j in self.joints for f in JOINT_FIELDS]
-        return np.array([*values, *self.base, *self.tool], dtype=float)
+        terms = [v for _, v in self.terms]
+        return np.array([*values, *self.base, *self.tool, *terms], dtype=float)
 
     def with_parameter_vector(self, vector: ArrayLike) -> RobotModel:
         """A new model whose kinematic quantities are ``vector`` (as from
         :meth:`parameter_vector`)."""
         v = as_float_array(vector, "parameter vector", "numbers [m, rad]", ModelError).ravel()
         n = len(JOINT_FIELDS)
-        expected = n * self.n_joints + 9
+        expected = n * self.n_joints + 9 + len(self.terms)
         if v.shape != (expected,):
             raise ModelError(f"parameter vector must have {expected} values, got {v.shape}")
         joints = tuple(
@@ -218,8 +247,13 @@ class RobotModel:
             for i, j in enumerate(self.joints)
         )
         m = n * self.n_joints
+        terms = tuple((name, float(x)) for name, x in zip(self.term_names, v[m + 9 :], strict=True))
         return dataclasses.replace(
-            self, joints=joints, base=tuple(v[m : m + 6]), tool=tuple(v[m + 6 : m + 9])
+            self,
+            joints=joints,
+            base=tuple(v[m : m + 6]),
+            tool=tuple(v[m + 6 : m + 9]),
+            terms=terms,
         )
 
     def check_axes(
@@ -266,11 +300,13 @@ class RobotModel:
 
 def robot_parameter_names(robot: RobotModel) -> tuple[str, ...]:
     """Stable names of every kinematic quantity: ``j1.a … jN.beta, base.x … base.rz,
-    tool.x … tool.z`` (joints numbered from 1 in chain order)."""
+    tool.x … tool.z`` (joints numbered from 1 in chain order), then the enabled joint-term
+    parameters (``j2.scale`` …)."""
     check_instance(robot, RobotModel, "robot")
     names = [f"j{i + 1}.{f}" for i in range(robot.n_joints) for f in JOINT_FIELDS]
     names += [f"base.{f}" for f in BASE_FIELDS]
     names += [f"tool.{f}" for f in TOOL_FIELDS]
+    names += robot.term_names
     return tuple(names)
 
 

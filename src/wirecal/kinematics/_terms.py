@@ -1,0 +1,322 @@
+"""Joint error terms beyond the geometric DH / MDH / Hayati parameters: the extension point.
+
+A *term* adds, per pose, a change to the joint variable of one joint (``theta`` of a
+revolute joint, ``d`` of a prismatic one, or another per-pose field of the joint transform
+that FK evaluates per pose: ``theta`` or ``d``) with its own analytic derivatives. A robot
+carries its enabled terms as ``(parameter name, value)`` pairs (``("j2.scale", 1e-4)``),
+appended to its parameter vector after ``tool.*``; FK, the parameter Jacobian and the axis
+Jacobian apply them, so identification, covariance, identifiability and compensation treat
+them like any other parameter. With no terms enabled nothing changes.
+
+A new term is one module with a class satisfying :class:`JointTerm` plus one
+:func:`register_term` call (an entry in :data:`JOINT_TERMS`); its parameters' units are
+declared by the term (``units``), and :func:`wirecal.kinematics.parameter_unit` reads them,
+so io, identifiability, plausibility and the reports need no edit.
+
+Notation: ``u_i = sum_j C_ij q_j`` is the coupled joint variable of joint i without its
+offset (``theta_i = theta_i,offset + u_i``).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal._errors import ModelError
+
+if TYPE_CHECKING:  # pragma: no cover - typing only (the model imports this module)
+    from wirecal.kinematics._model import RobotModel
+
+Array = NDArray[np.float64]
+
+#: Per-pose fields of a joint transform a term may change, with their index in JOINT_FIELDS.
+TERM_FIELDS = {"d": 1, "theta": 3}
+_NAME_RE = re.compile(r"^j([1-9][0-9]*)\.([A-Za-z_][A-Za-z0-9_]*)$")
+
+
+@dataclass(frozen=True)
+class TermContext:
+    """What a term may depend on, for one batch of poses.
+
+    Attributes
+    ----------
+    robot : RobotModel
+        The model being evaluated (joint kinds, coupling, links).
+    q : ndarray, shape (n_poses, n_axes)
+        Axis values [rad or m].
+    joint_var : ndarray, shape (n_poses, n_joints)
+        ``u = q Cᵀ``, the coupled joint variables without offsets [rad or m].
+    """
+
+    robot: RobotModel
+    q: Array
+    joint_var: Array
+
+
+@dataclass(frozen=True)
+class TermEffect:
+    """What one enabled term does to one joint on a batch of poses.
+
+    ``delta`` (n,) is added to ``field`` of joint ``joint`` (0-based); ``d_params`` (n, k)
+    is ∂delta/∂(the term's parameters, in the order of ``columns``: indices into the
+    robot's term parameters); ``d_axes`` (n, n_axes) is ∂delta/∂q.
+    """
+
+    joint: int
+    field: str
+    delta: Array
+    d_params: Array
+    columns: tuple[int, ...]
+    d_axes: Array
+
+
+@runtime_checkable
+class JointTerm(Protocol):
+    """A joint error term: names, units and an effect with analytic derivatives.
+
+    Attributes
+    ----------
+    name : str
+        Registry key (``"scale"``); a robot file enables it as ``error_terms: {j2: [scale]}``.
+    parameters : tuple of str
+        Parameter suffixes (``("scale",)`` gives ``j2.scale``); unique over the registry.
+    units : mapping
+        SI unit of each parameter (``{"scale": "1"}``); a unit other than ``m``, ``rad``,
+        ``1`` is registered with :func:`wirecal.kinematics.register_unit`.
+    periodic : bool
+        True when a whole turn of the joint variable leaves the effect unchanged (IK then
+        may move an axis by whole turns; a scale is not periodic).
+    """
+
+    name: str
+    parameters: tuple[str, ...]
+    units: Mapping[str, str]
+    periodic: bool
+
+    def check(self, robot: RobotModel, joint: int) -> None:
+        """Raise :class:`ModelError` when the term does not apply to joint ``joint``."""
+
+    def effect(
+        self, ctx: TermContext, joint: int, values: Array
+    ) -> tuple[str, Array, Array, Array]:
+        """``(field, delta (n,), d_params (n, k), d_axes (n, n_axes))`` at ``values`` (k,)."""
+
+
+#: The registry: term name → term. Add a term with :func:`register_term`.
+JOINT_TERMS: dict[str, JointTerm] = {}
+
+
+def register_term(term: JointTerm) -> JointTerm:
+    """Add ``term`` to :data:`JOINT_TERMS` (its name and parameter suffixes must be new)."""
+    if not isinstance(term, JointTerm):
+        raise ModelError(f"term: expected a JointTerm, got {type(term).__name__}")
+    if term.name in JOINT_TERMS:
+        raise ModelError(f"joint term {term.name!r} is registered already")
+    taken = {p for t in JOINT_TERMS.values() for p in t.parameters}
+    clash = sorted(set(term.parameters) & taken)
+    if clash or set(term.units) != set(term.parameters):
+        raise ModelError(
+            f"joint term {term.name!r}: parameters must be new and each have a unit "
+            f"(taken: {clash}, units for {sorted(term.units)})"
+        )
+    JOINT_TERMS[term.name] = term
+    return term
+
+
+def term_of_parameter(suffix: str) -> JointTerm | None:
+    """The registered term owning parameter suffix ``suffix`` (``"scale"``), or None."""
+    for term in JOINT_TERMS.values():
+        if suffix in term.parameters:
+            return term
+    return None
+
+
+def split_term_name(name: str) -> tuple[int, JointTerm, str] | None:
+    """``(joint index 0-based, term, suffix)`` of a term parameter name such as ``j2.scale``,
+    or None when ``name`` is not one."""
+    m = _NAME_RE.match(name) if isinstance(name, str) else None
+    if m is None:
+        return None
+    term = term_of_parameter(m.group(2))
+    return None if term is None else (int(m.group(1)) - 1, term, m.group(2))
+
+
+def check_terms(robot: RobotModel, pairs: object) -> tuple[tuple[str, float], ...]:
+    """Validated, canonically ordered ``(name, value)`` term parameters of ``robot``.
+
+    Order: by joint, then registry order of the terms, then each term's parameter order;
+    a term is enabled with all of its parameters.
+    """
+    try:
+        items = list(dict(pairs).items())  # type: ignore[call-overload]
+    except (TypeError, ValueError):
+        raise ModelError(
+            f"terms: expected (parameter name, value) pairs, got {pairs!r:.60}"
+        ) from None
+    order = {n: k for k, n in enumerate(JOINT_TERMS)}
+    keyed = []
+    for name, value in items:
+        split = split_term_name(name)
+        if split is None:
+            known = ", ".join(f"jN.{p}" for t in JOINT_TERMS.values() for p in t.parameters)
+            raise ModelError(f"unknown joint term parameter {name!r}; known: {known}")
+        joint, term, suffix = split
+        if joint >= robot.n_joints:
+            raise ModelError(f"{name}: robot {robot.name!r} has {robot.n_joints} joints")
+        number = isinstance(value, int | float | np.integer | np.floating)
+        if isinstance(value, bool) or not number or not math.isfinite(float(value)):
+            raise ModelError(f"{name}: expected a finite number, got {value!r}")
+        keyed.append(((joint, order[term.name], term.parameters.index(suffix)), name, value))
+    keyed.sort()
+    enabled: dict[tuple[int, str], set[str]] = {}
+    for (joint, t, _), name, _ in keyed:
+        enabled.setdefault((joint, list(JOINT_TERMS)[t]), set()).add(name.split(".", 1)[1])
+    for (joint, tname), have in enabled.items():
+        term = JOINT_TERMS[tname]
+        missing = [p for p in term.parameters if p not in have]
+        if missing:
+            raise ModelError(
+                f"joint term {tname!r} of j{joint + 1} needs all its parameters; missing "
+                + ", ".join(f"j{joint + 1}.{p}" for p in missing)
+            )
+        term.check(robot, joint)
+    return tuple((name, float(value)) for _, name, value in keyed)
+
+
+def terms_from_spec(robot: RobotModel, spec: Mapping[str, object]) -> dict[str, float | None]:
+    """``{parameter name: value}`` from ``{joint: [term, …]}`` or ``{joint: {term: {param:
+    value}}}``; a joint is named ``j2`` (chain position, 1-based) or by its name. A value not
+    given is None (the caller keeps the one the robot has, or 0)."""
+    if not isinstance(spec, Mapping):
+        raise ModelError(f"terms: expected {{joint: [term, …]}}, got {spec!r:.60}")
+    names = [j.name for j in robot.joints]
+    out: dict[str, float | None] = {}
+    for key, terms in spec.items():
+        label = str(key)
+        m = re.fullmatch(r"j([1-9][0-9]*)", label)
+        if label in names and not (m and int(m.group(1)) <= len(names)):
+            index = names.index(label)
+        elif m and int(m.group(1)) <= len(names):
+            index = int(m.group(1)) - 1
+        else:
+            raise ModelError(
+                f"terms: unknown joint {label!r}; joints are j1 … j{len(names)} or {names}"
+            )
+        items: Mapping[str, object]
+        if isinstance(terms, str):
+            items = {terms: None}
+        elif isinstance(terms, Mapping):
+            items = terms
+        elif isinstance(terms, list | tuple):
+            items = dict.fromkeys(terms)
+        else:
+            raise ModelError(f"terms of {label}: expected a list of term names, got {terms!r:.40}")
+        for tname, values in items.items():
+            if tname not in JOINT_TERMS:
+                known = ", ".join(JOINT_TERMS)
+                raise ModelError(f"terms of {label}: unknown term {tname!r}; known: {known}")
+            term = JOINT_TERMS[tname]
+            if values is None:
+                values = {}
+            if isinstance(values, int | float) and len(term.parameters) == 1:
+                values = {term.parameters[0]: values}
+            if not isinstance(values, Mapping) or not set(values) <= set(term.parameters):
+                raise ModelError(
+                    f"terms of {label}: term {tname!r} takes values for "
+                    f"{list(term.parameters)}, got {values!r:.60}"
+                )
+            for p in term.parameters:
+                out[f"j{index + 1}.{p}"] = values.get(p)  # type: ignore[assignment]
+    return out
+
+
+def term_effects(robot: RobotModel, q: Array, joint_var: Array, values: Array) -> list[TermEffect]:
+    """The effects of every enabled term of ``robot`` at term parameter ``values``."""
+    ctx = TermContext(robot, q, joint_var)
+    groups: dict[tuple[int, str], list[int]] = {}
+    for k, (name, _) in enumerate(robot.terms):
+        joint, term, _ = split_term_name(name)  # type: ignore[misc]  # checked by the model
+        groups.setdefault((joint, term.name), []).append(k)
+    out = []
+    for (joint, tname), cols in groups.items():
+        fld, delta, d_params, d_axes = JOINT_TERMS[tname].effect(ctx, joint, values[cols])
+        out.append(TermEffect(joint, fld, delta, d_params, tuple(cols), d_axes))
+    return out
+
+
+def apply_effects(effects: list[TermEffect], theta: Array, dist: Array) -> tuple[Array, Array]:
+    """``theta`` and ``d`` (n, n_joints) with the terms' changes added (new arrays)."""
+    theta, dist = theta.copy(), dist.copy()
+    for e in effects:
+        (theta if e.field == "theta" else dist)[:, e.joint] += e.delta
+    return theta, dist
+
+
+def _motion_columns(
+    convention: str, rotations: Array, origins: Array, tcp: Array, e: TermEffect
+) -> tuple[Array, Array]:
+    """∂p/∂(field) and ∂ω/∂(field) of joint ``e.joint``, (n, 3) each: the joint's own
+    theta / d columns (DH: axis z_{i-1} through o_{i-1}; MDH: z_i through o_i)."""
+    k = e.joint if convention == "dh" else e.joint + 1
+    z, o = rotations[:, k, :, 2], origins[:, k]
+    if e.field == "theta":
+        return np.cross(z, tcp - o), z
+    return z, np.zeros_like(z)
+
+
+def term_parameter_columns(
+    convention: str,
+    rotations: Array,
+    origins: Array,
+    tcp: Array,
+    effects: list[TermEffect],
+    n_terms: int,
+    orientation: bool,
+) -> Array:
+    """The term parameters' Jacobian columns, (n, 3 or 6, n_terms) (chain rule through the
+    field each term changes)."""
+    n = tcp.shape[0]
+    out = np.zeros((n, 6 if orientation else 3, n_terms))
+    for e in effects:
+        lin, ang = _motion_columns(convention, rotations, origins, tcp, e)
+        out[:, :3, list(e.columns)] = lin[:, :, None] * e.d_params[:, None, :]
+        if orientation:
+            out[:, 3:, list(e.columns)] = ang[:, :, None] * e.d_params[:, None, :]
+    return out
+
+
+def term_axis_columns(
+    convention: str,
+    rotations: Array,
+    origins: Array,
+    tcp: Array,
+    effects: list[TermEffect],
+    n_axes: int,
+    orientation: bool,
+) -> Array:
+    """What the terms add to the axis Jacobian, (n, 3 or 6, n_axes)."""
+    n = tcp.shape[0]
+    out = np.zeros((n, 6 if orientation else 3, n_axes))
+    for e in effects:
+        lin, ang = _motion_columns(convention, rotations, origins, tcp, e)
+        out[:, :3] += lin[:, :, None] * e.d_axes[:, None, :]
+        if orientation:
+            out[:, 3:] += ang[:, :, None] * e.d_axes[:, None, :]
+    return out
+
+
+def periodic_axes(robot: RobotModel) -> NDArray[np.bool_]:
+    """False for axes that drive a joint carrying a non-periodic term, shape (n_axes,)."""
+    ok = np.ones(robot.n_axes, dtype=bool)
+    c = np.asarray(robot.coupling, dtype=float)
+    for name, _ in robot.terms:
+        joint, term, _ = split_term_name(name)  # type: ignore[misc]
+        if not term.periodic:
+            ok &= c[joint] == 0
+    return ok
