@@ -29,13 +29,14 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.kinematics import ParameterLayout
+from wirecal.kinematics import UNITS, ParameterLayout, unit_info
 
 Array = NDArray[np.float64]
 
-#: Scaling unit per parameter kind: 1 mm, 1 mrad, 1e-3 of a dimensionless scale factor.
-LENGTH_UNIT_M = 1e-3
-ANGLE_UNIT_RAD = 1e-3
+#: Scaling unit per parameter kind: 1 mm, 1 mrad, 1e-3 of a dimensionless scale factor
+#: (the ``scaling`` of :data:`wirecal.kinematics.UNITS`, where a term's own unit adds its).
+LENGTH_UNIT_M = UNITS["m"].scaling
+ANGLE_UNIT_RAD = UNITS["rad"].scaling
 
 
 #: Priority classes of :func:`parameter_priority` (lower wins a tie).
@@ -67,8 +68,11 @@ def parameter_priority(layout: ParameterLayout) -> NDArray[np.intp]:
 
 
 def parameter_units(layout: ParameterLayout) -> Array:
-    """Column scaling units [m, rad or 1] so that 1 mm ↔ 1 mrad ↔ 1e-3 (shape (n,))."""
-    return np.where(layout.is_angle(), ANGLE_UNIT_RAD, LENGTH_UNIT_M)
+    """Column scaling units [m, rad, 1 …] so that 1 mm ↔ 1 mrad ↔ 1e-3 (shape (n,)), from
+    each parameter's unit (:func:`wirecal.kinematics.parameter_unit`)."""
+    if not isinstance(layout, ParameterLayout):
+        raise DataError(f"layout: expected a ParameterLayout, got {type(layout).__name__}")
+    return np.array([unit_info(u).scaling for u in layout.units()], dtype=float)
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,8 @@ A model owns a :class:`ParameterLayout` made of the robot's kinematic quantities
 (``j1.a`` …, ``base.*``, ``tool.*``) followed by the model's own quantities (the
 measurement-frame placement ``rig.x … rig.rz``, wire anchors and offsets …), the nominal
 vector ``x0`` and the measured data. ``residuals(x)`` is *measured − predicted* [m], and
-``jacobian(x)`` is its derivative, shape (m, n_params).
+``jacobian(x)`` is its derivative, shape (m, n_params). The common part,
+:class:`ResidualModel`, is in ``_residual.py`` (re-exported here).
 
 * :class:`PositionModel` — measured points (laser tracker, or located wire points) in the
   measurement frame, mapped into the base frame by ``rig2base`` (6 identified parameters)
@@ -17,7 +18,6 @@ vector ``x0`` and the measured data. ``residuals(x)`` is *measured − predicted
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from dataclasses import replace as replace_model
 
 import numpy as np
 import scipy.linalg
@@ -25,7 +25,22 @@ import scipy.sparse
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z, transform_from_pose
+from wirecal.geometry import transform_from_pose
+from wirecal.identification._residual import (
+    BASE_MODES,
+    BASE_NAMES,
+    DH_PATTERNS,
+    FRAME_NAMES,
+    TOOL_PATTERNS,
+    Array,
+    ResidualModel,
+    _check_frame,
+    _check_points,
+    _check_q,
+    _check_sigma,
+    _floats,
+    _frame_apply,
+)
 from wirecal.kinematics import (
     ParameterLayout,
     RobotModel,
@@ -34,253 +49,21 @@ from wirecal.kinematics import (
     tcp_positions,
 )
 
-Array = NDArray[np.float64]
-
-#: The plain DH quantities of every joint (freed by default with the tool and the frame).
-DH_PATTERNS = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
-#: The tool centre point in the flange frame: free by default in every model (each sees
-#: the TCP, or its displacements), reported as the tool rather than absorbed into j6.d.
-TOOL_PATTERNS = ("tool.*",)
-FRAME_NAMES = ("rig.x", "rig.y", "rig.z", "rig.rx", "rig.ry", "rig.rz")
-BASE_NAMES = ("base.x", "base.y", "base.z", "base.rx", "base.ry", "base.rz")
-#: ``base`` choices of :func:`wirecal.identification.build_model`.
-BASE_MODES = ("nominal", "measured")
-
-
-def _floats(value: ArrayLike, what: str) -> Array:
-    try:
-        return np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise DataError(f"{what}: expected numbers, got {type(value).__name__}") from None
-
-
-def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
-    if not isinstance(robot, RobotModel):
-        raise DataError(f"robot: expected a RobotModel, got {type(robot).__name__}")
-    arr = robot.check_axes(_floats(q, "axis values"))
-    if not np.all(np.isfinite(arr)):
-        raise DataError("axis values must be finite numbers")
-    return arr
-
-
-def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
-    pts = _floats(points, f"{kind} model: measured points")
-    if pts.shape != (n_poses, 3) or not np.all(np.isfinite(pts)):
-        raise DataError(
-            f"{kind} model: expected {n_poses} finite measured points (n, 3), got shape {pts.shape}"
-        )
-    return pts
-
-
-def _check_sigma(sigma: float | None) -> float | None:
-    if sigma is not None and (
-        isinstance(sigma, bool) or not isinstance(sigma, int | float | np.integer | np.floating)
-    ):
-        raise DataError(f"sigma (stated measurement noise) must be a number > 0 m, got {sigma!r}")
-    if sigma is not None and not (np.isfinite(sigma) and sigma > 0):
-        raise DataError(f"sigma (stated measurement noise) must be > 0 m, got {sigma}")
-    return sigma
-
-
-def _check_frame(frame: ArrayLike | None, what: str = "rig2base") -> Array:
-    if frame is None:
-        return np.zeros(6)
-    f = np.asarray(frame, dtype=float)
-    if f.shape != (6,) or not np.all(np.isfinite(f)):
-        raise DataError(
-            f"{what}: expected 6 finite values [x, y, z, rx, ry, rz] [m, rad], got {f.tolist()}"
-        )
-    return f
-
-
-@dataclass(frozen=True)
-class ResidualModel:
-    """Common part of every residual model (subclasses fill ``residuals``/``jacobian``).
-
-    Attributes
-    ----------
-    robot : RobotModel
-        The nominal robot (its parameter vector is the start of ``x0``).
-    layout : ParameterLayout
-        Robot quantities followed by the model's own.
-    x0 : ndarray, shape (n_params,)
-        Nominal values [m, rad].
-    q : ndarray, shape (n_poses, n_axes)
-        Axis values of the calibration poses [rad or m].
-    row_pose : ndarray of int, shape (m,)
-        The pose each residual row belongs to (for per-pose statistics and outliers).
-    default_free : tuple of str
-        Glob patterns freed when the user gives no ``free`` list.
-    """
-
-    robot: RobotModel
-    layout: ParameterLayout
-    x0: Array
-    q: Array
-    row_pose: NDArray[np.intp]
-    default_free: tuple[str, ...]
-    name: str = "model"
-    sigma: float | None = None  # stated noise per residual [m], for the chi-square test
-    default_fix: tuple[str, ...] = ()  # patterns fixed when the user gives no free list
-    extra: dict = field(default_factory=dict, compare=False)
-    #: ``"nominal"``: the robot keeps its base, the measurement frame absorbs what trades
-    #: with it; ``"measured"``: the frame stays as given and the robot's ``base.*`` is free.
-    base: str = "nominal"
-    #: Names of the instrument parameters that place the measurement frame (``rig.*``, a
-    #: single wire's anchor): replaced by ``base.*`` when the base is measured.
-    frame_names: tuple[str, ...] = ()
-
-    def with_base(self, base: str) -> ResidualModel:
-        """The model with the base ``"nominal"`` (frame free) or ``"measured"`` (the frame
-        fixed as given, the robot's base free in its place)."""
-        if base not in BASE_MODES:
-            raise DataError(f"base must be one of {', '.join(BASE_MODES)}, got {base!r}")
-        if base == self.base:
-            return self
-        if not self.frame_names:
-            raise DataError(
-                f"{self.name} model: a measured base needs a model that sees the measurement "
-                "frame (distances do not depend on it)"
-            )
-        if self.base != "nominal":
-            raise DataError(f"{self.name} model: build it again for a nominal base")
-        # fixing the frame overrides the default free patterns (free_mask applies the fix last)
-        lengths_only = all(n.rsplit(".", 1)[-1] in ("x", "y", "z") for n in self.frame_names)
-        free = (*self.default_free, *(BASE_NAMES[:3] if lengths_only else BASE_NAMES))
-        fix = (*self.default_fix, *(n for n in self.frame_names if n not in self.default_fix))
-        return replace_model(self, default_free=free, default_fix=fix, base=base)
-
-    def _same_options(self, other: ResidualModel) -> ResidualModel:
-        """``other`` (this model rebuilt on fewer poses) with this model's free-set options."""
-        return replace_model(
-            other, default_free=self.default_free, default_fix=self.default_fix, base=self.base
-        )
-
-    @property
-    def n_robot(self) -> int:
-        return len(robot_layout(self.robot))
-
-    @property
-    def n_residuals(self) -> int:
-        return int(self.row_pose.shape[0])
-
-    @property
-    def n_poses(self) -> int:
-        return int(self.q.shape[0])
-
-    def robot_part(self, x: ArrayLike) -> Array:
-        return np.asarray(x, dtype=float)[: self.n_robot]
-
-    def robot_at(self, x: ArrayLike) -> RobotModel:
-        """The robot with the kinematic quantities of ``x``."""
-        return self.robot.with_parameter_vector(self.robot_part(x))
-
-    def residuals(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def jacobian(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-    def row_poses(self) -> NDArray[np.intp]:
-        """The poses each residual row depends on, shape (m, k) (k = 2 for distances)."""
-        return self.row_pose[:, None]
-
-    def raw_residuals(self, x: ArrayLike) -> Array:
-        """Residuals before any whitening, row by row as in :meth:`residuals` (for outlier
-        flags: a whitened row mixes several measurements)."""
-        return self.residuals(x)
-
-    def without_poses(self, drop: ArrayLike) -> ResidualModel:  # pragma: no cover - abstract
-        """The same model built without the poses where ``drop`` is true."""
-        raise NotImplementedError
-
-    def noise_map(self, x: ArrayLike):
-        """``None``: the residuals are independent measurement errors. A model whose
-        residuals share errors returns the (sparse) map D with ``r ≈ D ε``, ε iid; the
-        covariance is then the sandwich form (see :func:`wirecal.identification.calibrate`)."""
-        return None
-
-    def tcp_jacobian(self, x: ArrayLike, q: ArrayLike) -> Array:
-        """∂(TCP relative to the measurement frame)/∂x at axis values ``q``, expressed in
-        the base frame, shape (n, 3, n_params) [m per m, rad or 1].
-
-        The robot's columns move the TCP; the frame's move the instrument the other way
-        (a frame shift ``rig.z`` looks like ``−j1.d``). This is what a TCP error means when
-        the frame and the robot's base trade: the error the instrument would see.
-        """
-        xv = np.asarray(x, dtype=float)
-        qa = _check_q(self.robot, q)
-        n = self.n_robot
-        out = np.zeros((qa.shape[0], 3, len(self.layout)))
-        out[:, :, :n] = parameter_jacobian(self.robot, qa, self.robot_part(xv))
-        if all(f in self.layout for f in FRAME_NAMES):
-            idx = [self.layout.index(f) for f in FRAME_NAMES]
-            frame = xv[idx]
-            tcp = tcp_positions(self.robot, qa, self.robot_part(xv))
-            t = transform_from_pose(frame)
-            in_rig = (tcp - t[:3, 3]) @ t[:3, :3]
-            _, jf = _frame_apply(frame, in_rig)
-            out[:, :, idx] = -jf
-            anchors = [nm for nm in self.frame_names if nm not in FRAME_NAMES]
-            for nm in anchors:  # a single wire's anchor, in the rig frame
-                axis = "xyz".index(nm.rsplit(".", 1)[-1])
-                out[:, :, self.layout.index(nm)] = -t[:3, axis]
-        return out
-
-    def frame_motion(self, x: ArrayLike) -> Array:
-        """4×4 motion M taking the base frame of the robot at ``x`` to the base frame the
-        given (nominal) frame and instrument define: ``M = T(x0) · T(x)⁻¹`` for a placement
-        ``rig.*``, the shift ``p_o(x0) − p_o(x)`` of a single wire's anchor; the identity for
-        models that see no frame.
-
-        The frame carries what trades with the robot's base (``rig.z`` for ``j1.d``), so
-        ``M · FK(q)`` is the calibrated TCP where the instrument, placed as given, sees it.
-        """
-        xv = np.asarray(x, dtype=float)
-        out = np.eye(4)
-        if not self.frame_names or not all(f in self.layout for f in FRAME_NAMES):
-            return out
-        idx = [self.layout.index(f) for f in FRAME_NAMES]
-        t_id, t_nom = transform_from_pose(xv[idx]), transform_from_pose(self.x0[idx])
-        out = t_nom @ np.linalg.inv(t_id)
-        anchors = [n for n in self.frame_names if n not in FRAME_NAMES]
-        if anchors:
-            a_idx = [self.layout.index(n) for n in anchors]
-            shift = t_nom[:3, :3] @ (self.x0[a_idx] - xv[a_idx])
-            out[:3, 3] += shift
-        return out
-
-    def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
-        """``jacobian(x)[:, cols]`` (models skip the robot's part when no column needs it)."""
-        return self.jacobian(x)[:, cols]
-
-    def structural_jacobian(self, x: ArrayLike) -> Array:
-        """The Jacobian with the measurements replaced by the model's own predictions.
-
-        Identifiability is a property of the model and the poses, not of the measured
-        values: where the data enter the Jacobian (the frame columns of the position
-        model), the nominal error of the robot would otherwise make exactly dependent
-        columns look independent.
-        """
-        return self.jacobian(x)
-
-
-def _frame_apply(pose6: Array, points: Array) -> tuple[Array, Array]:
-    """``rig2base`` applied to points in the rig frame, and its (n, 3, 6) Jacobian."""
-    r = matrix_from_euler_zyx(pose6[3], pose6[4], pose6[5])
-    rotated = points @ r.T
-    out = rotated + pose6[:3]
-    jac = np.zeros((points.shape[0], 3, 6))
-    jac[:, :, :3] = np.eye(3)
-    rz = rot_z(pose6[5])
-    axes = (
-        rz @ rot_y(pose6[4]) @ np.array([1.0, 0, 0]),
-        rz @ np.array([0, 1.0, 0]),
-        np.array([0, 0, 1.0]),
-    )
-    for k, axis in enumerate(axes):
-        jac[:, :, 3 + k] = np.cross(axis, rotated)
-    return out, jac
+# The common part is re-exported: the other modules import it from here.
+__all__ = [
+    "BASE_MODES",
+    "BASE_NAMES",
+    "DH_PATTERNS",
+    "FRAME_NAMES",
+    "TOOL_PATTERNS",
+    "DistanceModel",
+    "PositionModel",
+    "ResidualModel",
+    "_check_q",
+    "_check_sigma",
+    "_floats",
+    "distance_pairs",
+]
 
 
 @dataclass(frozen=True)

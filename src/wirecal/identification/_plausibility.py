@@ -28,13 +28,16 @@ from numpy.typing import NDArray
 
 from wirecal._errors import DataError
 from wirecal.identification._identifiability import parameter_class
-from wirecal.kinematics import ANGLE_FIELDS, ParameterLayout
+from wirecal.kinematics import UNITS, ParameterLayout, parameter_unit, unit_info
 
 Array = NDArray[np.float64]
 
-DEFAULT_LENGTH_TOLERANCE_M = 5e-3
-DEFAULT_ANGLE_TOLERANCE_RAD = math.radians(1.0)
-DEFAULT_SCALE_TOLERANCE = 1e-3
+# The defaults by unit live with the units (wirecal.kinematics.UNITS), so that a term with
+# a unit of its own brings its default tolerance along.
+DEFAULT_LENGTH_TOLERANCE_M = UNITS["m"].tolerance
+DEFAULT_ANGLE_TOLERANCE_RAD = UNITS["rad"].tolerance
+DEFAULT_SCALE_TOLERANCE = UNITS["1"].tolerance
+_KIND_OF_UNIT = {"m": "length", "rad": "angle", "1": "scale"}
 
 CAUSES = ("frame/tool trade", "unmodelled error", "bad data", "weakly determined")
 
@@ -43,22 +46,15 @@ UNMODELLED_CHI2_RATIO = 4.0
 
 
 def parameter_kind(name: str) -> str:
-    """``"angle"``, ``"scale"`` or ``"length"`` by the last part of the name."""
-    last = name.rsplit(".", 1)[-1]
-    if last in ANGLE_FIELDS:
-        return "angle"
-    if last == "scale":
-        return "scale"
-    return "length"
+    """``"angle"``, ``"scale"`` (dimensionless) or ``"length"`` by the parameter's unit
+    (:func:`wirecal.kinematics.parameter_unit`); another unit is its own kind."""
+    unit = parameter_unit(name)
+    return _KIND_OF_UNIT.get(unit, unit)
 
 
 def default_tolerance(name: str) -> float:
-    """Default tolerance of ``name`` [m, rad or 1]."""
-    return {
-        "angle": DEFAULT_ANGLE_TOLERANCE_RAD,
-        "scale": DEFAULT_SCALE_TOLERANCE,
-        "length": DEFAULT_LENGTH_TOLERANCE_M,
-    }[parameter_kind(name)]
+    """Default tolerance of ``name`` [m, rad, 1 or the parameter's own unit]."""
+    return unit_info(parameter_unit(name)).tolerance
 
 
 def _check_value(key: str, value: object) -> float:
@@ -109,7 +105,7 @@ def expand_tolerances(
                 "j1.a, j2.theta, tool.z, rig.x, w1.offset"
             )
         for n in hits:
-            f = {"length": length_factor, "angle": angle_factor, "scale": 1.0}[parameter_kind(n)]
+            f = {"length": length_factor, "angle": angle_factor}.get(parameter_kind(n), 1.0)
             out[n] = value * f
     return out
 
@@ -179,12 +175,8 @@ class Plausibility:
 
 def edge_value(name: str, value: float) -> tuple[float, str]:
     """``value`` [SI] in the units of the edge (mm, deg, 1) and that unit's name."""
-    kind = parameter_kind(name)
-    if kind == "angle":
-        return math.degrees(value), "deg"
-    if kind == "scale":
-        return value, "1"
-    return value * 1e3, "mm"
+    info = unit_info(parameter_unit(name))
+    return value * info.to_edge, info.edge
 
 
 def _fmt(name: str, value: float) -> str:
