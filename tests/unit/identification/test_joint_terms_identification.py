@@ -4,8 +4,8 @@ in the column scaling and plausibility, and reported when it trades with a geome
 parameter.
 
 Truths are built by hand (SI): a generic 6R arm (``ident_cases.generic_6r``) with 1 mm /
-1 mrad DH errors (all but j6.theta) and scale errors of a few 1e-4, measured as exact TCP points in a known
-tracker frame.
+1 mrad DH errors (all but j6.theta) and scale errors of a few 1e-4, measured as exact TCP
+points in a known tracker frame.
 """
 
 from __future__ import annotations

@@ -154,9 +154,9 @@ def test_a_scale_on_a_fixed_joint_is_refused() -> None:
     c = np.asarray(robot.coupling)
     c[5] = 0.0
     fixed = robot.replace(coupling=tuple(map(tuple, c)))
-    with pytest.raises(ModelError, match="j6 .*fixed.*nothing to scale"):
+    with pytest.raises(ModelError, match=r"j6 .*fixed.*nothing to scale"):
         fixed.with_terms({"j6": ["scale"]})
-    with pytest.raises(ModelError, match="unknown joint term parameter 'j2.gear'"):
+    with pytest.raises(ModelError, match=r"unknown joint term parameter 'j2\.gear'"):
         robot.replace(terms=(("j2.gear", 0.0),))
 
 
