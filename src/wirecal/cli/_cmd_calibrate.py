@@ -32,6 +32,7 @@ from wirecal.cli._common import (
     table,
 )
 from wirecal.cli._outputs import check_outputs
+from wirecal.kinematics import edge_unit
 
 POINT_MODELS = ("position", "distance", "distance-all")
 
@@ -447,19 +448,18 @@ def _param_rows(result, plaus):
     rows = []
     for k in np.flatnonzero(ident.identifiable):
         name = result.layout.names[k]
-        f, unit = (180 / np.pi, "deg") if result.layout.is_angle()[k] else (1e3, "mm")
-        if name.endswith(".scale"):
-            f, unit = 1.0, "1"
+        unit, f = edge_unit(name)
+        extra = 3 if unit == "1" else 0  # a scale of 1e-5 must not print as 0.0000
         kinds = {fl.kind for fl in plaus.flagged(name)}
         mark = " ".join(("!change" if "change" in kinds else "", "!std" if "std" in kinds else ""))
         rows.append(
             [
                 name,
                 unit,
-                fmt(m.x0[k] * f),
-                fmt(result.x[k] * f),
-                fmt(result.std[k] * f, 5),
-                fmt(result.tolerances[k] * f, 3) if result.change_checked[k] else "—",
+                fmt(m.x0[k] * f, 4 + extra),
+                fmt(result.x[k] * f, 4 + extra),
+                fmt(result.std[k] * f, 5 + extra),
+                fmt(result.tolerances[k] * f, 3 + extra) if result.change_checked[k] else "—",
                 mark.strip(),
             ]
         )

@@ -12,6 +12,7 @@ from wirecal.cli._app import app
 from wirecal.cli._checks import check_count, check_number, check_seed
 from wirecal.cli._common import console, fmt, table
 from wirecal.cli._outputs import check_outputs
+from wirecal.kinematics import edge_unit
 
 PLAN_CRITERIA = ("O1", "O2", "O3", "O4", "O5", "sensitivity", "random")
 DEFAULT_SIGMA_MM = 0.05
@@ -136,8 +137,8 @@ def _print(report, cands, kind, criterion, rig, n_poses, output) -> None:
     )
     rows = []
     for name, s in zip(report.names, report.std, strict=True):
-        angle = name.rsplit(".", 1)[-1] in ("alpha", "theta", "beta", "rx", "ry", "rz", "az", "el")
-        rows.append([name, fmt(np.rad2deg(s) if angle else s * 1e3, 4), "deg" if angle else "mm"])
+        unit, f = edge_unit(name)
+        rows.append([name, fmt(s * f, 4), unit])
     console.print(
         table(f"predicted std, σ = {report.sigma * 1e3:.4g} mm", ["parameter", "std", "unit"], rows)
     )

@@ -20,7 +20,7 @@ from wirecal.identification import CalibrationResult, Plausibility, plausibility
 from wirecal.io._common import atomic_write_text
 from wirecal.io._parse import read_json
 from wirecal.io._robot import robot_to_dict
-from wirecal.kinematics import ANGLE_FIELDS, RobotModel
+from wirecal.kinematics import RobotModel, edge_unit
 
 FORMAT = "wirecal-result/1"
 MM = 1e3
@@ -36,12 +36,8 @@ OUTLIER_NUMBERING = (
 
 
 def _unit_of(name: str) -> tuple[str, float]:
-    last = name.rsplit(".", 1)[-1]
-    if last in ANGLE_FIELDS:
-        return "deg", DEG
-    if last == "scale":
-        return "1", 1.0
-    return "mm", MM
+    """(edge unit, factor from SI) of a parameter: mm, deg, 1 … (``kinematics.edge_unit``)."""
+    return edge_unit(name)
 
 
 def _clean(value: Any) -> Any:

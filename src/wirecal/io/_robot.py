@@ -18,6 +18,7 @@ A file::
       - {q1: 1}
     tool: [0, 0, 0]           # TCP in the flange frame
     base: [0, 0, 0, 0, 0, 0]  # base2world [x, y, z, rx, ry, rz] = Trans·Rz·Ry·Rx
+    error_terms: {j2: [scale]}  # optional joint error terms (see wirecal.io._error_terms)
 
 Every key is checked, at every level: an unknown key (a typo such as ``limts``) is an error
 that names it and suggests the closest allowed one; ``notes``, ``assumed`` and
@@ -53,6 +54,7 @@ from wirecal.io._common import (
     resolve_builtin,
     to_si,
 )
+from wirecal.io._error_terms import error_terms_to_dict, robot_with_error_terms
 from wirecal.io._tolerances import robot_with_tolerances, tolerances_to_dict
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
 
@@ -72,6 +74,7 @@ _TOP_KEYS = (
     "identification",
     "assumed",
     "tolerances",
+    "error_terms",
 )
 _LENGTH_FIELDS = {"a", "d"}
 
@@ -178,6 +181,7 @@ def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = N
         )
     except ModelError as exc:
         raise FileFormatError(f"{file}: {exc}") from None
+    robot = robot_with_error_terms(robot, top, lu, au)
     return robot_with_tolerances(robot, top.get("tolerances"), lu, au, file)
 
 
@@ -319,6 +323,8 @@ def robot_to_dict(
         tool=[conv(v, lu) for v in robot.tool],
         base=[*(conv(v, lu) for v in robot.base[:3]), *(conv(v, au) for v in robot.base[3:])],
     )
+    if robot.terms:
+        out["error_terms"] = error_terms_to_dict(robot, lu, au)
     if robot.tolerances:
         out["tolerances"] = tolerances_to_dict(robot, lu, au)
     for key in ("assumed", "notes", "identification"):

@@ -16,7 +16,7 @@ from typing import Any
 from wirecal._errors import DataError, FileFormatError
 from wirecal.identification import expand_tolerances
 from wirecal.io._common import angle_factor, length_factor
-from wirecal.kinematics import ANGLE_FIELDS, RobotModel, robot_parameter_names
+from wirecal.kinematics import RobotModel, parameter_unit, robot_parameter_names
 
 
 def robot_with_tolerances(
@@ -42,5 +42,6 @@ def tolerances_to_dict(robot: RobotModel, length_unit: str, angle_unit: str) -> 
     lf, af = length_factor(length_unit), angle_factor(angle_unit)
     out = {}
     for name, value in robot.tolerances:
-        out[name] = float(value / (af if name.rsplit(".", 1)[-1] in ANGLE_FIELDS else lf))
+        factor = {"m": lf, "rad": af}.get(parameter_unit(name), 1.0)  # others are SI in files
+        out[name] = float(value / factor)
     return out

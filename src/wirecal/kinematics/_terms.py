@@ -227,8 +227,9 @@ def terms_from_spec(robot: RobotModel, spec: Mapping[str, object]) -> dict[str, 
             if isinstance(values, int | float) and len(term.parameters) == 1:
                 values = {term.parameters[0]: values}
             if not isinstance(values, Mapping) or not set(values) <= set(term.parameters):
+                one = "a number or " if len(term.parameters) == 1 else ""
                 raise ModelError(
-                    f"terms of {label}: term {tname!r} takes values for "
+                    f"terms of {label}: term {tname!r} takes {one}values for "
                     f"{list(term.parameters)}, got {values!r:.60}"
                 )
             for p in term.parameters:

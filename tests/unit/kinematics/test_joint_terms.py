@@ -140,7 +140,7 @@ def test_terms_round_trip_through_the_parameter_vector_in_canonical_order() -> N
         ({"j9": ["scale"]}, "unknown joint 'j9'"),
         ({"j2": ["gear"]}, "unknown term 'gear'"),
         ({"j2": {"scale": {"scale": float("nan")}}}, "finite number"),
-        ({"j2": {"scale": {"s": 1.0}}}, "takes values for"),
+        ({"j2": {"scale": {"s": 1.0}}}, "takes a number or values for"),
     ],
 )
 def test_bad_term_specs_are_refused(spec: dict, message: str) -> None:
