@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from dataclasses import replace as replace_model
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -24,6 +25,7 @@ from wirecal.kinematics import (
 )
 
 Array = NDArray[np.float64]
+_M = TypeVar("_M", bound="ResidualModel")
 
 #: The plain DH quantities of every joint (freed by default with the tool and the frame).
 DH_PATTERNS = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
@@ -147,7 +149,7 @@ class ResidualModel:
         fix = (*self.default_fix, *(n for n in self.frame_names if n not in self.default_fix))
         return replace_model(self, default_free=free, default_fix=fix, base=base)
 
-    def _same_options(self, other: ResidualModel) -> ResidualModel:
+    def _same_options(self, other: _M) -> _M:
         """``other`` (this model rebuilt on fewer poses) with this model's free-set options."""
         return replace_model(
             other, default_free=self.default_free, default_fix=self.default_fix, base=self.base

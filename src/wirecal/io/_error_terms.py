@@ -60,9 +60,9 @@ def error_terms_to_dict(robot: RobotModel, length_unit: str, angle_unit: str) ->
         split = split_term_name(name)
         if split is None:  # pragma: no cover - the model checked its terms
             raise ModelError(f"robot {robot.name!r}: unknown joint term parameter {name!r}")
-        joint, term, suffix = split
+        index, term, suffix = split
         factor = _factor(name, length_unit, angle_unit)
-        groups.setdefault((f"j{joint + 1}", term.name), {})[suffix] = float(value / factor)
+        groups.setdefault((f"j{index + 1}", term.name), {})[suffix] = float(value / factor)
     out: dict[str, dict[str, Any]] = {}
     for (joint, term_name), values in groups.items():
         # a one-parameter term named like its parameter (scale) is written {scale: value}

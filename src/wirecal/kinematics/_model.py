@@ -225,7 +225,7 @@ class RobotModel:
 
     def replace(self, **changes: object) -> RobotModel:
         """A copy with some fields changed (``dataclasses.replace``)."""
-        return dataclasses.replace(self, **changes)
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]
 
     # -- parameter vector -----------------------------------------------------------------
     def parameter_vector(self) -> NDArray[np.float64]:
@@ -243,7 +243,7 @@ class RobotModel:
         if v.shape != (expected,):
             raise ModelError(f"parameter vector must have {expected} values, got {v.shape}")
         joints = tuple(
-            dataclasses.replace(j, **{f: float(v[n * i + k]) for k, f in enumerate(JOINT_FIELDS)})
+            dataclasses.replace(j, **{f: float(v[n * i + k]) for k, f in enumerate(JOINT_FIELDS)})  # type: ignore[arg-type]
             for i, j in enumerate(self.joints)
         )
         m = n * self.n_joints

@@ -8,6 +8,7 @@ A scale on a joint that no axis drives has nothing to scale and is refused.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -26,7 +27,7 @@ class ScaleTerm:
 
     name: str = "scale"
     parameters: tuple[str, ...] = ("scale",)
-    units: dict = field(default_factory=lambda: {"scale": "1"})
+    units: Mapping[str, str] = field(default_factory=lambda: {"scale": "1"})
     periodic: bool = False
 
     def check(self, robot: RobotModel, joint: int) -> None:

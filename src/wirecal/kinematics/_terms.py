@@ -94,10 +94,17 @@ class JointTerm(Protocol):
         may move an axis by whole turns; a scale is not periodic).
     """
 
-    name: str
-    parameters: tuple[str, ...]
-    units: Mapping[str, str]
-    periodic: bool
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def parameters(self) -> tuple[str, ...]: ...
+
+    @property
+    def units(self) -> Mapping[str, str]: ...
+
+    @property
+    def periodic(self) -> bool: ...
 
     def check(self, robot: RobotModel, joint: int) -> None:
         """Raise :class:`ModelError` when the term does not apply to joint ``joint``."""
