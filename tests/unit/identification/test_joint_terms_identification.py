@@ -119,3 +119,53 @@ def test_the_scale_has_its_own_unit_in_scaling_tolerance_and_edges() -> None:
     free = free_mask(model, fix="rig.*")
     ident = analyse_identifiability(model.jacobian(model.x0), model.layout, free)
     assert ident.identifiable[model.layout.index("j2.scale")]
+
+
+def _every_model_with_terms():
+    """Every residual model kind on a UR5 carrying a scale on each joint, with its truth's
+    exact measurements (the term columns reach every model through the robot's layout)."""
+    from ident_cases import ur5, ur5_rigs
+
+    from wirecal.identification import DistanceModel, WireModel, point_distance_model
+    from wirecal.measurement import rig_readings
+
+    nominal = ur5().with_terms({f"j{i}": ["scale"] for i in range(1, 7)})
+    truth = nominal.with_terms({f"j{i}": {"scale": {"scale": 1e-4 * i}} for i in range(1, 7)})
+    rng = np.random.default_rng(31)
+    q = random_poses(np.tile([-np.pi, np.pi], (6, 1)), 25, rng)
+    tcp = tcp_positions(truth, q)
+    rigs = ur5_rigs()
+    return {
+        "position": PositionModel.build(nominal, q, to_frame(tcp, FRAME), FRAME),
+        "distance": DistanceModel.build(nominal, q, to_frame(tcp, FRAME)),
+        "distance-all": DistanceModel.build(nominal, q, tcp, pairs="all"),
+        "wire": WireModel.build(
+            nominal, q, rig_readings(rigs["paper-3wire"], tcp), rigs["paper-3wire"]
+        ),
+        "point-distance": point_distance_model(
+            nominal, q, rig_readings(rigs["paper-1d"], tcp), rigs["paper-1d"]
+        ),
+    }
+
+
+MODELS_WITH_TERMS = _every_model_with_terms()
+
+
+@pytest.mark.parametrize("kind", list(MODELS_WITH_TERMS))
+def test_every_model_differentiates_and_frees_the_terms(kind: str) -> None:
+    model = MODELS_WITH_TERMS[kind]
+    names = [f"j{i}.scale" for i in range(1, 7)]
+    free = free_mask(model)
+    assert all(free[model.layout.index(n)] for n in names)
+    rng = np.random.default_rng(2)
+    x = model.x0.copy()
+    x[[model.layout.index(n) for n in names]] += rng.normal(0, 1e-3, 6)
+    h = 1e-6
+    cols = [model.layout.index(n) for n in names]
+    analytic = model.jacobian(x)[:, cols]
+    for j, k in enumerate(cols):
+        e = np.zeros_like(x)
+        e[k] = h
+        numeric = (model.residuals(x + e) - model.residuals(x - e)) / (2 * h)
+        # truncation ~h²·|r'''| and round-off ~eps·|r|/h for |r| ≈ 1 m [m per unit scale]
+        np.testing.assert_allclose(analytic[:, j], numeric, rtol=0, atol=1e-8)
