@@ -29,7 +29,7 @@ from wirecal.io import (
     read_axes,
     read_yaml,
 )
-from wirecal.kinematics import RobotModel, describe_structure, tcp_poses, tcp_positions
+from wirecal.kinematics import RobotModel, describe_structure, edge_unit, tcp_poses, tcp_positions
 from wirecal.measurement import WireRig
 
 _MM = 1e-3  # m per mm
@@ -248,6 +248,12 @@ def show_command(
     console.print("coupling (joint variable from the axes):")
     for line in _coupling_lines(model):
         console.print(f"  {line}")
+    if model.terms:  # joint error terms beyond geometry (kinematics.JOINT_TERMS)
+        shown = []
+        for n, v in model.terms:
+            unit, f = edge_unit(n)
+            shown.append(f"{n} = {v * f:.6g}" + ("" if unit == "1" else f" {unit}"))
+        console.print(f"joint error terms: {', '.join(shown)}")
     tool = ", ".join(_fmt(v / _MM) for v in model.tool)
     console.print(f"tool (TCP in the flange frame) [mm]: [{tool}]")
     base = [*(_fmt(v / _MM) for v in model.base[:3]), *(_fmt(v / _DEG, 4) for v in model.base[3:])]

@@ -22,6 +22,9 @@ def test_calibrate_recovers_scale_errors_from_files(tmp_path, capsys, monkeypatc
     truth = tmp_path / "truth.yaml"
     spec = {j: {"scale": {"scale": s}} for j, s in TRUE_SCALES.items()}
     truth.write_text(dump_robot(ur5.with_terms(spec)))
+    capsys.readouterr()
+    assert main(["show", str(truth)]) == 0
+    assert "joint error terms: j2.scale = 0.0005, j3.scale = -0.0003" in capsys.readouterr().out
     data = tmp_path / "data.csv"
     argv = ["simulate", "--robot", str(nominal), "--truth", str(truth), "--tracker"]
     assert main([*argv, "--tracker-sigma", "0", "-n", "40", "--seed", "3", "-o", str(data)]) == 0
