@@ -234,3 +234,17 @@ def test_a_new_term_is_one_class_and_one_registry_entry(monkeypatch) -> None:
     np.testing.assert_allclose(tcp_positions(with_term, q), tcp_positions(moved, q), atol=1e-13)
     jac = parameter_jacobian(with_term, q)
     np.testing.assert_allclose(jac[:, :, -1], jac[:, :, 5 + 3], atol=1e-13)  # = ∂p/∂j2.theta
+
+
+def test_dh_mdh_conversion_keeps_the_terms_on_their_joints() -> None:
+    from wirecal.kinematics import dh_from_mdh
+
+    robot = random_variant("dh", np.random.default_rng(14))
+    scaled = robot.with_terms({"j2": {"scale": {"scale": 4e-3}}, "j6": {"scale": {"scale": -2e-3}}})
+    mdh = mdh_from_dh(scaled)
+    assert mdh.terms == scaled.terms
+    q = random_axes(robot, 4, np.random.default_rng(15))
+    np.testing.assert_allclose(flange_poses(mdh, q), flange_poses(scaled, q), atol=1e-12)
+    np.testing.assert_allclose(
+        flange_poses(dh_from_mdh(mdh), q), flange_poses(scaled, q), atol=1e-12
+    )
