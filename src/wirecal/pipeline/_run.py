@@ -32,7 +32,7 @@ from wirecal.identification import (
     expand_tolerances,
     model_kind,
 )
-from wirecal.kinematics import RobotModel
+from wirecal.kinematics import RobotModel, edge_unit
 from wirecal.measurement import Dataset, WireRig, locate
 from wirecal.pipeline._options import CalibrationOptions, OptionError
 from wirecal.pipeline._validation import validation_block
@@ -98,11 +98,10 @@ class CalibrationRun:
         """JSON-able summary in SI (metres, radians); ``parameters_mm_deg`` repeats the
         parameters in mm and deg for reading."""
         r = self.result
-        is_angle = dict(zip(r.layout.names, r.layout.is_angle(), strict=True))
         params = self.parameters()
         view = []
         for p in params:
-            f = 1.0 if p["name"].endswith(".scale") else 180 / np.pi if is_angle[p["name"]] else 1e3
+            f = edge_unit(p["name"])[1]  # mm, deg, or 1 for a scale
             view.append({k: (v * f if k != "name" else v) for k, v in p.items()})
         return {
             "model": r.model.name,

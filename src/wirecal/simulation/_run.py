@@ -24,7 +24,7 @@ from wirecal.evaluation import (
 )
 from wirecal.geometry import fit_rigid_transform
 from wirecal.identification import MODEL_KINDS, CalibrationResult, model_kind
-from wirecal.kinematics import robot_layout, tcp_positions
+from wirecal.kinematics import edge_unit, robot_layout, tcp_positions
 from wirecal.measurement import Dataset, WireRig
 from wirecal.pipeline import CalibrationOptions, CalibrationRun, run_calibration
 from wirecal.simulation._campaign import simulate_wire_data
@@ -301,10 +301,10 @@ def table2_rows(scn: PaperScenario, outcomes: list[SystemOutcome]) -> list[dict]
     for k, name in enumerate(layout.names):
         if not name.startswith("j") or name.endswith(".beta"):
             continue
-        f = 180 / np.pi if layout.is_angle()[k] else 1e3
+        unit, f = edge_unit(name)
         row = {
             "parameter": name,
-            "unit": "deg" if layout.is_angle()[k] else "mm",
+            "unit": unit,
             "nominal": scn.nominal.parameter_vector()[k] * f,
             "true": xt[k] * f,
         }
