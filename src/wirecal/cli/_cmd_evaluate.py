@@ -172,7 +172,7 @@ def _sweeps(path: Path, robot, opts: dict, still_tol: float):
 def _evaluate_model(robot, q, measured, groups, registration, sweeps, still_tol):
     """Errors, ISO metrics and the registration of one model (SI)."""
     from wirecal.evaluation import error_stats, register_by_axes
-    from wirecal.geometry import fit_rigid_transform
+    from wirecal.geometry import fit_rigid_transform, transform_points
     from wirecal.kinematics import tcp_positions
 
     commanded = tcp_positions(robot, q)
@@ -191,7 +191,7 @@ def _evaluate_model(robot, q, measured, groups, registration, sweeps, still_tol)
         info["source"] = "identification.instrument of --robot-after"
     else:
         meas2base = np.eye(4)
-    attained = measured @ meas2base[:3, :3].T + meas2base[:3, 3]
+    attained = transform_points(meas2base, measured, name="meas2base")
     errors = np.linalg.norm(attained - commanded, axis=1)
     ap, rp = _iso(commanded, attained, groups)
     return {

@@ -40,14 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
-from wirecal.evaluation._checks import (
-    as_axes,
-    as_count,
-    as_flag,
-    as_float_array,
-    as_positive,
-    as_robot,
-)
+from wirecal.evaluation._checks import as_axes, as_flag, as_robot
 from wirecal.evaluation._compensation import (
     DEFAULT_MAX_ANGLE_CORRECTION,
     DEFAULT_MAX_CORRECTION,
@@ -55,6 +48,7 @@ from wirecal.evaluation._compensation import (
     Orientation,
     calibration_plausibility,
 )
+from wirecal.geometry import check_array, check_int, check_scalar
 from wirecal.kinematics import RobotModel, ik_numeric, ik_se4300, tcp_poses
 
 Array = NDArray[np.float64]
@@ -90,7 +84,7 @@ def _check_pair(nominal: object, calibrated: object) -> tuple[RobotModel, RobotM
 def _check_targets(
     robot: RobotModel, positions: ArrayLike, rotations: ArrayLike | None, yaw: ArrayLike | None
 ) -> tuple[Array, Array | None, Array | None]:
-    p = as_float_array(positions, "targets")
+    p = check_array(positions, "targets")
     if p.ndim == 1:
         p = p[None, :]
     if p.ndim != 2 or p.shape[1] != 3 or p.shape[0] == 0:
@@ -105,7 +99,7 @@ def _check_targets(
                 f"robot {robot.name!r} has {robot.n_axes} axes: a full orientation target "
                 "needs at least 6; give a flange yaw instead"
             )
-        r = as_float_array(rotations, "rotations")
+        r = check_array(rotations, "rotations")
         if r.shape != (n, 3, 3):
             raise DataError(f"rotations: expected shape ({n}, 3, 3), got {r.shape}")
         dev = np.abs(r @ np.swapaxes(r, 1, 2) - np.eye(3)).max(axis=(1, 2))
@@ -121,7 +115,7 @@ def _check_targets(
             raise DataError(
                 f"robot {robot.name!r} has {robot.n_axes} axes: a yaw target needs at least 4"
             )
-        y0 = as_float_array(yaw, "yaw")
+        y0 = check_array(yaw, "yaw")
         if y0.ndim > 1 or y0.size not in (1, n):
             raise DataError(f"yaw: expected one value or shape ({n},), got shape {y0.shape}")
         y = np.broadcast_to(y0.ravel(), (n,)).copy()
@@ -129,7 +123,7 @@ def _check_targets(
 
 
 def _check_solver(tol: object, max_iter: object) -> tuple[float, int]:
-    return as_positive(tol, "tol"), as_count(max_iter, "max_iter", 1)
+    return check_scalar(tol, "tol", lo=0.0, lo_open=True), check_int(max_iter, "max_iter", lo=1)
 
 
 def nominal_solution(
@@ -288,9 +282,16 @@ def compensate(
     nom, cal = _check_pair(nominal, calibrated)
     p, r, y = _check_targets(nom, positions, rotations, yaw)
     q0_rows = None if q0 is None else _rows_of(nom, q0, p.shape[0])
-    limit = as_positive(max_correction, "max_correction", allow_inf=True, unit="[m]")
-    limit_angle = as_positive(
-        max_angle_correction, "max_angle_correction", allow_inf=True, unit="[rad]"
+    limit = check_scalar(
+        max_correction, "max_correction", lo=0.0, lo_open=True, allow_inf=True, unit="m"
+    )
+    limit_angle = check_scalar(
+        max_angle_correction,
+        "max_angle_correction",
+        lo=0.0,
+        lo_open=True,
+        allow_inf=True,
+        unit="rad",
     )
     allow = as_flag(allow_out_of_limits, "allow_out_of_limits")
     tol_, iters = _check_solver(tol, max_iter)

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.evaluation._checks import as_count, as_float_array
+from wirecal.geometry import check_array, check_int
 
 Array = NDArray[np.float64]
 
@@ -47,7 +47,11 @@ def _split_poses(attained: ArrayLike | Sequence[ArrayLike]) -> list[Array]:
         )
     out = []
     for k, pose in enumerate(seq):
-        out.append(as_float_array(pose, f"attained pose {k + 1}", ("n_cycles", 3), finite=False))
+        out.append(
+            check_array(
+                pose, f"attained pose {k + 1}", ("n_cycles", 3), allow_nan=True, allow_inf=True
+            )
+        )
     if not out:
         raise DataError("attained: no poses given")
     return out
@@ -79,11 +83,11 @@ def check_cycles(
         Wrong shapes, poses with unequal numbers of cycles (naming the pose), too few cycles,
         non-finite values (naming pose and cycle).
     """
-    min_cycles = as_count(min_cycles, "min_cycles", 1)
+    min_cycles = check_int(min_cycles, "min_cycles", lo=1)
     poses = _split_poses(attained)
     c = None
     if commanded is not None:
-        c = as_float_array(commanded, "commanded", finite=False)
+        c = check_array(commanded, "commanded", allow_nan=True, allow_inf=True)
         if c.ndim == 1:
             c = c[None, :]
         if c.ndim != 2 or c.shape[1] != 3:
@@ -229,8 +233,8 @@ def distance_characteristics(
     -------
     DistanceCharacteristics
     """
-    commanded_1 = as_float_array(commanded_1, "commanded_1", finite=False)
-    commanded_2 = as_float_array(commanded_2, "commanded_2", finite=False)
+    commanded_1 = check_array(commanded_1, "commanded_1", allow_nan=True, allow_inf=True)
+    commanded_2 = check_array(commanded_2, "commanded_2", allow_nan=True, allow_inf=True)
     c1, a1 = check_cycles(commanded_1, attained_1, 2)
     c2, a2 = check_cycles(commanded_2, attained_2, 2)
     if c1.shape != c2.shape:

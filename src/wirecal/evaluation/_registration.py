@@ -32,8 +32,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
-from wirecal.evaluation._checks import as_axes, as_count, as_robot
-from wirecal.geometry import CircleFit, check_points, fit_circle
+from wirecal.evaluation._checks import as_axes, as_robot
+from wirecal.geometry import CircleFit, check_int, check_points, fit_circle
 from wirecal.kinematics import RobotModel, tcp_positions
 
 Array = NDArray[np.float64]
@@ -83,7 +83,7 @@ def check_single_axis_sweep(
     robot = as_robot(robot, "robot")
     if not isinstance(label, str):
         raise DataError(f"label: expected a text, got {type(label).__name__}")
-    axis = as_count(axis, f"{label}: axis")
+    axis = check_int(axis, f"{label}: axis", lo=0)
     if axis >= robot.n_axes:
         raise DataError(f"{label}: axis {axis} is not an axis index of robot {robot.name!r}")
     still_tol = _tolerance(still_tol, f"{label}: still_tol")
@@ -183,7 +183,7 @@ def register_by_axes(
     robot = as_robot(robot, "robot")
     if not isinstance(axes, (tuple, list)) or len(axes) != 2:
         raise DataError(f"axes: expected two axis indices, got {axes!r}")
-    axes = (as_count(axes[0], "axes[0]"), as_count(axes[1], "axes[1]"))
+    axes = (check_int(axes[0], "axes[0]", lo=0), check_int(axes[1], "axes[1]", lo=0))
     still_tol = _tolerance(still_tol, "still_tol")
     results = []
     for k, (q, pts) in enumerate(((q_sweep1, points1_in_meas), (q_sweep2, points2_in_meas))):

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.evaluation._checks import as_count, as_float_array
+from wirecal.geometry import check_array, check_int
 
 Array = NDArray[np.float64]
 Pairs = Literal["consecutive", "all"]
@@ -70,7 +70,7 @@ def error_stats(errors: ArrayLike) -> ErrorStats:
         Not numbers, not 1-D, fewer than 2 values (the sample std needs two), or
         non-finite values.
     """
-    e = as_float_array(errors, "errors", ("n",))
+    e = check_array(errors, "errors", ("n",))
     if e.size < 2:
         raise DataError(f"errors: need at least 2 values for the sample std, got {e.size}")
     return ErrorStats(
@@ -84,8 +84,8 @@ def error_stats(errors: ArrayLike) -> ErrorStats:
 
 
 def _pair_points(model: ArrayLike, measured: ArrayLike) -> tuple[Array, Array]:
-    m = as_float_array(model, "model", ("n_points", 3))
-    p = as_float_array(measured, "measured", ("n_points", 3))
+    m = check_array(model, "model", ("n_points", 3))
+    p = check_array(measured, "measured", ("n_points", 3))
     if m.shape != p.shape:
         raise DataError(f"model and measured must have the same shape, got {m.shape} and {p.shape}")
     return m, p
@@ -99,7 +99,7 @@ def position_errors(model: ArrayLike, measured: ArrayLike) -> Array:
 
 def pair_indices(n_points: int, pairs: Pairs = "consecutive") -> tuple[NDArray, NDArray]:
     """Index arrays (i, k) of the point pairs: ``(j, j + 1)`` or all ``i < k``."""
-    n_points = as_count(n_points, "n_points")
+    n_points = check_int(n_points, "n_points", lo=0)
     _check_pairs(pairs)
     if pairs == "consecutive":
         i = np.arange(n_points - 1)

@@ -30,7 +30,8 @@ from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
 from wirecal._errors import DataError
-from wirecal.evaluation._checks import as_count, as_positive, as_robot
+from wirecal.evaluation._checks import as_robot
+from wirecal.geometry import check_int, check_scalar
 from wirecal.kinematics import RobotModel, axis_jacobian, ik_numeric, tcp_positions
 
 Array = NDArray[np.float64]
@@ -107,7 +108,7 @@ def cycle_program(cube: IsoCube, n_cycles: int = 30) -> CycleProgram:
     """Repeat P1 … P5 of ``cube`` for ``n_cycles`` cycles (ISO 9283 §7.2: 30)."""
     if not isinstance(cube, IsoCube):
         raise DataError(f"cube: expected an IsoCube (from iso_cube), got {type(cube).__name__}")
-    n_cycles = as_count(n_cycles, "n_cycles", 1)
+    n_cycles = check_int(n_cycles, "n_cycles", lo=1)
     n = len(cube.names)
     return CycleProgram(
         np.tile(cube.q, (n_cycles, 1)),
@@ -222,12 +223,12 @@ def iso_cube(
         placed in the sampled workspace.
     """
     robot = as_robot(robot, "robot")
-    n_grid = as_count(n_grid, "n_grid (check points per edge, 2 = the corners)", 2)
-    n_samples = as_count(n_samples, "n_samples", 1)
-    n_centres = as_count(n_centres, "n_centres", 1)
-    n_starts = as_count(n_starts, "n_starts", 1)
-    n_refine = as_count(n_refine, "n_refine", 0)
-    tol = as_positive(tol, "tol")
+    n_grid = check_int(n_grid, "n_grid (check points per edge, 2 = the corners)", lo=2)
+    n_samples = check_int(n_samples, "n_samples", lo=1)
+    n_centres = check_int(n_centres, "n_centres", lo=1)
+    n_starts = check_int(n_starts, "n_starts", lo=1)
+    n_refine = check_int(n_refine, "n_refine", lo=0)
+    tol = check_scalar(tol, "tol", lo=0.0, lo_open=True)
     if rng is not None and not isinstance(rng, np.random.Generator):
         raise DataError(f"rng: expected a numpy.random.Generator, got {type(rng).__name__}")
     rng = np.random.default_rng() if rng is None else rng

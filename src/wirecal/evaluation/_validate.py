@@ -14,15 +14,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError, ModelError
-from wirecal.evaluation._checks import (
-    as_axes,
-    as_flag,
-    as_float_array,
-    as_robot,
-    as_transform,
-)
+from wirecal.evaluation._checks import as_axes, as_flag, as_robot
 from wirecal.evaluation._stats import ErrorStats, _check_pairs, distance_errors, error_stats
-from wirecal.geometry import fit_rigid_transform
+from wirecal.geometry import check_array, check_transform, fit_rigid_transform, transform_points
 from wirecal.kinematics import RobotModel, tcp_positions
 
 Array = NDArray[np.float64]
@@ -81,7 +75,7 @@ def _position_errors(
     model = tcp_positions(robot, q)
     if measured2base is None:
         return fit_rigid_transform(measured, model).residuals
-    in_base = measured @ measured2base[:3, :3].T + measured2base[:3, 3]
+    in_base = transform_points(measured2base, measured, name="measured2base")
     return np.linalg.norm(model - in_base, axis=1)
 
 
@@ -133,7 +127,7 @@ def validate(
     if registration is not None and not isinstance(registration, str):
         raise DataError(f"registration: expected a text, got {type(registration).__name__}")
     qa = as_axes(cal, q, "q")
-    pts = as_float_array(measured, "measured", ("n_poses", 3))
+    pts = check_array(measured, "measured", ("n_poses", 3))
     if pts.shape[0] != qa.shape[0]:
         raise DataError(
             f"measured: expected {qa.shape[0]} points (one per row of q), got {pts.shape[0]}"
@@ -143,11 +137,11 @@ def validate(
             "measured2base_before needs measured2base: before and after are registered the "
             "same way (both given, or both best-fit)"
         )
-    t_after = None if measured2base is None else as_transform(measured2base, "measured2base")
+    t_after = None if measured2base is None else check_transform(measured2base, "measured2base")
     t_before = (
         t_after
         if measured2base_before is None
-        else as_transform(measured2base_before, "measured2base_before")
+        else check_transform(measured2base_before, "measured2base_before")
     )
     before = _position_errors(nom, qa, pts, t_before)
     after = _position_errors(cal, qa, pts, t_after)
@@ -196,10 +190,10 @@ def predicted_rms_error(
     DataError
         Arguments that are not finite numbers of matching shapes.
     """
-    jp = as_float_array(jacobian, "jacobian", ("n_poses", 3, "r"))
+    jp = check_array(jacobian, "jacobian", ("n_poses", 3, "r"))
     n, r = jp.shape[0], jp.shape[2]
-    cov = as_float_array(covariance, "covariance", (r, r))
-    pts = as_float_array(points, "points", (n, 3))
+    cov = check_array(covariance, "covariance", (r, r))
+    pts = check_array(points, "points", (n, 3))
     if n == 0:
         raise DataError("jacobian: no poses")
     j = jp.reshape(3 * n, -1)

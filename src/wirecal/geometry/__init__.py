@@ -31,6 +31,7 @@ from wirecal.geometry._fit import (
 )
 from wirecal.geometry._registration import RigidFit, fit_rigid_transform
 from wirecal.geometry._se3 import (
+    invert_transform,
     matrix_from_euler_zyx,
     pose_from_transform,
     rot_x,
@@ -38,6 +39,7 @@ from wirecal.geometry._se3 import (
     rot_z,
     transform_from_pose,
     transform_from_rotation_translation,
+    transform_points,
 )
 
 __all__ = [
@@ -61,6 +63,7 @@ __all__ = [
     "fit_line",
     "fit_plane",
     "fit_rigid_transform",
+    "invert_transform",
     "matrix_from_euler_zyx",
     "pose_from_transform",
     "rot_x",
@@ -68,4 +71,5 @@ __all__ = [
     "rot_z",
     "transform_from_pose",
     "transform_from_rotation_translation",
+    "transform_points",
 ]

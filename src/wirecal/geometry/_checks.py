@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Sequence
+from typing import Any, TypeVar, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,10 +22,14 @@ from numpy.typing import ArrayLike, NDArray
 from wirecal._errors import DataError, WirecalError
 
 Array = NDArray[np.float64]
+_T = TypeVar("_T")
 Shape = Sequence[int | str | None]
 
 #: Tolerance of the rigidity checks on rotations and transforms (orthonormality, det = +1).
 RIGID_TOL = 1e-6
+
+
+_KIND = {"b": "booleans", "c": "complex numbers", "U": "text", "S": "bytes", "M": "dates"}
 
 
 def _got(value: object) -> str:
@@ -63,11 +68,16 @@ def as_float_array(
     if kind == "f" or kind in "iu":
         return arr.astype(np.float64, copy=False)
     if kind == "O":
-        try:
-            return arr.astype(np.float64)
-        except (TypeError, ValueError):
-            pass
-    what = "booleans" if kind == "b" else f"{arr.dtype} values"
+        # a list holding None or text (a missing or mistyped cell) is not silently NaN
+        types = {type(v) for v in arr.ravel().tolist()}
+        if all(issubclass(t, numbers.Real) and not issubclass(t, bool) for t in types):
+            try:
+                return arr.astype(np.float64)
+            except (TypeError, ValueError, OverflowError):
+                pass
+        what = "values of type " + ", ".join(sorted(t.__name__ for t in types))
+    else:
+        what = _KIND.get(kind, f"{arr.dtype} values")
     raise error(f"{name}: expected {expected}, got {what} ({_got(value)})")
 
 
@@ -313,12 +323,17 @@ def check_int(
     return int(x)
 
 
-def check_instance(value: object, cls: type | tuple[type, ...], name: str) -> None:
-    """Refuse a ``value`` that is not a ``cls`` (e.g. a robot name where a RobotModel is
-    expected), naming the argument and the expected type."""
+@overload
+def check_instance(value: object, cls: type[_T], name: str) -> _T: ...
+@overload
+def check_instance(value: object, cls: tuple[type, ...], name: str) -> Any: ...
+def check_instance(value: object, cls: type | tuple[type, ...], name: str) -> Any:
+    """``value``, refused when it is not a ``cls`` (e.g. a robot name where a RobotModel is
+    expected) with a message naming the argument and the expected type."""
     if not isinstance(value, cls):
         names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
         raise DataError(f"{name}: expected a {names}, got {_got(value)}")
+    return value
 
 
 __all__ = [

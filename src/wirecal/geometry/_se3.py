@@ -130,3 +130,66 @@ def pose_from_transform(transform: ArrayLike) -> Array:
     rx = np.where(lock, 0.0, rx)
     rz = np.where(lock, np.arctan2(-r[..., 0, 1], r[..., 1, 1]), rz)
     return np.concatenate([t[..., :3, 3], np.stack([rx, ry, rz], axis=-1)], axis=-1)
+
+
+def invert_transform(A2B: ArrayLike, name: str = "A2B") -> Array:
+    """``B2A`` from a rigid ``A2B``, shape (4, 4) or (..., 4, 4): ``[Rᵀ, −Rᵀ t; 0, 1]``.
+
+    The transforms are checked to be rigid (:func:`~wirecal.geometry.check_transform`), which
+    is what makes the closed form the inverse.
+    """
+    t = check_transform(A2B, name, batch=True)
+    rot_t = np.swapaxes(t[..., :3, :3], -1, -2)
+    out = np.zeros_like(t)
+    out[..., :3, :3] = rot_t
+    out[..., :3, 3] = -np.einsum("...ij,...j->...i", rot_t, t[..., :3, 3])
+    out[..., 3, 3] = 1.0
+    return out
+
+
+def transform_points(
+    A2B: ArrayLike,
+    points_in_A: ArrayLike,
+    *,
+    name: str = "A2B",
+    points_name: str = "points",
+    allow_nan: bool = False,
+) -> Array:
+    """Points given in frame A, in frame B: ``R p + t`` for ``A2B = [R, t; 0, 1]``.
+
+    Parameters
+    ----------
+    A2B : array_like, shape (4, 4) or (n, 4, 4)
+        Rigid transform(s) from A to B [m]; a stack pairs each transform with one point.
+    points_in_A : array_like, shape (3,) or (n, 3)
+        Points in A [m] (any unit of length: the result is in the same unit as long as the
+        translation of ``A2B`` is in it too).
+    allow_nan : bool
+        Let NaN rows through (points marked as missing stay NaN); ±inf is refused always.
+
+    Returns
+    -------
+    ndarray, same shape as the points (with a stack of transforms, (n, 3))
+        The points in B.
+
+    Raises
+    ------
+    DataError
+        ``A2B`` is not a rigid homogeneous transform (a 3×4 matrix, a scaled or sheared
+        rotation block, a last row other than 0 0 0 1), or the points are not (…, 3) finite
+        numbers.
+    """
+    t = check_transform(A2B, name, batch=True)
+    expected = "points of shape (3,) or (n, 3)"
+    p = as_float_array(points_in_A, points_name, expected)
+    if p.ndim not in (1, 2) or p.shape[-1] != 3:
+        raise DataError(f"{points_name}: expected {expected}, got shape {p.shape}")
+    check_finite(p, points_name, allow_nan=allow_nan)
+    if t.ndim == 2:
+        return p @ t[:3, :3].T + t[:3, 3]
+    if t.ndim != 3 or (p.ndim == 2 and len(p) != len(t)):
+        raise DataError(
+            f"{name} {t.shape} and {points_name} {p.shape}: expected one transform, or one "
+            "transform per point"
+        )
+    return np.einsum("nij,nj->ni", t[:, :3, :3], np.broadcast_to(p, (len(t), 3))) + t[:, :3, 3]

@@ -201,11 +201,11 @@ class CalibrationResult:
         the robot's base, so this is where the instrument, placed as given, sees the TCP —
         the comparison to make with a truth in a simulation whose placement is the given one.
         """
+        from wirecal.geometry import transform_points
         from wirecal.kinematics import tcp_positions
 
         qa = self._axes(q)
-        m = self.model.frame_motion(self.x)
-        return tcp_positions(self.robot, qa) @ m[:3, :3].T + m[:3, 3]
+        return transform_points(self.model.frame_motion(self.x), tcp_positions(self.robot, qa))
 
     def predicted_tcp_error(self, q: ArrayLike, *, relative_to_frame: bool = False) -> Array:
         """Predicted RMS TCP position error per pose, ``sqrt(tr(J_p C J_pᵀ))`` [m].

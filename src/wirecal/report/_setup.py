@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wirecal._errors import DataError
-from wirecal.geometry import transform_from_pose
+from wirecal.geometry import transform_from_pose, transform_points
 from wirecal.io import robot_from_dict
 from wirecal.kinematics import joint_frames, tcp_positions
 
@@ -113,7 +113,7 @@ def rig_anchors_in_base(rig: Mapping[str, Any], where: str = "rig") -> tuple[Arr
         if not isinstance(w, Mapping):
             raise DataError(f"{where}.wires[{k}]: expected a mapping, got {type(w).__name__}")
         anchors_in_rig[k] = _numbers(w.get("anchor"), 3, f"{where}.wires[{k}].anchor")
-    anchors = anchors_in_rig @ rig2base[:3, :3].T + rig2base[:3, 3] * MM
+    anchors = transform_points(rig2base, anchors_in_rig / MM) * MM
     return anchors, rig2base[:3, 3] * MM
 
 
@@ -169,11 +169,11 @@ def setup_geometry(data: Mapping[str, Any], n_drawn: int = 4) -> SetupGeometry |
     if rig is None:
         frame = _tracker_origin(data.get("parameters"))
         if frame is not None:
-            tracker = base2world[:3, :3] @ frame + base2world[:3, 3] * MM
+            tracker = transform_points(base2world, frame / MM) * MM
     else:
         anchors_b, origin_b = rig_anchors_in_base(rig)
-        anchors = anchors_b @ base2world[:3, :3].T + base2world[:3, 3] * MM
-        origin = base2world[:3, :3] @ origin_b + base2world[:3, 3] * MM
+        anchors = transform_points(base2world, anchors_b / MM) * MM
+        origin = transform_points(base2world, origin_b / MM) * MM
         names = tuple(str(w.get("name", f"w{k + 1}")) for k, w in enumerate(rig["wires"]))
         rig_name = str(rig.get("name", ""))
     return SetupGeometry(chains, drawn, tcp, anchors, names, origin, rig_name, tracker)

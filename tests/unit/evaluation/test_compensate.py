@@ -103,7 +103,7 @@ def test_bad_targets_and_mismatched_models_are_rejected():
         compensate(se, ur, SE4300_TARGETS)
     with pytest.raises(DataError, match=r"targets: expected shape \(n_targets, 3\)"):
         compensate(se, se, np.zeros((2, 2)))
-    with pytest.raises(DataError, match=r"targets\[1\] is not finite"):
+    with pytest.raises(DataError, match=r"targets: row 1 is not finite"):
         compensate(se, se, [[1.5, 0, 0.5], [np.nan, 0, 0]])
     with pytest.raises(DataError, match="has 4 axes: a full orientation target needs at least 6"):
         compensate(se, se, SE4300_TARGETS, rotations=np.tile(np.eye(3), (3, 1, 1)))
@@ -113,7 +113,7 @@ def test_bad_targets_and_mismatched_models_are_rejected():
         compensate(ur, ur, SE4300_TARGETS, rotations=np.tile(2 * np.eye(3), (3, 1, 1)))
     with pytest.raises(DataError, match=r"rotations: expected shape \(3, 3, 3\)"):
         compensate(ur, ur, SE4300_TARGETS, rotations=np.eye(3))
-    with pytest.raises(DataError, match=r"yaw\[2\] is not finite"):
+    with pytest.raises(DataError, match=r"yaw: entry 2 is not finite"):
         compensate(se, se, SE4300_TARGETS, yaw=[0.0, 0.0, np.inf])
     with pytest.raises(DataError, match="q0: expected 1 or 3 rows"):
         compensate(se, se, SE4300_TARGETS, q0=np.zeros((2, 4)))
@@ -225,25 +225,25 @@ def test_a_failing_plausibility_block_of_the_calibrated_robot_is_carried_and_nam
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"nominal": "se4300"}, "nominal: expected a RobotModel, got str"),
-        ({"calibrated": None}, "calibrated: expected a RobotModel, got NoneType"),
-        ({"positions": "1.5, 0, 0.5"}, "targets: expected an array of numbers, got str"),
-        ({"positions": [[1.5, 0, 0.5], [1.5, 0]]}, "targets: expected an array of numbers"),
+        ({"nominal": "se4300"}, "nominal: expected a RobotModel, got the string 'se4300'"),
+        ({"calibrated": None}, "calibrated: expected a RobotModel, got None"),
+        ({"positions": "1.5, 0, 0.5"}, "targets: expected numbers, got the string"),
+        ({"positions": [[1.5, 0, 0.5], [1.5, 0]]}, "targets: expected numbers, got a list of un"),
         ({"positions": [["a", "b", "c"]]}, "targets: expected numbers, got text"),
         ({"positions": [[1.5, None, 0.5]]}, "targets: expected numbers, got values of type"),
         ({"positions": np.zeros((0, 3))}, r"targets: expected shape \(n_targets, 3\)"),
-        ({"positions": [[1.5, 0, np.inf]]}, r"targets\[0\] is not finite"),
-        ({"yaw": [0.0, np.nan, 0.0]}, r"yaw\[1\] is not finite"),
+        ({"positions": [[1.5, 0, np.inf]]}, r"targets: row 0 is not finite"),
+        ({"yaw": [0.0, np.nan, 0.0]}, r"yaw: entry 1 is not finite"),
         ({"yaw": [0.0, 0.0]}, r"yaw: expected one value or shape \(3,\)"),
-        ({"q0": np.full(4, np.nan)}, r"q0\[0\] is not finite"),
+        ({"q0": np.full(4, np.nan)}, r"q0: entry 0 is not finite"),
         ({"q0": np.zeros(3)}, "q0: robot 'se4300' has 4 axes"),
-        ({"max_correction": 0.0}, r"max_correction: expected a positive number \(or inf\)"),
-        ({"max_correction": np.nan}, "max_correction: expected a positive number"),
-        ({"max_correction": "10"}, "max_correction: expected a number, got str"),
-        ({"max_angle_correction": -1.0}, "max_angle_correction: expected a positive number"),
+        ({"max_correction": 0.0}, r"max_correction: expected a number > 0 \[m\], got 0"),
+        ({"max_correction": np.nan}, r"max_correction: expected a finite number \[m\], got nan"),
+        ({"max_correction": "10"}, "max_correction: expected a number .*, got the string '10'"),
+        ({"max_angle_correction": -1.0}, r"max_angle_correction: expected a number > 0 \[rad\]"),
         ({"allow_out_of_limits": "yes"}, "allow_out_of_limits: expected True or False"),
-        ({"tol": 0.0}, "tol: expected a positive number"),
-        ({"max_iter": 2.5}, "max_iter: expected an integer, got float"),
+        ({"tol": 0.0}, "tol: expected a number > 0, got 0"),
+        ({"max_iter": 2.5}, "max_iter: expected a whole number, got 2.5"),
     ],
 )
 def test_bad_arguments_raise_a_data_error_naming_the_argument(kwargs, message):
@@ -257,7 +257,7 @@ def test_nominal_solution_checks_its_arguments_too():
     se = load_robot("se4300")
     with pytest.raises(DataError, match="nominal: expected a RobotModel"):
         nominal_solution(object(), SE4300_TARGETS)
-    with pytest.raises(DataError, match=r"targets\[1\] is not finite"):
+    with pytest.raises(DataError, match=r"targets: row 1 is not finite"):
         nominal_solution(se, [[1.5, 0, 0.5], [np.nan, 0, 0]])
     with pytest.raises(DataError, match="rotations: expected numbers, got text"):
         nominal_solution(load_robot("ur5"), SE4300_TARGETS, rotations=[["x"] * 3] * 3)

@@ -34,13 +34,13 @@ CYCLES = np.zeros((2, 3))  # one pose, two cycles
 
 # Values that are not arrays of finite numbers, with the phrase the message must hold.
 NOT_NUMBERS = [
-    ("abc", "expected an array of numbers, got str"),
-    (None, "expected an array of numbers, got NoneType"),
-    ([["a", "b", "c"]], "expected numbers, got text"),
-    ([[1.0, None, 3.0]], "expected numbers, got values of type"),
-    ([[1.0, 2.0, 3.0], [1.0, 2.0]], "expected an array of numbers, got a list that is not rect"),
-    ([[1j, 0.0, 0.0]], "expected numbers, got complex numbers"),
-    ([[True, False, True]], "expected numbers, got booleans"),
+    ("abc", "expected numbers.*, got the string 'abc'"),
+    (None, "expected numbers.*, got None"),
+    ([["a", "b", "c"]], "expected numbers.*, got text"),
+    ([[1.0, None, 3.0]], "expected numbers.*, got values of type NoneType, float"),
+    ([[1.0, 2.0, 3.0], [1.0, 2.0]], "expected numbers.*, got a list of unequal rows"),
+    ([[1j, 0.0, 0.0]], "expected numbers.*, got complex numbers"),
+    ([[True, False, True]], "expected numbers.*, got booleans"),
 ]
 
 
@@ -73,22 +73,23 @@ def test_validation_and_registration_refuse_what_is_not_numbers(value, message):
     _raises(f"q: {message}", validate, SE, SE, value, P)
     _raises(f"measured: {message}", validate, SE, SE, Q, value)
     if value is not None:  # None: no frame given, each model best-fit
-        _raises(f"measured2base: {message}", validate, SE, SE, Q, P, measured2base=value)
+        transform = message.replace("expected numbers.*", "expected a 4x4 transform")
+        _raises(f"measured2base: {transform}", validate, SE, SE, Q, P, measured2base=value)
     _raises(f"sweep of axis q1: axis values: {message}", register_by_axes, SE, value, P, Q, P)
     _raises(f"jacobian: {message}", predicted_rms_error, value, np.eye(2), P)
 
 
 def test_non_finite_values_are_named_by_index():
-    _raises(r"errors\[1\] is not finite: nan", error_stats, [1.0, np.nan, 2.0])
-    _raises(r"model\[0\] is not finite", position_errors, [[np.inf, 0, 0]], P[:1])
-    _raises(r"measured\[2\] is not finite", distance_errors, P, np.vstack([P[:2], [np.nan] * 3]))
+    _raises(r"errors: entry 1 is not finite: nan", error_stats, [1.0, np.nan, 2.0])
+    _raises(r"model: row 0 is not finite", position_errors, [[np.inf, 0, 0]], P[:1])
+    _raises(r"measured: row 2 is not finite", distance_errors, P, np.vstack([P[:2], [np.nan] * 3]))
     _raises(
         r"attained pose 1, cycle 2: not finite", pose_repeatability, [[0, 0, 0], [np.inf, 0, 0]]
     )
     _raises(r"commanded pose 1: not finite", pose_accuracy, [np.nan, 0, 0], CYCLES)
-    _raises(r"q\[1\] is not finite", validate, SE, SE, np.vstack([Q[:1], [np.nan] * 4, Q[2:]]), P)
+    _raises(r"q: row 1 is not finite", validate, SE, SE, np.vstack([Q[:1], [np.nan] * 4, Q[2:]]), P)
     _raises(
-        r"measured2base\[0\] is not finite",
+        r"measured2base: row 0 is not finite",
         validate,
         SE,
         SE,
@@ -97,7 +98,7 @@ def test_non_finite_values_are_named_by_index():
         measured2base=np.full((4, 4), np.inf),
     )
     _raises(
-        r"covariance\[0\] is not finite",
+        r"covariance: row 0 is not finite",
         predicted_rms_error,
         np.zeros((3, 3, 2)),
         [[np.nan, 0], [0, 1]],
@@ -116,7 +117,7 @@ def test_wrong_shapes_name_the_expected_shape():
     _raises(r"measured: expected shape \(n_poses, 3\)", validate, SE, SE, Q, P[:, :2])
     _raises(r"measured: expected 3 points \(one per row of q\), got 2", validate, SE, SE, Q, P[:2])
     _raises(
-        r"measured2base: expected shape \(4, 4\), got shape \(3, 3\)",
+        r"measured2base: expected a 4x4 transform, got shape \(3, 3\)",
         validate,
         SE,
         SE,
@@ -125,7 +126,23 @@ def test_wrong_shapes_name_the_expected_shape():
         measured2base=np.eye(3),
     )
     _raises(
-        "measured2base: not a rigid transform", validate, SE, SE, Q, P, measured2base=2 * np.eye(4)
+        "measured2base: expected a rigid 4x4 transform",
+        validate,
+        SE,
+        SE,
+        Q,
+        P,
+        measured2base=2 * np.eye(4),
+    )
+    # a 3x4 matrix of ones is no transform (issue 11.5): refused, not read as [R | t]
+    _raises(
+        r"measured2base: expected a 4x4 transform, got shape \(3, 4\)",
+        validate,
+        SE,
+        SE,
+        Q,
+        P,
+        measured2base=np.ones((3, 4)),
     )
     _raises(
         r"jacobian: expected shape \(n_poses, 3, r\)",
@@ -151,14 +168,16 @@ def test_wrong_shapes_name_the_expected_shape():
 
 
 def test_wrong_types_of_the_other_arguments():
-    _raises("nominal: expected a RobotModel, got str", validate, "se4300", SE, Q, P)
-    _raises("calibrated: expected a RobotModel, got NoneType", validate, SE, None, Q, P)
+    _raises("nominal: expected a RobotModel, got the string 'se4300'", validate, "se4300", SE, Q, P)
+    _raises("calibrated: expected a RobotModel, got None", validate, SE, None, Q, P)
     _raises("pairs: expected 'consecutive' or 'all', got 3", validate, SE, SE, Q, P, pairs=3)
     _raises("pairs: expected 'consecutive' or 'all', got None", distance_errors, P, P, None)
-    _raises("n_points: expected an integer, got float", pair_indices, 2.5)
-    _raises("n_points: expected an integer, got bool", pair_indices, True)
-    _raises("n_points: expected an integer >= 0, got -1", pair_indices, -1)
-    _raises("min_cycles: expected an integer, got str", check_cycles, None, CYCLES, "2")
+    _raises("n_points: expected a whole number, got 2.5", pair_indices, 2.5)
+    _raises("n_points: expected a whole number, got a bool", pair_indices, True)
+    _raises("n_points: expected a whole number >= 0, got -1", pair_indices, -1)
+    _raises(
+        "min_cycles: expected a whole number, got the string '2'", check_cycles, None, CYCLES, "2"
+    )
     _raises("attained: expected an array of shape", pose_repeatability, 3.0)
     _raises(
         "registered: expected True or False, got str",
@@ -168,10 +187,18 @@ def test_wrong_types_of_the_other_arguments():
         P,
         registered="yes",
     )
-    _raises("robot: expected a RobotModel, got str", register_by_axes, "se4300", Q, P, Q, P)
+    _raises(
+        "robot: expected a RobotModel, got the string 'se4300'",
+        register_by_axes,
+        "se4300",
+        Q,
+        P,
+        Q,
+        P,
+    )
     _raises("axes: expected two axis indices, got 0", register_by_axes, SE, Q, P, Q, P, axes=0)
     _raises(
-        r"axes\[1\]: expected an integer, got float",
+        r"axes\[1\]: expected a whole number, got 1.5",
         register_by_axes,
         SE,
         Q,
@@ -200,14 +227,14 @@ def test_wrong_types_of_the_other_arguments():
         P,
         still_tol=None,
     )
-    _raises("s: axis: expected an integer, got NoneType", check_single_axis_sweep, SE, Q, None, "s")
+    _raises("s: axis: expected a whole number, got None", check_single_axis_sweep, SE, Q, None, "s")
     _raises("s: axis 7 is not an axis index", check_single_axis_sweep, SE, Q, 7, "s")
-    _raises("robot: expected a RobotModel, got str", iso_cube, "se4300")
-    _raises("n_samples: expected an integer, got float", iso_cube, SE, n_samples=1e3)
-    _raises("tol: expected a positive number", iso_cube, SE, tol=-1.0)
+    _raises("robot: expected a RobotModel, got the string 'se4300'", iso_cube, "se4300")
+    _raises("n_samples: expected a whole number, got 1000.5", iso_cube, SE, n_samples=1000.5)
+    _raises(r"tol: expected a number > 0, got -1", iso_cube, SE, tol=-1.0)
     _raises("rng: expected a numpy.random.Generator, got int", iso_cube, SE, rng=0)
     _raises("cube: expected an IsoCube", cycle_program, P)
-    _raises("n_cycles: expected an integer >= 1, got 0", _cycles_of_a_cube, 0)
+    _raises("n_cycles: expected a whole number >= 1, got 0", _cycles_of_a_cube, 0)
 
 
 def _cycles_of_a_cube(n_cycles):

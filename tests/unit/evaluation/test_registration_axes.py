@@ -184,7 +184,7 @@ def test_non_finite_axis_values_name_the_row():
     q1, q2 = _sweeps(robot, SE4300_Q, SE4300_RANGES)
     p1, p2 = tcp_positions(robot, q1), tcp_positions(robot, q2)
     q1[4, 0] = np.nan
-    with pytest.raises(DataError, match=r"sweep of axis q1: axis values\[4\] is not finite"):
+    with pytest.raises(DataError, match=r"sweep of axis q1: axis values: row 4 is not finite"):
         register_by_axes(robot, q1, p1, q2, p2)
 
 

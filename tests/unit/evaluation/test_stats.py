@@ -105,7 +105,7 @@ def test_error_stats_reject_two_dimensional_input():
 
 
 def test_error_stats_name_a_non_finite_row():
-    with pytest.raises(DataError, match=r"errors\[1\] is not finite"):
+    with pytest.raises(DataError, match=r"errors: entry 1 is not finite"):
         error_stats([1.0, np.nan, 2.0])
 
 

@@ -117,7 +117,7 @@ def test_cycle_program_repeats_the_five_poses(se4300_cube):
 
 
 def test_cycle_program_rejects_zero_cycles(se4300_cube):
-    with pytest.raises(DataError, match="n_cycles: expected an integer >= 1, got 0"):
+    with pytest.raises(DataError, match="n_cycles: expected a whole number >= 1, got 0"):
         cycle_program(se4300_cube[1], 0)
 
 
@@ -130,7 +130,7 @@ def test_iso_cube_needs_finite_limits():
 def test_iso_cube_rejects_a_grid_without_corners():
     with pytest.raises(
         DataError,
-        match=r"n_grid \(check points per edge, 2 = the corners\): expected an integer >= 2, got 1",
+        match=r"n_grid \(check points per edge, 2 = the corners\): expected a whole number >= 2, got 1",
     ):
         iso_cube(_gantry(), n_grid=1, rng=np.random.default_rng(0))
 

@@ -67,7 +67,9 @@ def test_points_come_back_as_floats_and_non_numbers_are_refused():
     for bad, why in (
         ("1,2,3", "got the string"),
         ([[True, False, True]], "got booleans"),
-        ([[1.0, None, 3.0]], r"row 0 is not finite \[m\]: \[1.0, nan, 3.0\]"),
+        ([[1.0, None, 3.0]], r"got values of type NoneType, float"),
+        ([[1.0, "2", 3.0]], r"got text"),
+        ([["a", "b", "c"]], r"got text"),
         ([[1.0, 2.0], [1.0, 2.0, 3.0]], "unequal rows"),
     ):
         with pytest.raises(DataError, match=rf"^points: .*{why}"):
