@@ -1,11 +1,11 @@
-"""Writing measurement CSV files and point lists (the counterpart of
+"""Writing measurement CSV files and pose lists (the counterpart of
 :mod:`wirecal.io._measurements`): atomic, full precision, with the unit comment line that
 the reader requires (DESIGN.md section 5)."""
 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,6 +52,9 @@ def write_measurements(
     dataset: Dataset,
     robot: RobotModel | None = None,
     *,
+    length_columns: Mapping[str, ArrayLike] | None = None,
+    text_columns: Mapping[str, Sequence[str]] | None = None,
+    note: str = "",
     length_unit: str = "mm",
     angle_unit: str = "deg",
     sep: str = ",",
@@ -60,18 +63,25 @@ def write_measurements(
     """Write ``dataset`` as a measurement CSV file (atomically) that
     :func:`read_measurements` reads back.
 
-    The first line declares the units (``# length_unit: mm, angle_unit: deg``). Columns:
-    the axes, then ``x, y, z`` if the dataset has points, the wires if it has readings (empty
-    cell = NaN), ``point``, and ``split`` if any row is marked. Values are written with full
-    precision.
+    The first line declares the units (``# length_unit: mm, angle_unit: deg``, then
+    ``note``). Columns: the axes, then ``x, y, z`` if the dataset has points, the wires if it
+    has readings (empty cell = NaN), the ``length_columns`` and ``text_columns``, ``point``,
+    and ``split`` if any row is marked. Values are written with full precision.
 
     Parameters
     ----------
     robot : RobotModel, optional
         Tells which axes are prismatic (written in ``length_unit``); its axis names must be
         the dataset's. Without it every axis is written in ``angle_unit``.
+    length_columns : mapping of str to array_like, shape (n_rows,), optional
+        Further columns of lengths [m] (e.g. a residual), written in ``length_unit``.
+    text_columns : mapping of str to sequence of str, optional
+        Further columns of text (e.g. a status), one entry per row.
+    note : str
+        Appended to the unit line (e.g. ``"frame: rig (paper-3wire)"``).
     """
     lf, af = length_factor(length_unit), angle_factor(angle_unit)
+    n = dataset.n_rows
     revolute = np.ones(dataset.n_axes, dtype=bool)
     if robot is not None:
         if robot.axis_names != dataset.axis_names:
@@ -88,52 +98,63 @@ def write_measurements(
     if dataset.readings is not None:
         header += list(dataset.wire_names)
         columns += _format(dataset.readings / lf, decimal)
+    for key, values in (length_columns or {}).items():
+        header.append(str(key))
+        columns += _format(_column(key, values, n)[:, None] / lf, decimal)
+    for key, texts in (text_columns or {}).items():
+        cells = [str(t) for t in texts]
+        if len(cells) != n:
+            raise DataError(f"write_measurements: column {key!r} needs {n} entries, got {len(cells)}")
+        header.append(str(key))
+        columns.append([_quote(c, sep) for c in cells])
     header.append("point")
-    columns.append([_quote(str(v), sep) for v in dataset.point_ids.tolist()])
-    if np.any(dataset.split != ""):
+    columns.append([_quote(str(v), sep) for v in _ids(dataset)])
+    split = _split(dataset)
+    if any(split):
         header.append("split")
-        columns.append(dataset.split.tolist())
-    _write_table(
-        path, f"length_unit: {length_unit}, angle_unit: {angle_unit}", header, columns, sep, decimal
-    )
+        columns.append(split)
+    comment = f"length_unit: {length_unit}, angle_unit: {angle_unit}" + (f", {note}" if note else "")
+    _write_table(path, comment, header, columns, sep, decimal)
 
 
-def write_points(
+def write_poses(
     path: str | os.PathLike[str],
-    points: ArrayLike,
+    poses: ArrayLike,
     *,
-    point_ids: ArrayLike | None = None,
-    extra_columns: Mapping[str, ArrayLike] | None = None,
     length_unit: str = "mm",
+    angle_unit: str = "deg",
     sep: str = ",",
     decimal: str = ".",
 ) -> None:
-    """Write points (e.g. located TCP points) as ``point, x, y, z[, extra…]`` atomically.
+    """Write 6-vector poses as ``x, y, z, rx, ry, rz`` (atomically, full precision).
 
     Parameters
     ----------
-    points : array_like, shape (n_points, 3)
-        Points [m], written in ``length_unit``.
-    point_ids : array_like, shape (n_points,), optional
-        Default ``0 … n_points − 1``.
-    extra_columns : mapping of str to array_like, shape (n_points,), optional
-        Further numeric columns, written as given (name them with their unit, e.g.
-        ``residual_mm``).
+    poses : array_like, shape (n_poses, 6)
+        ``[x, y, z, rx, ry, rz]`` [m, rad], ``Trans(x, y, z) Rz(rz) Ry(ry) Rx(rx)``; written
+        in ``length_unit`` and ``angle_unit``, which the first line declares.
     """
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 3:
-        raise DataError(f"write_points: points must have shape (n_points, 3), got {pts.shape}")
-    n = pts.shape[0]
-    ids = np.arange(n) if point_ids is None else np.asarray(point_ids)
-    if ids.shape != (n,):
-        raise DataError(f"write_points: point_ids must have shape ({n},), got {ids.shape}")
-    header = ["point", *POINT_NAMES]
-    columns = [[_quote(str(v), sep) for v in ids.tolist()]]
-    columns += _format(pts / length_factor(length_unit), decimal)
-    for key, values in (extra_columns or {}).items():
-        col = np.asarray(values, dtype=float)
-        if col.shape != (n,):
-            raise DataError(f"write_points: column {key!r} must have shape ({n},), got {col.shape}")
-        header.append(str(key))
-        columns += _format(col[:, None], decimal)
-    _write_table(path, f"length_unit: {length_unit}", header, columns, sep, decimal)
+    p = np.asarray(poses, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 6:
+        raise DataError(f"write_poses: poses must have shape (n_poses, 6), got {p.shape}")
+    factors = np.array([length_factor(length_unit)] * 3 + [angle_factor(angle_unit)] * 3)
+    header = [*POINT_NAMES, "rx", "ry", "rz"]
+    comment = f"length_unit: {length_unit}, angle_unit: {angle_unit}"
+    _write_table(path, comment, header, _format(p / factors, decimal), sep, decimal)
+
+
+def _column(key: str, values: ArrayLike, n: int) -> NDArray[np.float64]:
+    col = np.asarray(values, dtype=float)
+    if col.shape != (n,):
+        raise DataError(f"write_measurements: column {key!r} must have shape ({n},), got {col.shape}")
+    return col
+
+
+def _ids(dataset: Dataset) -> list[object]:
+    ids = dataset.point_ids
+    return list(range(dataset.n_rows)) if ids is None else ids.tolist()
+
+
+def _split(dataset: Dataset) -> list[str]:
+    split = dataset.split
+    return [""] * dataset.n_rows if split is None else [str(s) for s in split.tolist()]

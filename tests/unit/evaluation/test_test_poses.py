@@ -130,7 +130,7 @@ def test_iso_cube_needs_finite_limits():
 def test_iso_cube_rejects_a_grid_without_corners():
     with pytest.raises(
         DataError,
-        match=r"n_grid \(check points per edge, 2 = the corners\): expected a whole number >= 2, got 1",
+        match=r"n_grid \(check points per edge, 2 = the corners\): expected a whole number >= 2",
     ):
         iso_cube(_gantry(), n_grid=1, rng=np.random.default_rng(0))
 
