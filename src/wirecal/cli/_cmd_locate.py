@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import csv
-import io
+import dataclasses
 from pathlib import Path
 from typing import Annotated
 
@@ -27,10 +26,6 @@ from wirecal.cli._common import (
 from wirecal.cli._outputs import check_outputs
 
 _SPECIAL = ("x", "y", "z", "point", "split")
-
-
-def _fmt(values: np.ndarray) -> list[str]:
-    return ["" if v != v else repr(float(v)) for v in values.tolist()]
 
 
 @app.command()
@@ -65,13 +60,14 @@ def locate(
     point could not be located (empty when located) and the point id.
     """
     from wirecal.io import (
-        atomic_write_text,
         load_rig,
         load_robot,
         parse_expression,
         read_header,
         read_measurements,
+        write_measurements,
     )
+    from wirecal.kinematics import RobotModel
     from wirecal.measurement import locate as locate_points
 
     if frame not in ("rig", "base"):
@@ -86,8 +82,10 @@ def locate(
             f"rig {the_rig.name!r} has {the_rig.n_wires} wire(s); locate needs at least 3"
         )
     mapping = column_mapping(columns)
-    if robot is not None:
-        axes_spec: object = load_robot(robot)
+    robot_model = None if robot is None else load_robot(robot)
+    axes_spec: RobotModel | list[str]
+    if robot_model is not None:
+        axes_spec = robot_model
     else:
         header = read_header(data, sep)
         taken = set(the_rig.wire_names) | set(_SPECIAL)
@@ -96,7 +94,7 @@ def locate(
         axes_spec = [c for c in header if c not in taken]
     ds = read_measurements(
         data,
-        axes_spec,  # type: ignore[arg-type]
+        axes_spec,
         the_rig,
         sep=sep,
         decimal=decimal,
@@ -105,35 +103,21 @@ def locate(
         columns=mapping,
         allow_out_of_limits=allow_out_of_limits,
     )
-    if ds.readings is None:
+    merged = ds.averaged()
+    if merged.readings is None:
         raise DataError(f"{data}: no wire columns ({', '.join(the_rig.wire_names)})")
     print_ignored(ds)
-    merged = ds.averaged()
     res = locate_points(the_rig, merged.readings, rows=merged.rows.tolist(), source=str(data))
     pts = res.points if frame == "base" else res.points_in_rig
-    robot_model = axes_spec if robot is not None else None
-    revolute = (
-        robot_model.revolute_axes  # type: ignore[union-attr]
-        if robot_model is not None
-        else np.ones(merged.n_axes, dtype=bool)
+    located = dataclasses.replace(merged, points=pts, readings=None, wire_names=())
+    write_measurements(
+        output,
+        located,
+        robot_model,  # which axes are prismatic (mm); without a robot every axis is in deg
+        length_columns={"residual": res.residual},
+        text_columns={"status": res.status.tolist(), "reason": res.reason.tolist()},
+        note=f"frame: {frame} ({the_rig.name})",
     )
-    q_out = merged.q / np.where(revolute, np.pi / 180.0, 1e-3)
-    header = [*merged.axis_names, "x", "y", "z", "residual", "status", "reason", "point"]
-    cols = [_fmt(c) for c in q_out.T]
-    cols += [_fmt(c) for c in (pts * 1e3).T]
-    cols.append(_fmt(res.residual * 1e3))
-    cols.append(res.status.tolist())
-    cols.append(res.reason.tolist())
-    cols.append([str(v) for v in merged.point_ids.tolist()])
-    if np.any(merged.split != ""):
-        header.append("split")
-        cols.append(merged.split.tolist())
-    text = io.StringIO()
-    text.write(f"# length_unit: mm, angle_unit: deg, frame: {frame} ({the_rig.name})\n")
-    writer = csv.writer(text, lineterminator="\n")
-    writer.writerow(header)
-    writer.writerows(zip(*cols, strict=True))
-    atomic_write_text(output, text.getvalue())
 
     ok = res.ok
     console.print(

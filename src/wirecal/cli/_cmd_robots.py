@@ -6,10 +6,9 @@ mm and degrees exist here (the CLI edge) only; the library is called in SI units
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
-from typing import IO, Annotated
+from typing import Annotated
 
 import numpy as np
 import typer
@@ -21,13 +20,13 @@ from wirecal.cli._common import ANGLE_HELP, LENGTH_HELP, LIMITS_HELP, print_igno
 from wirecal.cli._outputs import check_outputs
 from wirecal.geometry import pose_from_transform
 from wirecal.io import (
-    atomic_write,
     builtin_rig_names,
     builtin_robot_names,
     load_rig,
     load_robot,
     read_axes,
     read_yaml,
+    write_poses,
 )
 from wirecal.kinematics import RobotModel, describe_structure, tcp_poses, tcp_positions
 from wirecal.measurement import WireRig
@@ -290,18 +289,9 @@ def fk_command(
         allow_out_of_limits=allow_out_of_limits,
     )
     print_ignored(axes)
-    q = axes.q
-    pose = pose_from_transform(tcp_poses(model, q))
-    pose[:, :3] /= _MM
-    pose[:, 3:] /= _DEG
-
-    def write(fh: IO[str]) -> None:
-        fh.write("# length_unit: mm, angle_unit: deg\n")  # every CSV wirecal writes says so
-        writer = csv.writer(fh, lineterminator="\n")
-        writer.writerow(_POSE_COLUMNS)
-        writer.writerows([[_fixed(v, 6) for v in row] for row in pose])
-
-    atomic_write(output, write, mode="w", encoding="utf-8", newline="")
+    pose_si = pose_from_transform(tcp_poses(model, axes.q))
+    write_poses(output, pose_si)  # x, y, z [mm], rx, ry, rz [deg], as the unit line says
+    pose = pose_si / np.array([_MM] * 3 + [_DEG] * 3)
     table = Table(
         title=f"{len(pose)} poses of {model.name} written to {output} (first {min(5, len(pose))})",
         title_justify="left",

@@ -30,7 +30,7 @@ from wirecal.io._common import (
 from wirecal.io._csv_table import read_header
 from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import read_measurements
-from wirecal.io._measurements_write import write_measurements, write_points
+from wirecal.io._measurements_write import write_measurements, write_poses
 from wirecal.io._parse import read_json, read_yaml_marked
 from wirecal.io._result import (
     calibrated_robot,
@@ -101,5 +101,5 @@ __all__ = [
     "save_rig",
     "save_robot",
     "write_measurements",
-    "write_points",
+    "write_poses",
 ]

@@ -104,7 +104,9 @@ def write_measurements(
     for key, texts in (text_columns or {}).items():
         cells = [str(t) for t in texts]
         if len(cells) != n:
-            raise DataError(f"write_measurements: column {key!r} needs {n} entries, got {len(cells)}")
+            raise DataError(
+                f"write_measurements: column {key!r} needs {n} entries, got {len(cells)}"
+            )
         header.append(str(key))
         columns.append([_quote(c, sep) for c in cells])
     header.append("point")
@@ -113,7 +115,9 @@ def write_measurements(
     if any(split):
         header.append("split")
         columns.append(split)
-    comment = f"length_unit: {length_unit}, angle_unit: {angle_unit}" + (f", {note}" if note else "")
+    comment = f"length_unit: {length_unit}, angle_unit: {angle_unit}" + (
+        f", {note}" if note else ""
+    )
     _write_table(path, comment, header, columns, sep, decimal)
 
 
@@ -146,7 +150,9 @@ def write_poses(
 def _column(key: str, values: ArrayLike, n: int) -> NDArray[np.float64]:
     col = np.asarray(values, dtype=float)
     if col.shape != (n,):
-        raise DataError(f"write_measurements: column {key!r} must have shape ({n},), got {col.shape}")
+        raise DataError(
+            f"write_measurements: column {key!r} must have shape ({n},), got {col.shape}"
+        )
     return col
 
 

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 from wirecal._errors import DataError, FileFormatError
-from wirecal.io import Dataset, read_measurements, write_measurements, write_points
+from wirecal.io import Dataset, read_measurements, write_measurements, write_poses
 from wirecal.kinematics import Axis, Joint, RobotModel
 
 
@@ -90,30 +90,52 @@ def test_point_ids_with_separators_are_quoted_and_read_back(tmp_path):
     assert back.point_ids.tolist() == ["a,b", 'say "hi"']
 
 
-def test_points_file_has_ids_coordinates_and_extra_columns(tmp_path):
+def test_extra_length_and_text_columns_are_written_before_the_point_id(tmp_path):
     path = tmp_path / "pts.csv"
-    write_points(
+    d = Dataset(q=[[0.5]], points=[[1.0, 2.0, 0.0005]], point_ids=["A"])
+    write_measurements(
         path,
-        [[1.0, 2.0, 0.0005]],
-        point_ids=["A"],
-        extra_columns={"residual_mm": [0.25]},
+        d,
+        length_columns={"residual": [0.00025]},
+        text_columns={"status": ["ok"], "reason": ["a, b"]},
+        note="frame: rig (r1)",
+        angle_unit="rad",
     )
     with path.open() as fh:
         rows = list(csv.reader(fh))
     assert rows == [
-        ["# length_unit: mm"],
-        ["point", "x", "y", "z", "residual_mm"],
-        ["A", "1000.0", "2000.0", "0.5", "0.25"],
+        ["# length_unit: mm", " angle_unit: rad", " frame: rig (r1)"],
+        ["q1", "x", "y", "z", "residual", "status", "reason", "point"],
+        ["0.5", "1000.0", "2000.0", "0.5", "0.25", "ok", "a, b", "A"],
     ]
+    back = read_measurements(path, ["q1"])  # the extra columns are ignored, listed as such
+    assert back.points.tolist() == [[1.0, 2.0, 0.0005]]
+    assert back.ignored_columns == ("residual", "status", "reason")
 
 
-def test_points_file_shape_errors():
-    with pytest.raises(DataError, match=r"points must have shape \(n_points, 3\), got \(2,\)"):
-        write_points("unused.csv", [1.0, 2.0])
-    with pytest.raises(DataError, match=r"point_ids must have shape \(1,\)"):
-        write_points("unused.csv", [[1.0, 2.0, 3.0]], point_ids=[1, 2])
-    with pytest.raises(DataError, match=r"column 'r' must have shape \(1,\)"):
-        write_points("unused.csv", [[1.0, 2.0, 3.0]], extra_columns={"r": [1, 2]})
+def test_extra_columns_of_the_wrong_length_are_refused(tmp_path):
+    d = Dataset(q=[[0.0], [1.0]])
+    with pytest.raises(DataError, match=r"column 'r' must have shape \(2,\), got \(1,\)"):
+        write_measurements(tmp_path / "a.csv", d, length_columns={"r": [1.0]})
+    with pytest.raises(DataError, match=r"column 's' needs 2 entries, got 3"):
+        write_measurements(tmp_path / "a.csv", d, text_columns={"s": ["a", "b", "c"]})
+    assert not (tmp_path / "a.csv").exists()
+
+
+def test_poses_are_written_in_mm_and_deg_with_their_units_declared(tmp_path):
+    path = tmp_path / "poses.csv"
+    write_poses(path, [[1.0, -0.25, 0.0005, np.pi / 2, 0.0, -np.pi]])
+    with path.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[:2] == [
+        ["# length_unit: mm", " angle_unit: deg"],
+        ["x", "y", "z", "rx", "ry", "rz"],
+    ]
+    np.testing.assert_allclose(
+        [float(v) for v in rows[2]], [1000, -250, 0.5, 90, 0, -180], atol=1e-12
+    )
+    with pytest.raises(DataError, match=r"poses must have shape \(n_poses, 6\), got \(3,\)"):
+        write_poses(tmp_path / "b.csv", [1.0, 2.0, 3.0])
 
 
 finite = st.floats(min_value=-1e4, max_value=1e4, allow_nan=False, allow_infinity=False)
