@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import re
 import signal
 import sys
 import threading
@@ -89,10 +90,23 @@ def build_command():
     return command
 
 
-def fail(message: str) -> typer.Exit:
-    """Print a one-line error on stderr and return the exit to raise."""
-    typer.echo(f"error: {message}", err=True)
-    return typer.Exit(EXIT_USAGE)
+#: Library messages name an option as the keyword argument of the Python call
+#: (``allow_out_of_limits=True``, ``length_unit=…``); on the command line the same option is
+#: a flag. Keyword -> flag, for every keyword a library message names.
+_FLAG_OF_KEYWORD = {
+    "allow_out_of_limits": "--allow-out-of-limits",
+    "length_unit": "--length-unit",
+    "angle_unit": "--angle-unit",
+    "rig": "--rig",
+}
+_KEYWORD = re.compile(r"\b(" + "|".join(_FLAG_OF_KEYWORD) + r")=(?:True\b|…)")
+
+
+def cli_message(message: str) -> str:
+    """A library error message as the command line shows it: one line, options as flags
+    (``pass allow_out_of_limits=True`` -> ``pass --allow-out-of-limits``)."""
+    text = " ".join(message.split())
+    return _KEYWORD.sub(lambda m: _FLAG_OF_KEYWORD[m.group(1)], text)
 
 
 def _on_sigterm(signum, frame) -> None:
@@ -124,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
             # standalone_mode=False hands typer.Exit codes back as the return value
             rv = command.main(args=argv, prog_name="wirecal", standalone_mode=False)
     except WirecalError as exc:
-        typer.echo(f"error: {' '.join(str(exc).split())}", err=True)
+        typer.echo(f"error: {cli_message(str(exc))}", err=True)
         return EXIT_USAGE
     except (OSError, UnicodeDecodeError) as exc:
         typer.echo(f"error: {exc}", err=True)
@@ -140,8 +154,9 @@ def main(argv: list[str] | None = None) -> int:
     except Exception as exc:
         # Usage errors of the click that typer bundles (typer._click): recognised by their
         # interface, since that copy is not the public click package.
-        if callable(getattr(exc, "show", None)) and hasattr(exc, "exit_code"):
-            exc.show()
+        show = getattr(exc, "show", None)
+        if callable(show) and hasattr(exc, "exit_code"):
+            show()
             return int(getattr(exc, "exit_code", EXIT_USAGE) or EXIT_USAGE)
         raise
     return rv if isinstance(rv, int) else 0

@@ -46,8 +46,8 @@ def column_mapping(spec: str | None) -> dict[str, str] | None:
     if not spec:
         return None
     if Path(spec).suffix in (".yaml", ".yml") or Path(spec).is_file():
-        return load_column_mapping(spec)
-    return parse_column_mapping(spec)
+        return load_column_mapping(spec, "--columns")
+    return parse_column_mapping(spec, "--columns")
 
 
 def print_ignored(read) -> None:

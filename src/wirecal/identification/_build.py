@@ -103,7 +103,7 @@ def _build(
             robot, q, points, pairs, sigma=sigma, point_covariance=point_covariance
         )
     if rig is None or readings is None:
-        raise DataError(f"model {kind!r} needs wire readings and the rig (--rig)")
+        raise DataError(f"model {kind!r} needs wire readings and the rig (rig=…)")
     if kind == "point-distance":
         return point_distance_model(
             robot,

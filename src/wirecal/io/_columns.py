@@ -202,7 +202,7 @@ def _split_items(text: str) -> list[str]:
     return [s.strip() for s in items if s.strip()]
 
 
-def parse_column_mapping(text: str, where: str = "--columns") -> dict[str, str]:
+def parse_column_mapping(text: str, where: str = "columns") -> dict[str, str]:
     """Parse ``"q1=shoulder_pan_joint,x=x_t-x_dif"`` into ``{canonical: source}``; every
     source that is not a plain column name is checked to be a valid expression."""
     mapping: dict[str, str] = {}
@@ -220,12 +220,12 @@ def parse_column_mapping(text: str, where: str = "--columns") -> dict[str, str]:
     return mapping
 
 
-def load_column_mapping(spec: str | os.PathLike[str]) -> dict[str, str]:
+def load_column_mapping(spec: str | os.PathLike[str], where: str = "columns") -> dict[str, str]:
     """A column mapping from a YAML file (``q1: shoulder_pan_joint``, ``x: x_t - x_dif`` per
     line) or, if ``spec`` is not a ``.yaml``/``.yml`` file, from ``"q1=a,q2=b"`` text."""
     p = Path(spec)
     if p.suffix.lower() not in (".yaml", ".yml"):
-        return parse_column_mapping(str(spec))
+        return parse_column_mapping(str(spec), where)
     data = read_yaml(p)
     if not isinstance(data, Mapping):
         raise FileFormatError(

@@ -215,7 +215,7 @@ def resolve_units(
             for k in missing
         )
         example = ", ".join(f"{k}: {'mm' if k == 'length_unit' else 'deg'}" for k in missing)
-        flags = " or ".join(f"--{k.replace('_', '-')}" for k in missing)
+        flags = " or ".join(f"{k}=…" for k in missing)
         raise FileFormatError(
             f"{table.file}: line 1: units not declared: {what}; start the file with a comment "
             f"line '# {example}' or give the unit ({flags})"

@@ -112,7 +112,7 @@ def check_limits(
         lines[i],
         labels[k],
         f"axis value {q[i, k] * f:.6g} {unit} is outside the limits [{lo:.6g}, {hi:.6g}] {unit} "
-        f"of robot {robot_name!r} (pass --allow-out-of-limits for deliberate use)",
+        f"of robot {robot_name!r} (pass allow_out_of_limits=True for deliberate use)",
     )
 
 

@@ -56,7 +56,7 @@ def simulated_model(
         points = rig.to_rig(tcp) if rig is not None else tcp
         return build_model(kind, robot, qa, points=points, rig=rig)
     if rig is None:
-        raise DataError(f"model {kind!r} needs a wire rig (--rig)")
+        raise DataError(f"model {kind!r} needs a wire rig (rig=…)")
     return build_model(kind, robot, qa, readings=rig_readings(rig, tcp), rig=rig)
 
 

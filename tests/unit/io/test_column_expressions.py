@@ -77,7 +77,7 @@ def test_deep_nesting_is_refused_without_a_recursion_error():
 def test_a_mapping_keeps_commas_inside_quotes_and_checks_each_expression():
     m = parse_column_mapping('q1=joint_1, x=x_t - x_dif, y="y, measured" * 2')
     assert m == {"q1": "joint_1", "x": "x_t - x_dif", "y": '"y, measured" * 2'}
-    with pytest.raises(DataError, match=r"--columns: z: unexpected end"):
+    with pytest.raises(DataError, match=r"^columns: z: unexpected end"):
         parse_column_mapping("z=z_t -")
 
 

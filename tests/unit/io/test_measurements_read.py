@@ -434,11 +434,11 @@ def test_column_mapping_text_is_parsed():
 
 
 def test_column_mapping_text_errors_are_one_line():
-    with pytest.raises(DataError, match=r"--columns: expected canonical=column pairs .* got 'q1'"):
+    with pytest.raises(DataError, match=r"^columns: expected canonical=column pairs .* got 'q1'"):
         parse_column_mapping("q1")
-    with pytest.raises(DataError, match=r"--columns: 'q1' is mapped twice"):
+    with pytest.raises(DataError, match=r"^columns: 'q1' is mapped twice"):
         parse_column_mapping("q1=a,q1=b")
-    with pytest.raises(DataError, match=r"--columns: column 'a' is mapped to both 'q1' and 'q2'"):
+    with pytest.raises(DataError, match=r"^columns: column 'a' is mapped to both 'q1' and 'q2'"):
         parse_column_mapping("q1=a,q2=a")
 
 
