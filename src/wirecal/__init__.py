@@ -9,7 +9,6 @@ the edges (files, CLI flags, reports).
 from __future__ import annotations
 
 from wirecal._errors import (
-    ConvergenceWarning,
     DataError,
     FileFormatError,
     ModelError,
@@ -19,7 +18,6 @@ from wirecal._errors import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "ConvergenceWarning",
     "DataError",
     "FileFormatError",
     "ModelError",

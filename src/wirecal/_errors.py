@@ -26,7 +26,3 @@ class FileFormatError(DataError):
 
 class ModelError(ValueError, WirecalError):
     """A model is inconsistent: unknown parameter or axis names, bad coupling, bad limits."""
-
-
-class ConvergenceWarning(UserWarning):
-    """A numerical solve stopped before converging (the result says so as well)."""

@@ -10,23 +10,20 @@ loader returns SI models and arrays. Writers are atomic (temporary file, then re
 
 from __future__ import annotations
 
+from wirecal.io._atomic import (
+    atomic_files,
+    atomic_open,
+    atomic_write,
+    atomic_write_many,
+    atomic_write_text,
+)
 from wirecal.io._columns import (
     Expression,
     load_column_mapping,
     parse_column_mapping,
     parse_expression,
 )
-from wirecal.io._common import (
-    Fields,
-    angle_factor,
-    atomic_files,
-    atomic_open,
-    atomic_write,
-    atomic_write_many,
-    atomic_write_text,
-    length_factor,
-    read_yaml,
-)
+from wirecal.io._common import Fields, angle_factor, length_factor, read_yaml
 from wirecal.io._csv_table import read_header
 from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import read_measurements

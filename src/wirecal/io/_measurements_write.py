@@ -11,7 +11,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.io._common import angle_factor, atomic_open, length_factor
+from wirecal.io._atomic import atomic_open
+from wirecal.io._common import angle_factor, length_factor
 from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import POINT_NAMES, _check_sep
 from wirecal.kinematics import RobotModel

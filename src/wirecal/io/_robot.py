@@ -39,11 +39,11 @@ from pathlib import Path
 from typing import Any
 
 from wirecal._errors import FileFormatError, ModelError
+from wirecal.io._atomic import atomic_write_text
 from wirecal.io._common import (
     Fields,
     Marks,
     angle_factor,
-    atomic_write_text,
     builtin_names,
     declared_unit,
     dump_yaml,
