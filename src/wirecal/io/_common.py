@@ -84,6 +84,29 @@ def angle_factor(unit: str, where: str = "angle_unit") -> float:
         raise FileFormatError(f"{where}: expected 'deg' or 'rad', got {unit!r}") from None
 
 
+#: How a robot or rig file keeps values that look like another unit (they are refused).
+UNIT_OVERRIDE = "if they are meant, add 'check_units: false' to the file"
+
+
+def length_unit_problem(
+    largest: float, unit: str, metres_below: float, millimetres_above: float, what: str, of: str
+) -> str | None:
+    """Why the ``largest`` length of a file (in its declared ``unit``) looks like the other
+    unit: metres under ``mm`` (``0 < largest < metres_below``), millimetres under ``m``
+    (``largest > millimetres_above``); else None. ``what`` names the values, ``of`` which
+    ones are compared (``"link lengths"``, ``"|a|, |d|"``)."""
+    if unit == "mm" and 0.0 < largest < metres_below:
+        other = "metres"
+    elif unit == "m" and largest > millimetres_above:
+        other = "millimetres"
+    else:
+        return None
+    return (
+        f"the {what} look like {other} (largest {of} is {largest:g}), but the file declares "
+        f"length_unit: {unit}; {UNIT_OVERRIDE}"
+    )
+
+
 _UNIT_SYNONYMS = {
     "millimeter": "mm",
     "millimeters": "mm",

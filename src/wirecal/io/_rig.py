@@ -34,6 +34,7 @@ from typing import Any
 
 from wirecal._errors import FileFormatError, ModelError
 from wirecal.io._common import (
+    UNIT_OVERRIDE,
     Fields,
     Marks,
     angle_factor,
@@ -43,6 +44,7 @@ from wirecal.io._common import (
     dump_yaml,
     from_si,
     length_factor,
+    length_unit_problem,
     read_yaml_marked,
     resolve_builtin,
     to_si,
@@ -168,7 +170,7 @@ def rig_from_dict(data: Any, file: str = "<rig>", *, marks: Marks | None = None)
         raise FileFormatError(f"{file}: {exc}") from None
 
 
-_OVERRIDE = "if they are meant, add 'check_units: false' to the file"
+_OVERRIDE = UNIT_OVERRIDE
 
 
 def rig_unit_problem(
@@ -186,18 +188,10 @@ def rig_unit_problem(
     lengths = [abs(v) / per for w in wires for v in (*w.anchor, w.radius)]
     lengths += [abs(v) / per for v in (*placement[:3], *reading_range) if math.isfinite(v)]
     largest = max(lengths, default=0.0)
-    if lu == "mm" and 0.0 < largest < 20.0:
-        return (
-            "wires",
-            f"the lengths look like metres (largest anchor, placement, radius or range value "
-            f"is {largest:g}), but the file declares length_unit: mm; {_OVERRIDE}",
-        )
-    if lu == "m" and largest > 100.0:
-        return (
-            "wires",
-            f"the lengths look like millimetres (largest anchor, placement, radius or range "
-            f"value is {largest:g}), but the file declares length_unit: m; {_OVERRIDE}",
-        )
+    of = "anchor, placement, radius or range value"
+    problem = length_unit_problem(largest, lu, 20.0, 100.0, "lengths", of)
+    if problem is not None:
+        return ("wires", problem)
     turns = max((abs(v) for v in placement[3:]), default=0.0) / angle_factor(au)
     if au == "rad" and turns > 2 * math.pi + 0.01:
         return (

@@ -41,6 +41,7 @@ from typing import Any
 from wirecal._errors import FileFormatError, ModelError
 from wirecal.io._atomic import atomic_write_text
 from wirecal.io._common import (
+    UNIT_OVERRIDE,
     Fields,
     Marks,
     angle_factor,
@@ -49,6 +50,7 @@ from wirecal.io._common import (
     dump_yaml,
     from_si,
     length_factor,
+    length_unit_problem,
     read_yaml_marked,
     resolve_builtin,
     to_si,
@@ -181,7 +183,7 @@ def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = N
     return robot_with_tolerances(robot, top.get("tolerances"), lu, au, file)
 
 
-_OVERRIDE = "if they are meant, add 'check_units: false' to the file"
+_OVERRIDE = UNIT_OVERRIDE
 
 
 def unit_problem(
@@ -200,18 +202,9 @@ def unit_problem(
     """
     lengths = [abs(v) / length_factor(lu) for j in joints for v in (j.a, j.d)]
     largest = max(lengths, default=0.0)
-    if lu == "mm" and 0.0 < largest < 5.0:
-        return (
-            "joints",
-            f"the link lengths look like metres (largest |a|, |d| is {largest:g}), but the "
-            f"file declares length_unit: mm; {_OVERRIDE}",
-        )
-    if lu == "m" and largest > 50.0:
-        return (
-            "joints",
-            f"the link lengths look like millimetres (largest |a|, |d| is {largest:g}), but "
-            f"the file declares length_unit: m; {_OVERRIDE}",
-        )
+    problem = length_unit_problem(largest, lu, 5.0, 50.0, "link lengths", "|a|, |d|")
+    if problem is not None:
+        return ("joints", problem)
     to_file = angle_factor(au)
     alphas = [abs(j.alpha) / to_file for j in joints]
     angles = [abs(getattr(j, f)) / to_file for j in joints for f in ("alpha", "theta", "beta")]
