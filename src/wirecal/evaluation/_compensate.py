@@ -315,9 +315,9 @@ def compensate(
     )
     filtered = tcp_poses(nom, res.q)
     correction = np.linalg.norm(filtered[:, :3, 3] - p, axis=1)
-    if mode == "rotation":
-        angle = _angle(r, filtered[:, :3, :3])  # type: ignore[arg-type]
-    elif mode == "yaw":
+    if mode == "rotation" and r is not None:
+        angle = _angle(r, filtered[:, :3, :3])
+    elif mode == "yaw" and y is not None:
         angle = np.abs(np.angle(np.exp(1j * (_yaw(filtered[:, :3, :3]) - y))))
     else:
         angle = np.zeros(p.shape[0])

@@ -21,6 +21,7 @@ Positions are in one frame (the robot base frame after registration) [m]; result
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import overload
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,6 +58,14 @@ def _split_poses(attained: ArrayLike | Sequence[ArrayLike]) -> list[Array]:
     return out
 
 
+@overload
+def check_cycles(
+    commanded: None, attained: ArrayLike | Sequence[ArrayLike], min_cycles: int = 1
+) -> tuple[None, Array]: ...
+@overload
+def check_cycles(
+    commanded: ArrayLike, attained: ArrayLike | Sequence[ArrayLike], min_cycles: int = 1
+) -> tuple[Array, Array]: ...
 def check_cycles(
     commanded: ArrayLike | None,
     attained: ArrayLike | Sequence[ArrayLike],

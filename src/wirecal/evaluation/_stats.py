@@ -110,9 +110,13 @@ def pair_indices(n_points: int, pairs: Pairs = "consecutive") -> tuple[NDArray, 
     return i, i  # unreachable: _check_pairs refused every other value
 
 
-def _check_pairs(pairs: object) -> None:
-    if not isinstance(pairs, str) or pairs not in ("consecutive", "all"):
-        raise DataError(f"pairs: expected 'consecutive' or 'all', got {pairs!r}")
+def _check_pairs(pairs: object) -> Pairs:
+    if isinstance(pairs, str):
+        if pairs == "consecutive":
+            return "consecutive"
+        if pairs == "all":
+            return "all"
+    raise DataError(f"pairs: expected 'consecutive' or 'all', got {pairs!r}")
 
 
 def distance_errors(model: ArrayLike, measured: ArrayLike, pairs: Pairs = "consecutive") -> Array:

@@ -158,7 +158,7 @@ class _Reach:
         # Corners fail first on most cubes that are too large: check them alone, then the
         # remaining points only on the cubes whose corners pass.
         ok, _ = self.solve(_check_points_of(centres, half, _CORNERS))
-        result = ok.all(axis=1)
+        result = np.asarray(ok.all(axis=1), dtype=bool)
         if result.any():
             ok_rest, _ = self.solve(_check_points_of(centres[result], half[result], self.offsets))
             result[result] = ok_rest.all(axis=1)

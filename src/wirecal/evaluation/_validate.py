@@ -123,7 +123,7 @@ def validate(
             f"nominal robot {nom.name!r} has axes {list(nom.axis_names)} but calibrated robot "
             f"{cal.name!r} has {list(cal.axis_names)}"
         )
-    _check_pairs(pairs)
+    pair_kind = _check_pairs(pairs)
     if registration is not None and not isinstance(registration, str):
         raise DataError(f"registration: expected a text, got {type(registration).__name__}")
     qa = as_axes(cal, q, "q")
@@ -145,8 +145,8 @@ def validate(
     )
     before = _position_errors(nom, qa, pts, t_before)
     after = _position_errors(cal, qa, pts, t_after)
-    d_before = np.abs(distance_errors(tcp_positions(nom, qa), pts, pairs))
-    d_after = np.abs(distance_errors(tcp_positions(cal, qa), pts, pairs))
+    d_before = np.abs(distance_errors(tcp_positions(nom, qa), pts, pair_kind))
+    d_after = np.abs(distance_errors(tcp_positions(cal, qa), pts, pair_kind))
     if t_after is None:
         method, text = (
             "best-fit",

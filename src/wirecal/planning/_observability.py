@@ -97,4 +97,5 @@ def observability_indices(jacobian: ArrayLike) -> ObservabilityIndices:
     full = np.zeros(j.shape[1])
     full[: sv.size] = sv
     o = indices_from_eigenvalues(full**2, j.shape[0])
-    return ObservabilityIndices(*(float(v) for v in o), singular_values=full, n_rows=j.shape[0])
+    o1, o2, o3, o4, o5 = (float(v) for v in o)
+    return ObservabilityIndices(o1, o2, o3, o4, o5, singular_values=full, n_rows=j.shape[0])

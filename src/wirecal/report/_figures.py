@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import base64
 import io
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,11 +47,12 @@ def _style(ax) -> None:
     ax.tick_params(which="both", labelsize=8, colors=INK)
 
 
-def _floats(values: ArrayLike | None) -> Array:
-    """A float array with ``None`` (JSON null for NaN) as NaN; empty for ``None``."""
+def _floats(values: ArrayLike | Iterable[float | None] | None) -> Array:
+    """A flat float array with ``None`` (JSON null for NaN) as NaN; empty for ``None``."""
     if values is None:
         return np.zeros(0)
-    return np.array([np.nan if v is None else v for v in values], dtype=float)
+    cells = np.asarray(values, dtype=object).ravel().tolist()
+    return np.array([np.nan if v is None else v for v in cells], dtype=np.float64)
 
 
 def _png_bytes(fig: Figure, dpi: int) -> bytes:
@@ -238,7 +239,7 @@ def residual_histogram_figure(
     return fig
 
 
-def correlation_figure(names: Sequence[str], matrix: ArrayLike) -> Figure:
+def correlation_figure(names: Sequence[str], matrix: Sequence[Sequence[float | None]]) -> Figure:
     """Heat map of the correlation matrix of the identified parameters.
 
     Parameters
@@ -247,7 +248,7 @@ def correlation_figure(names: Sequence[str], matrix: ArrayLike) -> Figure:
     matrix : array_like, shape (k, k)
         Correlation coefficients in [−1, 1]; ``None`` entries are drawn blank.
     """
-    corr = np.array([_floats(row) for row in matrix], dtype=float).reshape(len(names), -1)
+    corr = np.array([_floats(row) for row in matrix], dtype=np.float64).reshape(len(names), -1)
     k = len(names)
     size = float(np.clip(2.0 + 0.22 * k, 3.5, 7.5))
     fig = _figure(size + 1.0, size)
@@ -297,7 +298,10 @@ def setup_figure(geometry: SetupGeometry) -> Figure:
         def pts(a: Array, dims: tuple[int, ...] = dims) -> list[Array]:
             return [a[..., d] for d in dims]
 
-        ax.scatter(*pts(g.tcp), s=6, color="#9aa0a6", label="calibration TCPs")
+        def scatter(a: Array, ax: Any = ax, **style: Any) -> None:
+            ax.scatter(*pts(a), **style)  # x, y (2D) or x, y, z (3D)
+
+        scatter(g.tcp, s=6, color="#9aa0a6", label="calibration TCPs")
         for n, chain in enumerate(g.chains):
             colour = ROBOT_COLOURS[n % len(ROBOT_COLOURS)]
             ax.plot(
@@ -309,22 +313,22 @@ def setup_figure(geometry: SetupGeometry) -> Figure:
                 label=f"pose {g.drawn[n] + 1}",
             )
         if g.anchors.size:
-            ax.scatter(*pts(g.anchors), s=40, marker="^", color=BEFORE, label="wire anchors")
+            scatter(g.anchors, s=40, marker="^", color=BEFORE, label="wire anchors")
             for a in g.anchors:
                 for t in tcp_drawn:
                     seg = np.stack([a, t])
                     ax.plot(*pts(seg), color=BEFORE, linewidth=0.7, linestyle="--", alpha=0.6)
         if g.tracker is not None:
-            ax.scatter(
-                *pts(g.tracker[None, :]),
+            scatter(
+                g.tracker[None, :],
                 s=60,
                 marker="D",
                 color=BEFORE,
                 label="tracker (measurement frame)",
             )
         if g.rig_origin is not None:
-            ax.scatter(
-                *pts(g.rig_origin[None, :]),
+            scatter(
+                g.rig_origin[None, :],
                 s=30,
                 marker="x",
                 color=INK,

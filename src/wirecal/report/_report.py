@@ -43,7 +43,8 @@ def _title_of(data: Mapping[str, Any], k: int) -> str:
 
 def _header(data: Mapping[str, Any]) -> str:
     if is_evaluation(data):
-        robots = data.get("robots") if isinstance(data.get("robots"), Mapping) else {}
+        raw = data.get("robots")
+        robots: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
         pairs = [
             ("kind", "evaluation only (no identification)"),
             ("robot before", robots.get("before")),
@@ -134,7 +135,8 @@ def _section(
 def _overview(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     rows = []
     for k, d in enumerate(results):
-        res = d.get("residuals") if isinstance(d.get("residuals"), Mapping) else {}
+        raw = d.get("residuals")
+        res: Mapping[str, Any] = raw if isinstance(raw, Mapping) else {}
         val = d.get("validation") if isinstance(d.get("validation"), Mapping) else None
         row: dict[str, Any] = {
             "result": _title_of(d, k),
