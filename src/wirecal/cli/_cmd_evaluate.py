@@ -30,7 +30,7 @@ Registration of the measured points into the base frame (``--registration``):
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import typer
@@ -335,7 +335,7 @@ def evaluate(
             f"{robot}'s {list(before.axis_names)}"
         )
     the_rig = load_rig(rig) if rig else None
-    opts = {
+    opts: dict[str, Any] = {
         "sep": sep,
         "decimal": check_decimal(decimal),
         "angle_unit": angle_unit,
@@ -401,7 +401,9 @@ def _cycles_text(groups) -> str:
 
 
 def _json(robot, robot_after, data, ds, ids, groups, registration, models, res) -> dict:
-    stats, iso, reg = {}, {}, {}
+    stats: dict[str, Any] = {}
+    iso: dict[str, Any] = {}
+    reg: dict[str, Any] = {}
     for k, r in res.items():
         if r["stats"] is not None:
             stats[f"position_{k}"] = r["stats"].as_mm_dict()

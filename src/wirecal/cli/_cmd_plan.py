@@ -96,7 +96,7 @@ def plan(
     cands = candidate_poses(nominal, the_rig, n_candidates, rng)
     val = candidate_poses(nominal, the_rig, n_validation, rng)
     design = design_jacobian(kind, nominal, cands.q, the_rig, free=free or None, fix=fix or None)
-    if criterion == "sensitivity":
+    if criterion == "sensitivity" and the_rig is not None:  # without a rig: refused above
         index = select_low_sensitivity(cands, the_rig, n_poses, rng)
     elif criterion == "random":
         index = select_random(cands.n, n_poses, rng)

@@ -21,8 +21,8 @@ Positions are in one frame (the robot base frame after registration) [m]; result
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import overload
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray

@@ -10,9 +10,11 @@ import tempfile
 from collections.abc import Callable, Iterator, Mapping
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, TypeVar
 
 from wirecal._errors import FileFormatError, WirecalError
+
+_PathT = TypeVar("_PathT", str, Path, os.PathLike[str])
 
 
 def _folder_of(target: Path) -> Path:
@@ -176,7 +178,7 @@ def atomic_files() -> Iterator[Callable[[str | os.PathLike[str]], Path]]:
                 _unlink_quietly(tmp)
 
 
-def atomic_write_many(files: Mapping[str | os.PathLike[str], str | bytes]) -> None:
+def atomic_write_many(files: Mapping[_PathT, str | bytes]) -> None:
     """Write several files all-or-nothing: ``{path: text or bytes}`` (text as UTF-8).
 
     Every temporary file is written first, then all are renamed; on a failure none of the

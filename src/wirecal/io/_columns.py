@@ -187,7 +187,9 @@ def source_expression(source: str, header: Mapping[str, int] | set[str], where: 
 # -- mappings ----------------------------------------------------------------------------
 def _split_items(text: str) -> list[str]:
     """Split ``a=b, c=(d-e)`` at the commas outside quotes."""
-    items, cur, quote = [], [], ""
+    items: list[str] = []
+    cur: list[str] = []
+    quote = ""
     for ch in text:
         if quote:
             quote = "" if ch == quote else quote

@@ -125,7 +125,8 @@ class _Loader(yaml.SafeLoader):
         if tag is None  # construct_undefined: any other tag is an error
         or tag in {f"{_T}{t}" for t in ("null", "bool", "int", "float", "str", "seq", "map")}
     }
-    yaml_implicit_resolvers: ClassVar[dict[Any, Any]] = {
+    # a class attribute in PyYAML, declared as an instance variable in its stubs
+    yaml_implicit_resolvers: ClassVar[dict[Any, Any]] = {  # type: ignore[misc]
         first: [
             (tag, rx)
             for tag, rx in rules
@@ -153,7 +154,7 @@ class _Loader(yaml.SafeLoader):
         if depth > MAX_DEPTH:
             raise _Refused(f"nesting deeper than {MAX_DEPTH} levels; refused", mark)
 
-    def compose_node(self, parent: Node | None, index: Any) -> Node:
+    def compose_node(self, parent: Node | None, index: Any) -> Node | None:
         event = self.peek_event()
         if isinstance(event, yaml.AliasEvent):
             if event.anchor in self._open:
@@ -175,7 +176,7 @@ class _Loader(yaml.SafeLoader):
             node = super().compose_node(parent, index)
         finally:
             self._depth -= 1
-            self._open.discard(anchor)  # type: ignore[arg-type]
+            self._open.discard(anchor)
         if isinstance(node, SequenceNode):
             children = node.value
         elif isinstance(node, MappingNode):
@@ -272,8 +273,10 @@ for _first in "-+0123456789.":  # floats before ints, as in SafeLoader
 
 try:  # libyaml scans and parses in C when PyYAML was built with it; same limits either way
     from yaml._yaml import CParser as _CParser
+
+    _HAS_CPARSER = True
 except ImportError:  # pragma: no cover - depends on the PyYAML build
-    _CParser = None
+    _HAS_CPARSER = False
 
 
 class _FastLoader(_Loader):
@@ -344,7 +347,7 @@ def read_yaml_marked(
     :class:`FileFormatError` naming file, line and column.
     """
     p, text = _read_text(path, MAX_YAML_BYTES if max_bytes is None else max_bytes, "YAML")
-    loader = (_Loader if _CParser is None or not FAST else _FastLoader)(text)
+    loader = (_FastLoader if _HAS_CPARSER and FAST else _Loader)(text)
     try:
         return loader.get_marked_data()
     except yaml.YAMLError as exc:

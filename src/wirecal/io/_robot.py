@@ -35,8 +35,9 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from wirecal._errors import FileFormatError, ModelError
 from wirecal.io._atomic import atomic_write_text
@@ -57,6 +58,8 @@ from wirecal.io._common import (
 )
 from wirecal.io._tolerances import robot_with_tolerances, tolerances_to_dict
 from wirecal.kinematics import JOINT_FIELDS, Axis, Joint, RobotModel, coupling_from_mapping
+
+JointKind = Literal["revolute", "prismatic"]
 
 _TOP_KEYS = (
     "name",
@@ -107,16 +110,22 @@ def robot_from_dict(data: Any, file: str = "<robot>", *, marks: Marks | None = N
     top.check_keys(_TOP_KEYS)
     lu = declared_unit(top, "length_unit", ("mm", "m"))
     au = declared_unit(top, "angle_unit", ("deg", "rad"))
-    convention = top.choice("convention", ("dh", "mdh"))
+    convention: Literal["dh", "mdh"] = (
+        "mdh" if top.choice("convention", ("dh", "mdh")) == "mdh" else "dh"
+    )
     name = top.string("name", Path(file).stem)
-    joints = []
+    joints: list[Joint] = []
     for jf in top.items("joints"):
         jf.check_keys(("name", *JOINT_FIELDS, "kind"), "joint field")
         values = {
             f: to_si(jf.number(f, 0.0 if f == "beta" else None), lu if f in _LENGTH_FIELDS else au)
             for f in JOINT_FIELDS
         }
-        kind = jf.choice("kind", ("revolute", "prismatic"), "revolute")
+        kind: JointKind = (
+            "prismatic"
+            if jf.choice("kind", ("revolute", "prismatic"), "revolute") == "prismatic"
+            else "revolute"
+        )
         joints.append(Joint(name=jf.string("name", f"j{len(joints) + 1}"), kind=kind, **values))
     if not joints:
         raise top.error("joints", "expected at least one joint")
@@ -188,8 +197,8 @@ _OVERRIDE = UNIT_OVERRIDE
 
 def unit_problem(
     joints: list[Joint] | tuple[Joint, ...],
-    axes: list[tuple[str, tuple[float, float]]],
-    kinds: list[str],
+    axes: Sequence[tuple[str, tuple[float, ...]]],
+    kinds: Sequence[str],
     lu: str,
     au: str,
 ) -> tuple[str, str] | None:
@@ -245,10 +254,11 @@ def unit_problem(
     return None
 
 
-def _axis_kinds(joints: list[Joint], coupling: tuple, n_axes: int) -> list[str]:
+def _axis_kinds(joints: list[Joint], coupling: tuple, n_axes: int) -> list[JointKind]:
     if not coupling:
-        return [j.kind for j in joints][:n_axes] + ["revolute"] * max(0, n_axes - len(joints))
-    kinds = []
+        rest: list[JointKind] = ["revolute"] * max(0, n_axes - len(joints))
+        return [j.kind for j in joints][:n_axes] + rest
+    kinds: list[JointKind] = []
     for k in range(n_axes):
         drives = [j.kind for j, row in zip(joints, coupling, strict=True) if row[k] != 0]
         kinds.append("prismatic" if "prismatic" in drives else "revolute")

@@ -216,8 +216,8 @@ def read_targets(
         point = [str(v) for v in table.cells(cols.exprs["point"].columns[0])]
     return Targets(
         positions=positions,
-        rotations=ang[:, :3] if rot else None,
-        yaw=ang[:, 0] if cols.has("yaw") else None,
+        rotations=ang[:, :3] if rot and ang is not None else None,
+        yaw=ang[:, 0] if cols.has("yaw") and ang is not None else None,
         q0=q0,
         point=point,
         rows=table.lines.tolist(),
