@@ -109,12 +109,15 @@ def locate(
     print_ignored(ds)
     res = locate_points(the_rig, merged.readings, rows=merged.rows.tolist(), source=str(data))
     pts = res.points if frame == "base" else res.points_in_rig
-    located = dataclasses.replace(merged, points=pts, readings=None, wire_names=())
+    # the located points go as length columns: a point that could not be located is NaN
+    # (empty cells), which a Dataset of measured points refuses
+    located = dataclasses.replace(merged, points=None, readings=None, wire_names=())
+    x, y, z = pts.T
     write_measurements(
         output,
         located,
         robot_model,  # which axes are prismatic (mm); without a robot every axis is in deg
-        length_columns={"residual": res.residual},
+        length_columns={"x": x, "y": y, "z": z, "residual": res.residual},
         text_columns={"status": res.status.tolist(), "reason": res.reason.tolist()},
         note=f"frame: {frame} ({the_rig.name})",
     )

@@ -25,7 +25,6 @@ from wirecal.io._columns import (
 )
 from wirecal.io._common import Fields, angle_factor, length_factor, read_yaml
 from wirecal.io._csv_table import read_header
-from wirecal.io._dataset import Dataset
 from wirecal.io._measurements import read_measurements
 from wirecal.io._measurements_write import write_measurements, write_poses
 from wirecal.io._parse import read_json, read_yaml_marked
@@ -57,7 +56,6 @@ from wirecal.io._robot import (
 from wirecal.io._targets import Targets, read_axes, read_targets
 
 __all__ = [
-    "Dataset",
     "Expression",
     "Fields",
     "Targets",
