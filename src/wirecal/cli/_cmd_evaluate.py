@@ -30,7 +30,7 @@ Registration of the measured points into the base frame (``--registration``):
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import typer
@@ -172,7 +172,7 @@ def _sweeps(path: Path, robot, opts: dict, still_tol: float):
 def _evaluate_model(robot, q, measured, groups, registration, sweeps, still_tol):
     """Errors, ISO metrics and the registration of one model (SI)."""
     from wirecal.evaluation import error_stats, register_by_axes
-    from wirecal.geometry import fit_rigid_transform
+    from wirecal.geometry import fit_rigid_transform, transform_points
     from wirecal.kinematics import tcp_positions
 
     commanded = tcp_positions(robot, q)
@@ -191,7 +191,7 @@ def _evaluate_model(robot, q, measured, groups, registration, sweeps, still_tol)
         info["source"] = "identification.instrument of --robot-after"
     else:
         meas2base = np.eye(4)
-    attained = measured @ meas2base[:3, :3].T + meas2base[:3, 3]
+    attained = transform_points(meas2base, measured, name="meas2base")
     errors = np.linalg.norm(attained - commanded, axis=1)
     ap, rp = _iso(commanded, attained, groups)
     return {
@@ -335,7 +335,7 @@ def evaluate(
             f"{robot}'s {list(before.axis_names)}"
         )
     the_rig = load_rig(rig) if rig else None
-    opts = {
+    opts: dict[str, Any] = {
         "sep": sep,
         "decimal": check_decimal(decimal),
         "angle_unit": angle_unit,
@@ -401,7 +401,9 @@ def _cycles_text(groups) -> str:
 
 
 def _json(robot, robot_after, data, ds, ids, groups, registration, models, res) -> dict:
-    stats, iso, reg = {}, {}, {}
+    stats: dict[str, Any] = {}
+    iso: dict[str, Any] = {}
+    reg: dict[str, Any] = {}
     for k, r in res.items():
         if r["stats"] is not None:
             stats[f"position_{k}"] = r["stats"].as_mm_dict()

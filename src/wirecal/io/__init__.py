@@ -10,26 +10,23 @@ loader returns SI models and arrays. Writers are atomic (temporary file, then re
 
 from __future__ import annotations
 
+from wirecal.io._atomic import (
+    atomic_files,
+    atomic_open,
+    atomic_write,
+    atomic_write_many,
+    atomic_write_text,
+)
 from wirecal.io._columns import (
     Expression,
     load_column_mapping,
     parse_column_mapping,
     parse_expression,
 )
-from wirecal.io._common import (
-    Fields,
-    angle_factor,
-    atomic_files,
-    atomic_open,
-    atomic_write,
-    atomic_write_many,
-    atomic_write_text,
-    length_factor,
-    read_yaml,
-)
+from wirecal.io._common import Fields, angle_factor, length_factor, read_yaml
 from wirecal.io._csv_table import read_header
 from wirecal.io._measurements import read_measurements
-from wirecal.io._measurements_write import write_measurements, write_points
+from wirecal.io._measurements_write import write_measurements, write_poses
 from wirecal.io._parse import read_json, read_yaml_marked
 from wirecal.io._result import (
     calibrated_robot,
@@ -103,5 +100,5 @@ __all__ = [
     "save_rig",
     "save_robot",
     "write_measurements",
-    "write_points",
+    "write_poses",
 ]
