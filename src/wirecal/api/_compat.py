@@ -1,0 +1,7 @@
+"""Names the API takes from layers that are being reorganised (one place to change)."""
+
+from __future__ import annotations
+
+from wirecal.io import Dataset
+
+__all__ = ["Dataset"]

@@ -1,0 +1,544 @@
+"""The calls of the Python API: load, read, plan, simulate, calibrate, evaluate, compensate,
+report — each one call, accepting paths (or built-in names) and objects alike, SI in and out.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from wirecal._errors import DataError
+from wirecal.api._calibration import Calibration
+from wirecal.api._compat import Dataset
+from wirecal.api._inputs import (
+    axes_of,
+    choice_of,
+    count_of,
+    is_path,
+    number_of,
+    out_path,
+    robot_of,
+    seed_of,
+    system_of,
+)
+from wirecal.api._results import Compensated, Evaluation, ModelAccuracy, Plan, Simulation
+from wirecal.kinematics import RobotModel
+
+PLAN_CRITERIA = ("O1", "O2", "O3", "O4", "O5", "sensitivity", "random")
+REGISTRATIONS = ("none", "best-fit", "identified")
+#: Default reading noise (wire) and point noise (tracker) of a simulation [m].
+WIRE_SIGMA = 0.05e-3
+TRACKER_SIGMA = 0.015e-3
+#: Default σ of the drawn true robot's DH errors [m], [rad].
+ERRORS = (0.5e-3, math.radians(0.05))
+
+
+# -- loading --------------------------------------------------------------------------------
+def load_robot(robot: Any) -> RobotModel:
+    """The robot of a YAML file or a built-in name (``'se4300'``, ``'ur5'`` …); a
+    :class:`RobotModel` is returned as is. SI inside."""
+    return robot_of(robot)
+
+
+def load_system(system: Any) -> Any:
+    """The measurement system of a YAML file or a built-in name (``'paper-3wire'`` …); a
+    system object is returned as is."""
+    if system is None:
+        raise DataError("system: expected a system YAML path, a built-in name or a system")
+    return system_of(system)
+
+
+load_rig = load_system
+
+
+def _columns(columns: Any) -> dict[str, str] | None:
+    from wirecal.io import load_column_mapping, parse_column_mapping
+
+    if columns is None:
+        return None
+    if isinstance(columns, Mapping):
+        return {str(k): str(v) for k, v in columns.items()}
+    if isinstance(columns, Path) or (
+        isinstance(columns, str) and Path(columns).suffix in (".yaml", ".yml")
+    ):
+        return load_column_mapping(columns)
+    if isinstance(columns, str):
+        return parse_column_mapping(columns)
+    raise DataError(
+        f"columns: expected a mapping, 'x=x_t - dx,…' or a YAML file, got {type(columns).__name__}"
+    )
+
+
+def read_data(
+    path: Any,
+    robot: Any,
+    system: Any = None,
+    *,
+    length_unit: str | None = None,
+    angle_unit: str | None = None,
+    columns: Any = None,
+    sep: str | None = None,
+    decimal: str = ".",
+    split_column: str = "split",
+    allow_out_of_limits: bool = False,
+) -> Any:
+    """A measurement CSV as a :class:`Dataset` (SI), with the unit rule and plausibility
+    checks of ``wirecal calibrate``: the file's ``# length_unit: mm, angle_unit: deg`` line,
+    else ``length_unit``/``angle_unit``, else an error; values implausible for the unit,
+    the robot's limits or the system's range are refused (DataError/FileFormatError
+    naming the file, line and column)."""
+    from wirecal.io import read_measurements
+
+    if not is_path(path):
+        raise DataError(f"path: expected a CSV file path, got {type(path).__name__}")
+    the_robot = robot_of(robot)
+    return read_measurements(
+        path,
+        the_robot,
+        system_of(system),
+        sep=sep,
+        decimal=decimal,
+        length_unit=length_unit,
+        angle_unit=angle_unit,
+        columns=_columns(columns),
+        split_column=split_column,
+        allow_out_of_limits=allow_out_of_limits,
+    )
+
+
+def _data_of(data: Any, robot: RobotModel, system: Any) -> Any:
+    if isinstance(data, Dataset):
+        return data
+    if isinstance(data, Simulation):
+        return data.data
+    if is_path(data):
+        return read_data(data, robot, system)
+    raise DataError(
+        f"data: expected a Dataset, a Simulation or a measurement CSV path, "
+        f"got {type(data).__name__}"
+    )
+
+
+# -- planning and simulation -----------------------------------------------------------------
+def plan(
+    robot: Any,
+    system: Any = None,
+    n: int = 50,
+    *,
+    model: str | None = None,
+    criterion: str = "O1",
+    n_candidates: int = 3000,
+    n_validation: int = 500,
+    sigma: float | None = None,
+    free: Any = None,
+    fix: Any = None,
+    seed: Any = 0,
+) -> Plan:
+    """Choose ``n`` calibration poses the system can measure and that identify ``model``
+    well (``wirecal plan``). ``sigma`` [m]: stated noise per reading (default: the rig's,
+    else 0.05 mm); ``model`` default: ``wire`` with a wire rig, ``position`` without."""
+    from wirecal.identification import MODEL_KINDS
+    from wirecal.planning import (
+        assess_design,
+        candidate_poses,
+        design_jacobian,
+        select_detmax,
+        select_low_sensitivity,
+        select_random,
+    )
+
+    the_robot, the_system = robot_of(robot), system_of(system)
+    n = count_of(n, "n", 2, 10_000)
+    n_candidates = count_of(n_candidates, "n_candidates", n, 200_000)
+    n_validation = count_of(n_validation, "n_validation", 1, 200_000)
+    criterion = choice_of(criterion, "criterion", PLAN_CRITERIA)
+    kind = model or ("wire" if the_system is not None else "position")
+    choice_of(kind, "model", MODEL_KINDS)
+    if kind in ("wire", "point-distance") and the_system is None:
+        raise DataError(f"model {kind!r} needs a wire rig (system)")
+    if criterion == "sensitivity" and the_system is None:
+        raise DataError("criterion 'sensitivity' needs a wire rig (system)")
+    s = number_of(sigma, "sigma", "m", positive=True, optional=True)
+    if s is None:
+        noise = getattr(the_system, "noise", None)
+        s = float(np.mean(noise.sigma_per_wire(the_system.n_wires))) if noise else 0.0
+        s = s if s > 0 else WIRE_SIGMA
+    rng = seed_of(seed)
+    cands = candidate_poses(the_robot, the_system, n_candidates, rng)
+    val = candidate_poses(the_robot, the_system, n_validation, rng)
+    design = design_jacobian(kind, the_robot, cands.q, the_system, free=free, fix=fix)
+    if criterion == "sensitivity":
+        index = select_low_sensitivity(cands, the_system, n, rng)
+    elif criterion == "random":
+        index = select_random(cands.n, n, rng)
+    else:
+        index = select_detmax(design, n, criterion).index
+    q = cands.q[index]
+    assessment = assess_design(
+        kind,
+        the_robot,
+        q,
+        the_system,
+        s,
+        val.q,
+        free=free,
+        fix=fix,
+        expected_names=design.model_names,
+    )
+    return Plan(the_robot, the_system, q, kind, criterion, assessment, int(cands.n))
+
+
+def _poses_of(poses: Any, robot: RobotModel) -> tuple[np.ndarray, np.ndarray | None]:
+    """(q_cal, q_val or None) of a Plan, a Dataset (its split), a CSV of axis values or an
+    array."""
+    from wirecal.io import read_axes
+
+    if isinstance(poses, Plan):
+        return poses.q, None
+    if is_path(poses):
+        poses = read_axes(poses, robot)
+    if isinstance(poses, Dataset):
+        val = poses.split == "validation"
+        return poses.q[~val], (poses.q[val] if val.any() else None)
+    return axes_of(robot, poses, "poses"), None
+
+
+def _truth_of(truth: Any, nominal: RobotModel, errors: Any, rng: np.random.Generator) -> Any:
+    from wirecal.simulation import draw_errors, paper_true_se4300, robot_with_errors
+
+    if isinstance(truth, str) and truth == "paper":
+        return paper_true_se4300(nominal)
+    if truth is not None:
+        true_robot = robot_of(truth, "truth")
+        if true_robot.axis_names != nominal.axis_names:
+            raise DataError(f"truth: the true robot must have the axes of {nominal.name!r}")
+        return true_robot
+    if not isinstance(errors, (tuple, list)) or len(errors) != 2:
+        raise DataError(f"errors: expected (σ_length [m], σ_angle [rad]), got {errors!r}")
+    s_len = number_of(errors[0], "errors[0] (σ length)", "m")
+    s_ang = number_of(errors[1], "errors[1] (σ angle)", "rad")
+    drawn = robot_with_errors(nominal, draw_errors(nominal, s_len, s_ang, rng))
+    return drawn.replace(name=f"{nominal.name}-true")
+
+
+def simulate(
+    robot: Any,
+    system: Any = None,
+    poses: Any = None,
+    *,
+    truth: Any = None,
+    errors: tuple[float, float] = ERRORS,
+    n: int = 50,
+    n_validation: int = 0,
+    sigma: float | None = None,
+    repeatability: float = 0.0,
+    repeats: int = 1,
+    offset_error: float = 0.0,
+    scale_error: float = 0.0,
+    tracker2base: Sequence[float] = (0.0,) * 6,
+    seed: Any = 0,
+) -> Simulation:
+    """A virtual campaign (``wirecal simulate``): the true robot (``truth``: a robot, a
+    file, ``'paper'``, or drawn with σ ``errors`` = (length [m], angle [rad]) on every DH
+    parameter) visits ``poses`` (a Plan, a Dataset, a CSV of axis values, an array; default
+    ``n`` random measurable poses) plus ``n_validation`` random validation poses, each
+    ``repeats`` times within its ``repeatability`` sphere [m]; the system (a wire rig with
+    per-wire ``offset_error`` [m] and ``scale_error``, or None: a laser tracker at
+    ``tracker2base`` (x, y, z [m], rx, ry, rz [rad])) reads it with noise ``sigma`` [m]
+    (default 0.05 mm per wire reading, 0.015 mm per tracker coordinate)."""
+    from wirecal.measurement import WireNoise, draw_rig_errors
+    from wirecal.planning import candidate_poses
+    from wirecal.simulation import simulate_tracker_data, simulate_wire_data
+
+    nominal, the_system = robot_of(robot), system_of(system)
+    rng = seed_of(seed)
+    n_validation = count_of(n_validation, "n_validation", 0, 1_000_000)
+    repeats = count_of(repeats, "repeats", 1, 1_000)
+    rep = number_of(repeatability, "repeatability", "m")
+    true_robot = _truth_of(truth, nominal, errors, rng)
+    true_system = the_system
+    if the_system is not None:
+        off = number_of(offset_error, "offset_error", "m")
+        sc = number_of(scale_error, "scale_error", "1")
+        if off or sc:
+            true_system = draw_rig_errors(the_system, offset_sigma=off, scale_sigma=sc, rng=rng)
+    if poses is None:
+        n = count_of(n, "n", 1, 1_000_000)
+        q_cal, q_val = candidate_poses(nominal, true_system, n, rng).q, None
+    else:
+        q_cal, q_val = _poses_of(poses, nominal)
+    if n_validation:
+        extra = candidate_poses(nominal, true_system, n_validation, rng).q
+        q_val = extra if q_val is None else np.vstack([q_val, extra])
+    if true_system is not None:
+        s = number_of(WIRE_SIGMA if sigma is None else sigma, "sigma", "m")
+        sim = simulate_wire_data(
+            true_robot,
+            true_system,
+            q_cal,
+            q_val,
+            noise=WireNoise(sigma=s),
+            repeatability=rep,
+            repeats=repeats,
+            rng=rng,
+        )
+    else:
+        s = number_of(TRACKER_SIGMA if sigma is None else sigma, "sigma", "m")
+        sim = simulate_tracker_data(
+            true_robot,
+            q_cal,
+            q_val,
+            tracker2base=tracker2base,
+            sigma=s,
+            repeatability=rep,
+            repeats=repeats,
+            rng=rng,
+        )
+    data = Dataset(
+        q=sim.q,
+        points=sim.points,
+        readings=sim.readings,
+        wire_names=sim.wire_names,
+        point_ids=sim.point_ids,
+        split=sim.split,
+        axis_names=nominal.axis_names,
+    )
+    return Simulation(data, nominal, true_robot, the_system, true_system)
+
+
+# -- calibration ---------------------------------------------------------------------------
+def calibrate(
+    robot: Any, data: Any, system: Any = None, *, options: Any = None, **kwargs: Any
+) -> Calibration:
+    """Identify the kinematic errors of ``robot`` from ``data`` (a Dataset, a Simulation or
+    a measurement CSV) measured with ``system`` (None: measured points; a Simulation brings
+    its own nominal system). Options as keywords (``model='wire'``, ``free``, ``fix``,
+    ``base``, ``tcp_only``, ``tolerances``, ``weighting``, ``sigma`` [m], ``loss``,
+    ``method``, ``max_nfev``, ``repeats``) or ``options=``. Rows marked ``validation`` are
+    left out of the fit and give the validation errors before and after."""
+    from wirecal.api._run import check_options, run
+
+    nominal = robot_of(robot)
+    if system is None and isinstance(data, Simulation):
+        system = data.system
+    the_system = system_of(system)
+    ds = _data_of(data, nominal, the_system)
+    if options is not None:
+        if kwargs:
+            raise DataError("calibrate: give the options as keywords or as options=, not both")
+        kwargs = dict(vars(options)) if not isinstance(options, Mapping) else dict(options)
+    opts = check_options(kwargs)
+    return Calibration(nominal, run(nominal, ds, the_system, opts), ds, the_system)
+
+
+# -- evaluation and compensation -------------------------------------------------------------
+def _groups(ds: Any) -> tuple[list, list[np.ndarray]]:
+    _, first, inverse = np.unique(ds.point_ids, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    inverse = inverse.ravel()
+    ids = [ds.point_ids[first[o]].item() for o in order]
+    rows = [np.flatnonzero(inverse == o) for o in order]
+    return ids, rows
+
+
+def _identified_frame(after: Any) -> np.ndarray:
+    from wirecal.geometry import transform_from_pose
+
+    if isinstance(after, Calibration):
+        lay, x = after.result.layout, after.result.x
+        for prefix in ("rig", "tracker"):
+            names = [f"{prefix}.{c}" for c in ("x", "y", "z", "rx", "ry", "rz")]
+            if all(nm in lay for nm in names):
+                return transform_from_pose(np.array([x[lay.index(nm)] for nm in names]))
+    raise DataError(
+        "registration 'identified': after must be a Calibration that identified the "
+        "measurement frame (rig.x … rig.rz)"
+    )
+
+
+def _accuracy(robot: RobotModel, q: np.ndarray, attained: np.ndarray, rows: list) -> Any:
+    from wirecal.evaluation import error_stats, pose_accuracy
+    from wirecal.kinematics import tcp_positions
+
+    commanded = tcp_positions(robot, q)
+    errors = np.linalg.norm(attained - commanded, axis=1)
+    acc = pose_accuracy(
+        np.array([commanded[r].mean(axis=0) for r in rows]), [attained[r] for r in rows]
+    )
+    ap_xyz = np.stack([acc.ap_x, acc.ap_y, acc.ap_z], axis=1)
+    return ModelAccuracy(errors, error_stats(errors), acc.ap_p, ap_xyz)
+
+
+def evaluate(
+    robot: Any,
+    data: Any,
+    system: Any = None,
+    *,
+    after: Any = None,
+    registration: str = "none",
+) -> Evaluation:
+    """ISO 9283 pose accuracy AP and repeatability RP, and the TCP error statistics, of
+    ``robot`` (before) and ``after`` (a calibrated robot or a Calibration) on measured
+    poses (``wirecal evaluate``). Rows of one ``point`` id are the cycles of one pose; if
+    rows are marked ``validation`` only those are used. A Calibration as ``robot`` means
+    its nominal robot before and its calibrated robot after.
+
+    ``registration``: ``none`` (points in the base frame; located wire points through the
+    rig's placement), ``best-fit`` (per model, rigid; flatters both), ``identified`` (the
+    frame a Calibration identified, the same for both)."""
+    from wirecal.geometry import fit_rigid_transform
+    from wirecal.kinematics import tcp_positions
+    from wirecal.measurement import locate
+
+    if isinstance(robot, Calibration) and after is None:
+        robot, after = robot.nominal, robot
+    if isinstance(data, Simulation) and system is None:
+        system = data.system
+    registration = choice_of(registration, "registration", REGISTRATIONS)
+    before = robot_of(robot)
+    the_after = None if after is None else robot_of(after, "after")
+    if the_after is not None and the_after.axis_names != before.axis_names:
+        raise DataError(f"after: axes {the_after.axis_names} differ from {before.axis_names}")
+    the_system = system_of(system)
+    ds = _data_of(data, before, the_system)
+    if np.any(ds.split == "validation"):
+        ds = ds.validation()
+    if ds.points is not None:
+        measured, source = ds.points, "measured points"
+    elif the_system is not None and ds.readings is not None:
+        loc = locate(the_system, ds.readings)
+        if not np.all(loc.ok):
+            bad = int(np.flatnonzero(~loc.ok)[0])
+            raise DataError(
+                f"{ds.file or 'data'}: line {ds.rows[bad]}: {int(np.sum(~loc.ok))} row(s) "
+                "whose wire readings could not be located"
+            )
+        measured, source = loc.points_in_rig, "points located from wire readings"
+        if registration == "none":
+            measured = the_system.to_base(measured)
+    else:
+        raise DataError("data: wire readings need the system (a wire rig) to be located")
+    if ds.n_rows < 2:
+        raise DataError(f"data: {ds.n_rows} row(s); the error statistics need at least 2")
+    ids, rows = _groups(ds)
+    frame = _identified_frame(after) if registration == "identified" else np.eye(4)
+
+    def attained(model: RobotModel) -> np.ndarray:
+        t = frame
+        if registration == "best-fit":
+            t = fit_rigid_transform(measured, tcp_positions(model, ds.q)).A2B
+        return measured @ t[:3, :3].T + t[:3, 3]
+
+    acc_b = _accuracy(before, ds.q, attained(before), rows)
+    acc_a = None if the_after is None else _accuracy(the_after, ds.q, attained(the_after), rows)
+    rp = None
+    cycles = np.array([r.size for r in rows])
+    if np.all(cycles >= 2):
+        from wirecal.evaluation import pose_repeatability
+
+        rp = pose_repeatability([measured[r] for r in rows]).rp
+    text = {
+        "none": "given frame" + (": the rig's placement" if "located" in source else ""),
+        "best-fit": "best-fit rigid frame fitted with each robot on these points",
+        "identified": "the frame identified with the calibrated robot, the same for both",
+    }[registration]
+    after_name = None if the_after is None else the_after.name
+    if after_name == before.name:
+        after_name = f"{after_name} (calibrated)"
+    return Evaluation(
+        tuple(ids),
+        cycles,
+        acc_b,
+        acc_a,
+        rp,
+        f"{text} ({source})",
+        (before.name, after_name),
+        ds.file,
+    )
+
+
+def compensate(
+    calibrated: Any,
+    targets: Any,
+    *,
+    nominal: Any = None,
+    yaw: Any = None,
+    rotations: Any = None,
+    q0: Any = None,
+    max_correction: float = 10e-3,
+    max_angle_correction: float = math.radians(1.0),
+    allow_out_of_limits: bool = False,
+) -> Compensated:
+    """Corrected axis values and filtered Cartesian targets (``wirecal compensate``) for
+    ``targets``: TCP positions in the base frame, shape (n, 3) [m], or a target CSV file
+    (with its own yaw/orientation/taught axes columns). ``calibrated``: a Calibration
+    (which brings its nominal robot) or a calibrated robot with ``nominal=`` given.
+    Rows whose correction exceeds ``max_correction`` [m] / ``max_angle_correction`` [rad]
+    or whose axes leave the limits are refused (``status``), never sent silently."""
+    from wirecal.evaluation import compensate as _compensate
+    from wirecal.io import read_targets
+
+    if isinstance(calibrated, Calibration):
+        nominal = calibrated.nominal if nominal is None else nominal
+    if nominal is None:
+        raise DataError("nominal: give the controller's nominal robot (or pass a Calibration)")
+    nom, cal = robot_of(nominal, "nominal"), robot_of(calibrated, "calibrated")
+    if is_path(targets):
+        t = read_targets(targets, nom)
+        positions = t.positions
+        yaw = t.yaw if yaw is None else yaw
+        q0 = t.q0 if q0 is None else q0
+        if t.rotations is not None and rotations is None:
+            from wirecal.geometry import matrix_from_euler_zyx
+
+            r = t.rotations
+            rotations = matrix_from_euler_zyx(r[:, 0], r[:, 1], r[:, 2])
+    else:
+        positions = targets
+    comp = _compensate(
+        nom,
+        cal,
+        positions,
+        rotations=rotations,
+        yaw=yaw,
+        q0=q0,
+        max_correction=max_correction,
+        max_angle_correction=max_angle_correction,
+        allow_out_of_limits=allow_out_of_limits,
+    )
+    cal_name = f"{cal.name} (calibrated)" if cal.name == nom.name else cal.name
+    return Compensated(comp, (nom.name, cal_name))
+
+
+# -- report --------------------------------------------------------------------------------
+def html_report(results: Any, path: Any, *, title: str = "wirecal calibration report") -> Path:
+    """Write the self-contained HTML report (``wirecal report``) of one or more results:
+    Calibrations, Evaluations, result mappings or result JSON files. Returns the path."""
+    from wirecal.io import load_result_json
+    from wirecal.report import write_report
+
+    items = results if isinstance(results, (list, tuple)) else [results]
+    if not items:
+        raise DataError("results: no result given")
+    data = []
+    for k, item in enumerate(items):
+        if isinstance(item, (Calibration, Evaluation)):
+            data.append(item.result_dict())
+        elif isinstance(item, Mapping):
+            data.append(dict(item))
+        elif is_path(item):
+            data.append(load_result_json(item))
+        else:
+            raise DataError(
+                f"results[{k}]: expected a Calibration, an Evaluation, a result mapping or a "
+                f"result JSON path, got {type(item).__name__}"
+            )
+    if not isinstance(title, str):
+        raise DataError(f"title: expected a string, got {type(title).__name__}")
+    target = out_path(path, "path")
+    write_report(target, data, title)
+    return target
