@@ -27,8 +27,7 @@ from wirecal._errors import (
     ModelError,
     WirecalError,
 )
-
-__version__ = "0.1.0"
+from wirecal._version import __version__
 
 #: Names of :mod:`wirecal.api` available as ``wirecal.<name>`` (imported on first use).
 _API = (

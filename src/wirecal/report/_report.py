@@ -15,8 +15,8 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from wirecal import __version__
 from wirecal._errors import DataError
+from wirecal._version import __version__
 from wirecal.io import atomic_write_text
 from wirecal.report import _figures as figs
 from wirecal.report._data import is_evaluation, mean, series
