@@ -26,7 +26,7 @@ robot = wirecal.load_robot("se4300")
 rig = wirecal.load_system("paper-3wire")
 
 # %% 2. plan 30 poses the rig can measure, chosen for the wire model (D-optimal, O1)
-plan = wirecal.plan(robot, rig, 30, n_candidates=400, n_validation=100, seed=1)
+plan = wirecal.plan(robot, rig, 30, n_candidates=400, n_validation=100, sigma=0.05e-3, seed=1)
 print(plan, end="\n\n")
 plan.save(out / "poses.csv")  # axis values in deg, to teach
 
@@ -48,7 +48,14 @@ cal.save(robot=out / "calibrated.yaml", json_file=out / "result.json")
 #       here is mostly the rig's noise on a located point, not the robot's repeatability)
 test_poses = sim.data.validation().q[:5]
 iso = wirecal.simulate(
-    robot, rig, test_poses, truth=sim.truth, repeats=10, repeatability=0.05e-3, seed=3
+    robot,
+    rig,
+    test_poses,
+    truth=sim.truth,
+    repeats=10,
+    repeatability=0.05e-3,
+    sigma=0.05e-3,
+    seed=3,
 )
 ev = wirecal.evaluate(cal, iso, registration="identified")
 print(ev, end="\n\n")

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from wirecal.api._table import DEG_PER_RAD, MM_PER_M, num, text_table
+from wirecal.api._table import MM_PER_M, num, text_table
 from wirecal.kinematics import RobotModel
 
 #: validation stats keys -> label of the before/after table
@@ -22,15 +22,13 @@ _VALIDATION_ROWS = (
 )
 
 
-def parameter_unit(name: str, is_angle: bool) -> str:
-    """``mm``, ``deg`` or ``1`` (scale factors): the unit a person reads ``name`` in."""
-    if name.endswith(".scale"):
-        return "1"
-    return "deg" if is_angle else "mm"
+def edge_view(name: str) -> tuple[str, float]:
+    """The unit a person reads parameter ``name`` in (``mm``, ``deg``, ``1`` …) and the
+    factor from SI to it (:func:`wirecal.kinematics.unit_info`: the one unit decider)."""
+    from wirecal.kinematics import unit_info
 
-
-def _factor(unit: str) -> float:
-    return {"mm": MM_PER_M, "deg": DEG_PER_RAD}.get(unit, 1.0)
+    info = unit_info(name)
+    return info.edge, info.to_edge
 
 
 def _jsonable(value: Any) -> Any:
@@ -124,15 +122,13 @@ class Calibration:
         or 1) and ``nominal``, ``identified``, ``change``, ``std``, ``tolerance`` in it."""
         res = self.result
         layout = res.layout
-        angle = layout.is_angle()
         flags: dict[str, list[str]] = {}
         for f in self.plausibility.flags:
             flags.setdefault(f.name, []).append(f.kind)
         out = []
         for k in np.flatnonzero(res.identifiability.identifiable):
             name = layout.names[k]
-            unit = parameter_unit(name, bool(angle[k]))
-            f = _factor(unit)
+            unit, f = edge_view(name)
             x0, x = float(res.model.x0[k]), float(res.x[k])
             out.append(
                 {

@@ -49,17 +49,19 @@ def system_of(value: object, what: str = "system") -> Any:
     loaded from a system YAML path or a built-in name (``paper-3wire``); ``None`` stays
     ``None`` (measured points, no system)."""
     from wirecal.io import load_rig
+    from wirecal.measurement import check_system
 
     if value is None:
         return None
     if is_path(value):
         return load_rig(value)
-    if hasattr(value, "wire_names") or hasattr(value, "kind"):
-        return value
-    raise DataError(
-        f"{what}: expected a measurement system (e.g. a WireRig), a system YAML path or a "
-        f"built-in name, or None, got {type(value).__name__}"
-    )
+    try:
+        return check_system(value, what)
+    except DataError:
+        raise DataError(
+            f"{what}: expected a measurement system (WireRig, PointSystem, BallBar …), a "
+            f"system YAML path or a built-in name, or None, got {type(value).__name__}"
+        ) from None
 
 
 def seed_of(seed: object, what: str = "seed") -> np.random.Generator:

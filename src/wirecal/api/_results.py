@@ -147,7 +147,7 @@ class Simulation(_Summary):
     def summary(self) -> str:
         d = self.data
         n_val = int(np.sum(d.split == "validation"))
-        what = "wire readings" if d.readings is not None else "tracker points"
+        what = "system readings" if d.readings is not None else "tracker points"
         return (
             f"Simulation: {d.n_rows} rows of {what} ({d.n_rows - n_val} calibration, {n_val} "
             f"validation) of {self.truth.name!r} (true) for {self.nominal.name!r} with "

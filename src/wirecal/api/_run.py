@@ -170,7 +170,7 @@ def _validate(kind: str, result: Any, val: Any, rig: Any) -> dict:
             "reading_after": {"rms_mm": sa.rms * 1e3, "max_mm": sa.max_abs * 1e3},
         },
     }
-    if not hasattr(mdl, "rig_at") or mdl.rig.n_wires < 3:
+    if not hasattr(mdl, "rig_at") or getattr(mdl.rig, "n_wires", 0) < 3:
         return block
     ok_rows = np.all(np.isfinite(val.readings), axis=1)
     if ok_rows.sum() < 2:

@@ -165,7 +165,7 @@ def plan(
     s = number_of(sigma, "sigma", "m", positive=True, optional=True)
     if s is None:
         noise = getattr(the_system, "noise", None)
-        s = float(np.mean(noise.sigma_per_wire(the_system.n_wires))) if noise else 0.0
+        s = float(np.mean(noise.sigma_per_wire(the_system.n_readings))) if noise else 0.0
         s = s if s > 0 else WIRE_SIGMA
     rng = seed_of(seed)
     cands = candidate_poses(the_robot, the_system, n_candidates, rng)
@@ -249,7 +249,8 @@ def simulate(
     ``repeats`` times within its ``repeatability`` sphere [m]; the system (a wire rig with
     per-wire ``offset_error`` [m] and ``scale_error``, or None: a laser tracker at
     ``tracker2base`` (x, y, z [m], rx, ry, rz [rad])) reads it with noise ``sigma`` [m]
-    (default 0.05 mm per wire reading, 0.015 mm per tracker coordinate)."""
+    (default: the system file's noise, else 0.05 mm per reading; 0.015 mm per tracker
+    coordinate)."""
     from wirecal.measurement import WireNoise, draw_rig_errors
     from wirecal.planning import candidate_poses
     from wirecal.simulation import simulate_tracker_data, simulate_wire_data
@@ -275,13 +276,16 @@ def simulate(
         extra = candidate_poses(nominal, true_system, n_validation, rng).q
         q_val = extra if q_val is None else np.vstack([q_val, extra])
     if true_system is not None:
-        s = number_of(WIRE_SIGMA if sigma is None else sigma, "sigma", "m")
+        noise = getattr(the_system, "noise", None)
+        if sigma is not None or noise is None:
+            s = number_of(WIRE_SIGMA if sigma is None else sigma, "sigma", "m")
+            noise = WireNoise(sigma=s)
         sim = simulate_wire_data(
             true_robot,
             true_system,
             q_cal,
             q_val,
-            noise=WireNoise(sigma=s),
+            noise=noise,
             repeatability=rep,
             repeats=repeats,
             rng=rng,
@@ -410,6 +414,11 @@ def evaluate(
     if ds.points is not None:
         measured, source = ds.points, "measured points"
     elif the_system is not None and ds.readings is not None:
+        if getattr(the_system, "n_wires", 0) < 3:
+            raise DataError(
+                f"data: the readings of {the_system.kind} {the_system.name!r} do not locate a "
+                "point; the evaluation needs measured points or a rig of 3 or more wires"
+            )
         loc = locate(the_system, ds.readings)
         if not np.all(loc.ok):
             bad = int(np.flatnonzero(~loc.ok)[0])
