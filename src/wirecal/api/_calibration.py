@@ -5,6 +5,7 @@ calibrated robot, and the way to files (``save``) and to the HTML report."""
 from __future__ import annotations
 
 import json
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -285,7 +286,7 @@ class Calibration:
 
         if robot is None and json_file is None:
             raise DataError("save: give robot=PATH and/or json_file=PATH")
-        texts = {}
+        texts: dict[str | os.PathLike[str], str | bytes] = {}
         if robot is not None:
             if self.refusal and not force:
                 raise DataError(f"calibrated robot not written: {self.refusal} (force=True)")

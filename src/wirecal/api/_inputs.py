@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,10 +19,10 @@ from numpy.typing import NDArray
 from wirecal._errors import DataError
 from wirecal.kinematics import RobotModel
 
-PathLike = str | os.PathLike
+PathLike = str | os.PathLike[str]
 
 
-def is_path(value: object) -> bool:
+def is_path(value: object) -> TypeGuard[PathLike]:
     return isinstance(value, (str, os.PathLike))
 
 
@@ -83,21 +83,22 @@ def count_of(value: object, what: str, low: int, high: int | None = None) -> int
     return int(value)
 
 
-def number_of(
-    value: object, what: str, unit: str, *, positive: bool = False, optional: bool = False
-) -> float | None:
-    """A finite float >= 0 (> 0 with ``positive``); ``None`` passes when ``optional``."""
-    if value is None and optional:
-        return None
+def number_of(value: object, what: str, unit: str, *, positive: bool = False) -> float:
+    """A finite float >= 0 (> 0 with ``positive``)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.number)):
         raise DataError(f"{what}: expected a number [{unit}], got {value!r}")
     v = float(value)
     if not math.isfinite(v) or v < 0 or (positive and v == 0):
         raise DataError(
-            f"{what}: expected a finite number {'>' if positive else '>='} 0 "
-            f"[{unit}], got {value!r}"
+            f"{what}: expected a finite number {'>' if positive else '>='} 0 [{unit}], "
+            f"got {value!r}"
         )
     return v
+
+
+def optional_number(value: object, what: str, unit: str, *, positive: bool = False) -> float | None:
+    """:func:`number_of`, or ``None`` for ``None``."""
+    return None if value is None else number_of(value, what, unit, positive=positive)
 
 
 def choice_of(value: object, what: str, choices: tuple[str, ...] | list[str]) -> str:

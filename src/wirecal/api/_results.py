@@ -289,7 +289,8 @@ class Evaluation(_Summary):
         :func:`wirecal.api.report`."""
         mm = MM_PER_M
         models = {"before": self.before} | ({"after": self.after} if self.after else {})
-        stats, iso = {}, {}
+        stats: dict[str, Any] = {}
+        iso: dict[str, Any] = {}
         for k, m in models.items():
             stats[f"position_{k}"] = m.stats.as_mm_dict()
             iso[k] = {

@@ -151,12 +151,12 @@ def _validate(kind: str, result: Any, val: Any, rig: Any) -> dict:
                 measured2base=_frame(result.x, mdl.layout),
                 measured2base_before=_frame(result.x_before, mdl.layout),
             )
-            block = v.as_block()
-            block["registration"] = result.registration
-            return block
-        block = validate(before, after, val.q, pts).as_block()
-        block["quantity"] = "distance error"
-        return block
+            pos_block = v.as_block()
+            pos_block["registration"] = result.registration
+            return pos_block
+        pair_block = validate(before, after, val.q, pts).as_block()
+        pair_block["quantity"] = "distance error"
+        return pair_block
     vm = build_model(kind, mdl.robot, val.q, readings=val.readings, rig=rig)
     sb = ResidualStats.of(vm.residuals(result.x_before), vm.row_pose, vm.n_poses)
     sa = ResidualStats.of(vm.residuals(result.x), vm.row_pose, vm.n_poses)

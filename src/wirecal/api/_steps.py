@@ -20,6 +20,7 @@ from wirecal.api._inputs import (
     count_of,
     is_path,
     number_of,
+    optional_number,
     out_path,
     robot_of,
     seed_of,
@@ -162,7 +163,7 @@ def plan(
         raise DataError(f"model {kind!r} needs a wire rig (system)")
     if criterion == "sensitivity" and the_system is None:
         raise DataError("criterion 'sensitivity' needs a wire rig (system)")
-    s = number_of(sigma, "sigma", "m", positive=True, optional=True)
+    s = optional_number(sigma, "sigma", "m", positive=True)
     if s is None:
         noise = getattr(the_system, "noise", None)
         s = float(np.mean(noise.sigma_per_wire(the_system.n_readings))) if noise else 0.0
@@ -202,7 +203,7 @@ def _poses_of(poses: Any, robot: RobotModel) -> tuple[np.ndarray, np.ndarray | N
     if is_path(poses):
         poses = read_axes(poses, robot)
     if isinstance(poses, Dataset):
-        val = poses.split == "validation"
+        val = np.asarray(poses.split == "validation", dtype=bool)
         return poses.q[~val], (poses.q[val] if val.any() else None)
     return axes_of(robot, poses, "poses"), None
 
