@@ -38,7 +38,7 @@ sim.save(out / "data.csv", truth=out / "truth.yaml")
 
 # %% 4. calibrate from the raw readings (the CSV would do as well: wirecal.calibrate(robot,
 #       out / "data.csv", rig, model="wire"))
-cal = wirecal.calibrate(robot, sim, model="wire")
+cal = wirecal.calibrate(robot, sim, model="wire", sigma=0.05e-3)  # the stated reading noise
 print(cal, end="\n\n")
 print(cal.parameter_table(), end="\n\n")
 cal.save(robot=out / "calibrated.yaml", json_file=out / "result.json")

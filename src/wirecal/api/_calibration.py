@@ -198,9 +198,16 @@ class Calibration:
             f"poses; {ident.rank} of {int(ident.free.sum())} free parameters identifiable; "
             f"{'converged' if res.success else 'NOT converged'}"
         )
-        lines = [head, self.before_after_table()]
+        lines = [head, f"weighting: {self.run.weighting.description()}", self.before_after_table()]
+        lines += [f"  note: {n}" for n in self.run.notes]
         for text in ident.messages()[:6]:
             lines.append(f"  • {text}")
+        if res.chi2:
+            c = res.chi2
+            lines.append(
+                f"χ² = {c['statistic']:.1f} on {c['dof']:.6g} dof (p = {c['p_value']:.3g}) "
+                f"against the stated noise: {c['interpretation']}"
+            )
         lines.append(f"plausibility: {self.plausibility.summary}")
         if self.refusal:
             lines.append(f"not usable as a calibrated robot: {self.refusal}")
@@ -242,6 +249,9 @@ class Calibration:
                 "validation": _si_validation(validation_block(self.validation)),
                 "plausibility": self.plausibility.summary,
                 "refusal": self.refusal,
+                "weighting": self.run.weighting.description(),
+                "notes": list(self.run.notes),
+                "options": self.run.options.to_dict(),
             }
         )
 
@@ -262,17 +272,8 @@ class Calibration:
         )
 
     def _calibration_rows(self) -> Any:
-        ds = self.data
-        if self.run_option("repeats") != "weight":
-            ds = ds.averaged()
-        rows = ds.calibration().rows
+        rows = self.run.calibration_rows
         return rows if rows.shape[0] == self.result.model.n_poses else None
-
-    def run_option(self, name: str) -> Any:
-        opts = getattr(self.run, "options", None)
-        if isinstance(opts, Mapping):
-            return opts.get(name)
-        return getattr(opts, name, None)
 
     def save(self, robot: Any = None, json_file: Any = None, *, force: bool = False) -> None:
         """Write the calibrated robot YAML and/or the result JSON (both or neither).

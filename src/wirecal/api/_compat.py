@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from wirecal.io import Dataset
+from wirecal.measurement import Dataset
 
 __all__ = ["Dataset"]

@@ -303,16 +303,7 @@ def simulate(
             repeats=repeats,
             rng=rng,
         )
-    data = Dataset(
-        q=sim.q,
-        points=sim.points,
-        readings=sim.readings,
-        wire_names=sim.wire_names,
-        point_ids=sim.point_ids,
-        split=sim.split,
-        axis_names=nominal.axis_names,
-    )
-    return Simulation(data, nominal, true_robot, the_system, true_system)
+    return Simulation(sim, nominal, true_robot, the_system, true_system)
 
 
 # -- calibration ---------------------------------------------------------------------------
@@ -325,19 +316,43 @@ def calibrate(
     ``base``, ``tcp_only``, ``tolerances``, ``weighting``, ``sigma`` [m], ``loss``,
     ``method``, ``max_nfev``, ``repeats``) or ``options=``. Rows marked ``validation`` are
     left out of the fit and give the validation errors before and after."""
-    from wirecal.api._run import check_options, run
+    from wirecal.pipeline import CalibrationOptions, run_calibration
 
     nominal = robot_of(robot)
     if system is None and isinstance(data, Simulation):
         system = data.system
     the_system = system_of(system)
     ds = _data_of(data, nominal, the_system)
-    if options is not None:
+    if isinstance(options, CalibrationOptions):
         if kwargs:
             raise DataError("calibrate: give the options as keywords or as options=, not both")
-        kwargs = dict(vars(options)) if not isinstance(options, Mapping) else dict(options)
-    opts = check_options(kwargs)
-    return Calibration(nominal, run(nominal, ds, the_system, opts), ds, the_system)
+        opts = options
+    else:
+        if options is not None and not isinstance(options, Mapping):
+            raise DataError(
+                f"options: expected CalibrationOptions or a mapping, got {type(options).__name__}"
+            )
+        if options is not None and kwargs:
+            raise DataError("calibrate: give the options as keywords or as options=, not both")
+        opts = _options({**(options or {}), **kwargs})
+    run = run_calibration(nominal, ds, the_system, opts)
+    return Calibration(nominal, run, ds, the_system)
+
+
+def _options(values: dict[str, Any]) -> Any:
+    """:class:`wirecal.pipeline.CalibrationOptions` of keyword values; an unknown name is a
+    DataError listing the known ones."""
+    from dataclasses import fields
+
+    from wirecal.pipeline import CalibrationOptions
+
+    known = [f.name for f in fields(CalibrationOptions)]
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise DataError(
+            f"calibrate: unknown option(s) {', '.join(unknown)}; known: {', '.join(known)}"
+        )
+    return CalibrationOptions(**values)
 
 
 # -- evaluation and compensation -------------------------------------------------------------

@@ -10,6 +10,7 @@ SI units throughout (metres, radians); points are batch-first ``(n_points, 3)``,
 from __future__ import annotations
 
 from wirecal.measurement._ballbar import BALLBAR_FIELDS, BallBar
+from wirecal.measurement._dataset import SPLITS, Dataset
 from wirecal.measurement._locate import STATUSES, LocateResult, locate, point_covariance
 from wirecal.measurement._noise import WireNoise, add_reading_noise, points_in_sphere, quantise
 from wirecal.measurement._rig import (
@@ -53,10 +54,12 @@ SYSTEMS.update(
 __all__ = [
     "BALLBAR_FIELDS",
     "RIG_FIELDS",
+    "SPLITS",
     "STATUSES",
     "SYSTEMS",
     "WIRE_FIELDS",
     "BallBar",
+    "Dataset",
     "LocateResult",
     "MeasurementSystem",
     "PointSystem",

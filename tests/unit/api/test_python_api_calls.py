@@ -73,7 +73,8 @@ def test_the_repr_is_the_before_after_table_not_a_dataclass_dump():
     text = repr(cal)
     lines = text.splitlines()
     assert lines[0].startswith("Calibration of 'se4300': position model, 30 poses")
-    assert lines[1].split() == ["quantity", "before", "after"]
+    assert lines[1].startswith("weighting: ")
+    assert lines[2].split() == ["quantity", "before", "after"]
     label, b, a = cal.before_after()[0]
     row = next(line for line in lines if line.startswith(label))
     assert row.split()[-2:] == [f"{b:.4g}", f"{a:.4g}"]
