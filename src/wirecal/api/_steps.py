@@ -142,7 +142,7 @@ def plan(
     """Choose ``n`` calibration poses the system can measure and that identify ``model``
     well (``wirecal plan``). ``sigma`` [m]: stated noise per reading (default: the rig's,
     else 0.05 mm); ``model`` default: ``wire`` with a wire rig, ``position`` without."""
-    from wirecal.identification import MODEL_KINDS
+    from wirecal.identification import model_kind
     from wirecal.planning import (
         assess_design,
         candidate_poses,
@@ -158,9 +158,8 @@ def plan(
     n_validation = count_of(n_validation, "n_validation", 1, 200_000)
     criterion = choice_of(criterion, "criterion", PLAN_CRITERIA)
     kind = model or ("wire" if the_system is not None else "position")
-    choice_of(kind, "model", MODEL_KINDS)
-    if kind in ("wire", "point-distance") and the_system is None:
-        raise DataError(f"model {kind!r} needs a wire rig (system)")
+    if model_kind(kind).data == "readings" and the_system is None:
+        raise DataError(f"model {kind!r} needs the measurement system its readings come from")
     if criterion == "sensitivity" and the_system is None:
         raise DataError("criterion 'sensitivity' needs a wire rig (system)")
     s = optional_number(sigma, "sigma", "m", positive=True)
