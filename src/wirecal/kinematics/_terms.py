@@ -94,10 +94,17 @@ class JointTerm(Protocol):
         may move an axis by whole turns; a scale is not periodic).
     """
 
-    name: str
-    parameters: tuple[str, ...]
-    units: Mapping[str, str]
-    periodic: bool
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def parameters(self) -> tuple[str, ...]: ...
+
+    @property
+    def units(self) -> Mapping[str, str]: ...
+
+    @property
+    def periodic(self) -> bool: ...
 
     def check(self, robot: RobotModel, joint: int) -> None:
         """Raise :class:`ModelError` when the term does not apply to joint ``joint``."""
@@ -227,8 +234,9 @@ def terms_from_spec(robot: RobotModel, spec: Mapping[str, object]) -> dict[str, 
             if isinstance(values, int | float) and len(term.parameters) == 1:
                 values = {term.parameters[0]: values}
             if not isinstance(values, Mapping) or not set(values) <= set(term.parameters):
+                one = "a number or " if len(term.parameters) == 1 else ""
                 raise ModelError(
-                    f"terms of {label}: term {tname!r} takes values for "
+                    f"terms of {label}: term {tname!r} takes {one}values for "
                     f"{list(term.parameters)}, got {values!r:.60}"
                 )
             for p in term.parameters:

@@ -140,7 +140,7 @@ def test_terms_round_trip_through_the_parameter_vector_in_canonical_order() -> N
         ({"j9": ["scale"]}, "unknown joint 'j9'"),
         ({"j2": ["gear"]}, "unknown term 'gear'"),
         ({"j2": {"scale": {"scale": float("nan")}}}, "finite number"),
-        ({"j2": {"scale": {"s": 1.0}}}, "takes values for"),
+        ({"j2": {"scale": {"s": 1.0}}}, "takes a number or values for"),
     ],
 )
 def test_bad_term_specs_are_refused(spec: dict, message: str) -> None:
@@ -154,9 +154,9 @@ def test_a_scale_on_a_fixed_joint_is_refused() -> None:
     c = np.asarray(robot.coupling)
     c[5] = 0.0
     fixed = robot.replace(coupling=tuple(map(tuple, c)))
-    with pytest.raises(ModelError, match="j6 .*fixed.*nothing to scale"):
+    with pytest.raises(ModelError, match=r"j6 .*fixed.*nothing to scale"):
         fixed.with_terms({"j6": ["scale"]})
-    with pytest.raises(ModelError, match="unknown joint term parameter 'j2.gear'"):
+    with pytest.raises(ModelError, match=r"unknown joint term parameter 'j2\.gear'"):
         robot.replace(terms=(("j2.gear", 0.0),))
 
 
@@ -234,3 +234,17 @@ def test_a_new_term_is_one_class_and_one_registry_entry(monkeypatch) -> None:
     np.testing.assert_allclose(tcp_positions(with_term, q), tcp_positions(moved, q), atol=1e-13)
     jac = parameter_jacobian(with_term, q)
     np.testing.assert_allclose(jac[:, :, -1], jac[:, :, 5 + 3], atol=1e-13)  # = ∂p/∂j2.theta
+
+
+def test_dh_mdh_conversion_keeps_the_terms_on_their_joints() -> None:
+    from wirecal.kinematics import dh_from_mdh
+
+    robot = random_variant("dh", np.random.default_rng(14))
+    scaled = robot.with_terms({"j2": {"scale": {"scale": 4e-3}}, "j6": {"scale": {"scale": -2e-3}}})
+    mdh = mdh_from_dh(scaled)
+    assert mdh.terms == scaled.terms
+    q = random_axes(robot, 4, np.random.default_rng(15))
+    np.testing.assert_allclose(flange_poses(mdh, q), flange_poses(scaled, q), atol=1e-12)
+    np.testing.assert_allclose(
+        flange_poses(dh_from_mdh(mdh), q), flange_poses(scaled, q), atol=1e-12
+    )
