@@ -260,7 +260,8 @@ class Calibration:
         writes and :func:`wirecal.api.report` reads."""
         from wirecal.io import result_to_dict, rig_to_dict
 
-        extra = {"rig": rig_to_dict(self.system)} if hasattr(self.system, "wires") else None
+        extra: dict[str, Any] = {"rig": rig_to_dict(self.system)} if self.system is not None else {}
+        extra["weighting"] = self.run.weighting.description()
         cal_rows = self._calibration_rows()
         return result_to_dict(
             self.result,
