@@ -13,12 +13,10 @@ The layer sits between :mod:`wirecal.cli` and :mod:`wirecal.report`; see
 from __future__ import annotations
 
 from wirecal.api._calibration import Calibration
+from wirecal.api._evaluate import compensate, evaluate, html_report
 from wirecal.api._results import Compensated, Evaluation, ModelAccuracy, Plan, Simulation
 from wirecal.api._steps import (
     calibrate,
-    compensate,
-    evaluate,
-    html_report,
     load_rig,
     load_robot,
     load_system,

@@ -71,7 +71,7 @@ class Plan(_Summary):
     @property
     def dataset(self) -> Any:
         """The poses as a Dataset without measurements (point ids 1 … n)."""
-        from wirecal.api._compat import Dataset
+        from wirecal.measurement import Dataset
 
         return Dataset(
             q=self.q, axis_names=self.robot.axis_names, point_ids=np.arange(1, self.n_poses + 1)

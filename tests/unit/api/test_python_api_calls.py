@@ -122,7 +122,7 @@ def test_evaluate_gives_the_iso_9283_values_worked_out_by_hand():
     d = np.array([0.3, 0.4, 0.0]) * 1e-3
     e = np.array([[0.1, 0, 0], [-0.1, 0, 0], [0, 0.1, 0], [0, -0.1, 0]]) * 1e-3
     points = tcp_positions(r, q) + d + np.tile(e, (3, 1))
-    from wirecal.api._compat import Dataset
+    from wirecal.measurement import Dataset
 
     ds = Dataset(q=q, points=points, point_ids=np.repeat([1, 2, 3], 4))
     ev = api.evaluate(r, ds)
