@@ -98,6 +98,7 @@ _FLAG_OF_KEYWORD = {
     "length_unit": "--length-unit",
     "angle_unit": "--angle-unit",
     "rig": "--rig",
+    "force": "--force",
 }
 _KEYWORD = re.compile(r"\b(" + "|".join(_FLAG_OF_KEYWORD) + r")=(?:True\b|…)")
 
