@@ -107,6 +107,18 @@ GEOMETRY = [
 
 CHECKERS = [
     Case(
+        "transform_points",
+        g.transform_points,
+        lambda: {"A2B": _transform(), "points_in_A": _cloud()},
+        {"A2B": "transform", "points_in_A": "array"},
+    ),
+    Case(
+        "invert_transform",
+        g.invert_transform,
+        lambda: {"A2B": _transform()},
+        {"A2B": "transform"},
+    ),
+    Case(
         "check_transform",
         g.check_transform,
         lambda: {"value": _transform(), "name": "measured2base"},
@@ -161,6 +173,10 @@ CHECKERS = [
 ]
 
 KINEMATICS = [
+    # the unit registry (issue 11.3): a parameter name must be a non-empty string
+    Case("parameter_unit", k.parameter_unit, lambda: {"name": "j2.scale"}, {"name": "object"}),
+    Case("edge_unit", k.edge_unit, lambda: {"name": "j2.theta"}, {"name": "object"}),
+    Case("unit_info", k.unit_info, lambda: {"unit_or_name": "m"}, {"unit_or_name": "object"}),
     *(
         Case(
             name,

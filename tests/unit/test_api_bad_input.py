@@ -62,6 +62,10 @@ def test_every_public_callable_is_probed():
     exempt = {"locate", "point_covariance"}  # measurement/_locate.py: the locate work
     # the system protocol (not instantiated) and the type of its registry's entries
     exempt |= {"MeasurementSystem", "SystemKind"}
+    # the joint-term protocol, and the registries' add functions (a valid call would change
+    # the process-wide registry; their refusals are tested in kinematics/test_joint_terms.py)
+    exempt |= {"JointTerm", "register_term", "register_unit", "split_term_name"}
+    exempt |= {"ScaleTerm", "TermContext", "UnitInfo"}  # registry entries, not inputs
     for module in (geometry, kinematics, measurement, planning):
         for name in module.__all__:
             obj = getattr(module, name)

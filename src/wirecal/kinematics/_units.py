@@ -74,6 +74,12 @@ def parameter_unit(name: str) -> str:
     """SI unit of parameter ``name``: ``"m"``, ``"rad"``, ``"1"`` or a term's own unit."""
     if not isinstance(name, str) or not name:
         raise ModelError(f"parameter name: expected a non-empty string, got {name!r}")
+    if "." not in name.strip(".") or name != name.strip():
+        # every parameter is '<owner>.<field>' (j2.theta, tool.z, rig.rx, w1.offset, bar.pivot.x):
+        # a bare word would otherwise be given the unit of a length
+        raise ModelError(
+            f"parameter name: expected '<part>.<field>' such as j2.theta or tool.z, got {name!r}"
+        )
     if _GEOMETRIC.match(name) is None:
         split = split_term_name(name)
         if split is not None:
