@@ -50,7 +50,7 @@ def declared_units(comment_lines: Sequence[tuple[int, str]], file: str) -> dict[
 def _read_text(path: Path) -> str:
     file = str(path)
     try:
-        return path.read_text(encoding="utf-8-sig")
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise FileFormatError(f"{file}: file not found") from None
     except IsADirectoryError:
@@ -61,6 +61,15 @@ def _read_text(path: Path) -> str:
         ) from None
     except OSError as exc:
         raise FileFormatError(f"{file}: cannot read ({exc.strerror})") from None
+    nul = text.find("\x00")
+    if nul >= 0:  # a text file has none: the file is damaged (a cut copy, a binary export)
+        line = text.count("\n", 0, nul) + 1
+        column = nul - (text.rfind("\n", 0, nul) + 1) + 1
+        raise FileFormatError(
+            f"{file}: line {line}, character {column}: a NUL byte; the file is damaged or "
+            "not a text CSV"
+        )
+    return text
 
 
 def _detect_sep(header_line: str) -> str:

@@ -56,7 +56,9 @@ from wirecal.io._plausibility import (
     DEFAULT_REPEAT_TOLERANCE,
     check_angle_units,
     check_limits,
+    check_point_rows,
     check_point_scale,
+    check_reading_pairs,
     check_readings,
     check_repeats,
     nominal_readings,
@@ -226,8 +228,10 @@ def resolve_units(
 def _robot_axes(robot: Any) -> tuple[tuple[str, ...], NDArray[np.bool_], RobotModel | None]:
     if isinstance(robot, RobotModel):
         return robot.axis_names, robot.revolute_axes, robot
-    if isinstance(robot, str):
-        raise DataError(f"robot: expected a RobotModel or a list of axis names, got {robot!r}")
+    if isinstance(robot, str) or not isinstance(robot, Sequence):
+        raise DataError(
+            f"robot: expected a RobotModel or a list of axis names (() for none), got {robot!r}"
+        )
     axes = tuple(str(a) for a in robot)
     return axes, np.ones(len(axes), dtype=bool), None
 
@@ -405,8 +409,18 @@ def read_measurements(
             ", ".join(cols.labels[c] for c in POINT_NAMES),
             lunit,
         )
+        check_point_rows(
+            file,
+            points,
+            tcp_positions(model, q),
+            table.lines,
+            ", ".join(cols.labels[c] for c in POINT_NAMES),
+            lunit,
+        )
     if readings is not None:
         wlabels = [cols.labels[w] for w in wires]
+        if rig is not None:
+            check_reading_pairs(file, readings, table.lines, wlabels, lunit, rig)
         predicted = nominal_readings(model, rig, q) if model is not None and rig else None
         check_readings(
             file,

@@ -189,6 +189,50 @@ def check_point_scale(
         )
 
 
+#: [m] a measured point whose distances to the other points differ from the robot's own
+#: (nominal FK, frame free) by more than this cannot be explained by kinematic errors, a
+#: missing tool (< 0.5 m) or the measurement frame: a typo or a unit slip in that row.
+ROW_DISTANCE_LIMIT = 1.0
+_ROW_REFERENCES = 15  # rows every row is compared with (a bad one among them is outvoted)
+
+
+def check_point_rows(
+    file: str,
+    points: NDArray[np.float64],
+    tcp: NDArray[np.float64],
+    lines: NDArray[np.int64],
+    labels: str,
+    unit: str,
+) -> None:
+    """Each measured point against the robot's reach: its distances to a few reference
+    rows against the same distances by nominal FK ``tcp`` (n, 3) [m]. Distances do not
+    depend on the measurement frame; the median over the references is not moved by one
+    bad reference row."""
+    n = len(points)
+    if n < 3:
+        return
+    ref = np.unique(np.linspace(0, n - 1, min(n, _ROW_REFERENCES)).round().astype(np.int64))
+    worst, worst_i, worst_d = 0.0, -1, 0.0
+    for start in range(0, n, 65536):  # bounded memory on large files
+        p, f = points[start : start + 65536], tcp[start : start + 65536]
+        dm = np.linalg.norm(p[:, None, :] - points[ref][None, :, :], axis=2)
+        df = np.linalg.norm(f[:, None, :] - tcp[ref][None, :, :], axis=2)
+        gap = np.median(np.abs(dm - df), axis=1)
+        i = int(np.argmax(gap))
+        if gap[i] > worst:
+            worst, worst_i, worst_d = float(gap[i]), start + i, float(np.median(df[i]))
+    if worst > ROW_DISTANCE_LIMIT:
+        f = 1e3 if unit == "mm" else 1.0
+        raise _fail(
+            file,
+            int(lines[worst_i]),
+            labels,
+            f"the measured point is {worst * f:.6g} {unit} off the distances to the other "
+            f"points that the robot's kinematics allow (typically {worst_d * f:.6g} {unit}): "
+            "a typo or a unit slip in this row",
+        )
+
+
 def check_readings(
     file: str,
     readings: NDArray[np.float64],
@@ -249,6 +293,62 @@ def check_readings(
                 f"wire reading {readings[i, k] * f:.6g} {unit} cannot be reached at this pose: "
                 f"the nominal robot and rig {rig_name!r} give {pred[i, k] * f:.6g} {unit}",
             )
+
+
+PAIR_SLACK = 0.05  # [m] robot repeatability and pulley placement in the pair rule below
+
+
+def check_reading_pairs(
+    file: str,
+    readings: NDArray[np.float64],
+    lines: NDArray[np.int64],
+    labels: Sequence[str],
+    unit: str,
+    rig,
+) -> None:
+    """Two wires read at one pose reach one point: the anchors of wires i and j cannot be
+    farther apart than both wires together (tangent lengths, plus the pulleys' size):
+    |a_i − a_j| ≤ L_i + L_j + 2 r_i + 2 r_j. Holds in every frame and needs no robot, so it
+    also guards ``locate``; a whole file below it reads like metres declared as mm."""
+    wires = getattr(rig, "wires", ())
+    if len(wires) < 2 or len(wires) != readings.shape[1]:
+        return
+    f = 1e3 if unit == "mm" else 1.0
+    raw = (readings - np.array([w.offset for w in wires])) / np.array([w.scale for w in wires])
+    anchors = np.array([w.anchor for w in wires], dtype=float)
+    radius = np.array([w.radius for w in wires], dtype=float)
+    worst: tuple[float, int, int, int, float] | None = None
+    for i in range(len(wires)):
+        for j in range(i + 1, len(wires)):
+            need = np.linalg.norm(anchors[i] - anchors[j]) - 2 * (radius[i] + radius[j])
+            need -= PAIR_SLACK
+            if need <= 0:
+                continue
+            with np.errstate(invalid="ignore"):
+                short = raw[:, i] + raw[:, j] < need
+            if np.any(short):
+                row = int(np.argmax(short))
+                share = float(np.mean(short[np.isfinite(raw[:, i] + raw[:, j])]))
+                if worst is None or share > worst[0]:
+                    worst = (share, row, i, j, need)
+    if worst is None:
+        return
+    share, row, i, j, need = worst
+    hint = ""
+    if share > 0.5:
+        total = raw[:, [i, j]].sum(axis=1)
+        ratio = float(np.nanmedian(total) / need)
+        hint = f"; the same in {share:.0%} of the rows: " + (
+            _look(ratio, unit) if ratio < 1 / SCALE_LIMIT else "is it the right rig?"
+        )
+    raise _fail(
+        file,
+        lines[row],
+        f"{labels[i]}, {labels[j]}",
+        f"wire readings {readings[row, i] * f:.6g} and {readings[row, j] * f:.6g} {unit} "
+        f"cannot both hold at one pose: the wires' pulleys of rig {rig.name!r} are "
+        f"{(need + PAIR_SLACK) * f:.6g} {unit} apart (beyond the pulleys){hint}",
+    )
 
 
 def nominal_readings(robot, rig, q: NDArray[np.float64]):
