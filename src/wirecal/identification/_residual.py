@@ -15,7 +15,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.geometry import matrix_from_euler_zyx, rot_y, rot_z, transform_from_pose
+from wirecal.geometry import (
+    check_points,
+    matrix_from_euler_zyx,
+    rot_y,
+    rot_z,
+    transform_from_pose,
+)
 from wirecal.kinematics import (
     ParameterLayout,
     RobotModel,
@@ -55,11 +61,14 @@ def _check_q(robot: RobotModel, q: ArrayLike) -> Array:
 
 
 def _check_points(points: ArrayLike, n_poses: int, kind: str) -> Array:
-    pts = _floats(points, f"{kind} model: measured points")
-    if pts.shape != (n_poses, 3) or not np.all(np.isfinite(pts)):
-        raise DataError(
-            f"{kind} model: expected {n_poses} finite measured points (n, 3), got shape {pts.shape}"
-        )
+    """One measured point per pose (geometry's point checker, the pose count on top)."""
+    what = f"{kind} model: expected {n_poses} finite measured points (n, 3)"
+    try:
+        pts = check_points(points, what, min_points=0)
+    except DataError as exc:
+        raise DataError(f"{exc}") from None
+    if pts.shape[0] != n_poses:
+        raise DataError(f"{what}, got shape {pts.shape}")
     return pts
 
 
