@@ -25,7 +25,7 @@ import scipy.sparse
 from numpy.typing import ArrayLike, NDArray
 
 from wirecal._errors import DataError
-from wirecal.geometry import transform_from_pose
+from wirecal.geometry import invert_transform, transform_from_pose, transform_points
 from wirecal.identification._blocks import robot_columns_into
 from wirecal.identification._residual import (
     BASE_MODES,
@@ -155,7 +155,7 @@ class PositionModel(ResidualModel):
         xv = np.asarray(x, dtype=float)
         frame = transform_from_pose(xv[self.n_robot :])
         predicted = tcp_positions(self.robot, self.q, self.robot_part(xv))
-        in_rig = (predicted - frame[:3, 3]) @ frame[:3, :3]
+        in_rig = transform_points(invert_transform(frame), predicted)
         return self._jacobian(xv, in_rig)
 
 

@@ -17,10 +17,12 @@ from numpy.typing import ArrayLike, NDArray
 from wirecal._errors import DataError
 from wirecal.geometry import (
     check_points,
+    invert_transform,
     matrix_from_euler_zyx,
     rot_y,
     rot_z,
     transform_from_pose,
+    transform_points,
 )
 from wirecal.kinematics import (
     ParameterLayout,
@@ -226,7 +228,7 @@ class ResidualModel:
             frame = xv[idx]
             tcp = tcp_positions(self.robot, qa, self.robot_part(xv))
             t = transform_from_pose(frame)
-            in_rig = (tcp - t[:3, 3]) @ t[:3, :3]
+            in_rig = transform_points(invert_transform(t), tcp)
             _, jf = _frame_apply(frame, in_rig)
             out[:, :, idx] = -jf
             anchors = [nm for nm in self.frame_names if nm not in FRAME_NAMES]

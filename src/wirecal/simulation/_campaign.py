@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from wirecal.geometry import transform_from_pose
+from wirecal.geometry import invert_transform, transform_from_pose, transform_points
 from wirecal.kinematics import RobotModel, tcp_positions
 from wirecal.measurement import Dataset, WireNoise, WireRig, points_in_sphere, simulate_readings
 from wirecal.simulation._checks import (
@@ -107,7 +107,7 @@ def simulate_tracker_data(
     attained = points_in_sphere(tcp, repeatability, repeats, gen)  # (n, repeats, 3)
     attained = np.swapaxes(attained, 0, 1).reshape(-1, 3)  # repeat-major like ids
     t = transform_from_pose(tracker2base)
-    in_tracker = (attained - t[:3, 3]) @ t[:3, :3]
+    in_tracker = transform_points(invert_transform(t), attained)
     in_tracker = in_tracker + gen.normal(size=in_tracker.shape) * sigma
     return Dataset(
         q=q_all[ids],
