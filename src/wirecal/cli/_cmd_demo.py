@@ -19,6 +19,7 @@ import typer
 from wirecal._errors import DataError
 from wirecal.cli._app import app
 from wirecal.cli._common import fmt
+from wirecal.cli._systems import require_wire_rig
 
 
 def outcome_json(outcome, rig, csv_name: str) -> dict:
@@ -147,7 +148,7 @@ def print_tables(out, rows1: list[dict], outcomes) -> None:
             system = row["system"]
             t1.add_row(system, *[""] * 7)
             t2.add_row(system, *[""] * 4)
-        keys = ("distance_max_mm", "distance_mean_mm", "distance_std_mm")
+        keys: tuple[str, ...] = ("distance_max_mm", "distance_mean_mm", "distance_std_mm")
         keys += ("position_max_mm", "position_mean_mm", "position_std_mm")
         t1.add_row(_label(row), *(fmt(row.get(k), 2) for k in keys), _frame(row))
         if o is not None:
@@ -216,7 +217,9 @@ def demo(
     output.mkdir(parents=True, exist_ok=True)
     nominal = load_robot("se4300")
     # the built-in rig files, as a user would load them
-    rigs = {name: load_rig(name) for name in ("paper-1d", "paper-multiplexed", "paper-3wire")}
+    # the paper's built-in wire rigs
+    names = ("paper-1d", "paper-multiplexed", "paper-3wire")
+    rigs = {name: require_wire_rig(load_rig(name), "demo") for name in names}
     scn = paper_scenario(
         nominal,
         seed=seed,
@@ -241,7 +244,7 @@ def demo(
         kind, model_rig_ = model_rig(scn, rig_name, model)
         rig_file = output / f"rig-{rig_name}{model.removeprefix(kind)}.yaml"
         save_rig(replace(model_rig_, noise=scn.noise), rig_file)
-        file_rig = load_rig(rig_file)
+        file_rig = require_wire_rig(load_rig(rig_file), "demo")
         if rig_name not in data_by_rig:
             data_by_rig[rig_name] = read_measurements(csv, nominal, file_rig)
         o = run_system(scn, system, rig_name, model, rng, data=data_by_rig[rig_name], rig=file_rig)

@@ -52,6 +52,7 @@ from wirecal.cli._common import (
     table,
 )
 from wirecal.cli._outputs import check_outputs
+from wirecal.cli._systems import require_wire_rig
 
 REGISTRATIONS = ("none", "best-fit", "axis", "identified")
 MM = 1e3
@@ -363,14 +364,19 @@ def evaluate(
     if ds.points is not None:
         measured = ds.points
     elif the_rig is not None:
-        loc = locate(the_rig, ds.readings, rows=ds.rows.tolist(), source=str(data))
+        if ds.readings is None:  # a Dataset has points or readings
+            raise DataError(f"{data}: neither points (x, y, z) nor wire readings")
+        wire_rig = require_wire_rig(
+            the_rig, "evaluate", purpose=f"to locate the readings of {data}"
+        )
+        loc = locate(wire_rig, ds.readings, rows=ds.rows.tolist(), source=str(data))
         if not np.all(loc.ok):
             left_out = _left_out(data, ds, loc, strict)
             ds, loc_points = ds.select(loc.ok), loc.points_in_rig[loc.ok]
             ids, groups = _group_cycles(ds, axis_tol, revolute, equal=False)
         else:
             loc_points = loc.points_in_rig
-        measured = the_rig.to_base(loc_points) if registration == "none" else loc_points
+        measured = wire_rig.to_base(loc_points) if registration == "none" else loc_points
     else:
         raise DataError(f"{data}: wire readings need the rig (--rig)")
     still_tol = float(np.radians(sweep_tol_deg))

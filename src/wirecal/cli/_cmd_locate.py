@@ -24,6 +24,7 @@ from wirecal.cli._common import (
     print_ignored,
 )
 from wirecal.cli._outputs import check_outputs
+from wirecal.cli._systems import require_wire_rig
 
 _SPECIAL = ("x", "y", "z", "point", "split")
 
@@ -68,6 +69,7 @@ def locate(
         write_measurements,
     )
     from wirecal.kinematics import RobotModel
+    from wirecal.measurement import WireRig
     from wirecal.measurement import locate as locate_points
 
     if frame not in ("rig", "base"):
@@ -76,12 +78,12 @@ def locate(
     check_outputs(
         {"-o": output}, {"RIG": rig, "DATA": data, "--robot": robot, "--columns": columns}
     )
-    the_rig = load_rig(rig)
-    if getattr(the_rig, "n_wires", 0) < 3:
+    system = load_rig(rig)
+    if isinstance(system, WireRig) and system.n_wires < 3:
         raise DataError(
-            f"rig {the_rig.name!r} has {getattr(the_rig, 'n_wires', 0)} wire(s); locate "
-            "needs at least 3"
+            f"rig {system.name!r} has {system.n_wires} wire(s); locate needs at least 3"
         )
+    the_rig = require_wire_rig(system, "locate", min_wires=3)  # a ball-bar, a point system
     mapping = column_mapping(columns)
     robot_model = None if robot is None else load_robot(robot)
     axes_spec: RobotModel | list[str]

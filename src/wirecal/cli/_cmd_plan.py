@@ -12,6 +12,7 @@ from wirecal.cli._app import app
 from wirecal.cli._checks import check_count, check_number, check_seed
 from wirecal.cli._common import console, fmt, table
 from wirecal.cli._outputs import check_outputs
+from wirecal.cli._systems import require_wire_rig
 from wirecal.kinematics import edge_unit
 
 PLAN_CRITERIA = ("O1", "O2", "O3", "O4", "O5", "sensitivity", "random")
@@ -91,15 +92,18 @@ def plan(
     kind = model or ("wire" if the_rig is not None else "position")
     if model_kind(kind).needs_system and the_rig is None:
         raise DataError(f"--model {kind} needs a wire rig (--rig)")
-    if criterion == "sensitivity" and the_rig is None:
-        raise DataError("--criterion sensitivity needs a wire rig (--rig)")
+    wire_rig = None  # the pulley model of the paper's low-sensitivity rule
+    if criterion == "sensitivity":
+        if the_rig is None:
+            raise DataError("--criterion sensitivity needs a wire rig (--rig)")
+        wire_rig = require_wire_rig(the_rig, "plan --criterion sensitivity")
     sigma = _stated_sigma(sigma_mm, the_rig)
     rng = np.random.default_rng(seed)
     cands = candidate_poses(nominal, the_rig, n_candidates, rng)
     val = candidate_poses(nominal, the_rig, n_validation, rng)
     design = design_jacobian(kind, nominal, cands.q, the_rig, free=free or None, fix=fix or None)
-    if criterion == "sensitivity" and the_rig is not None:  # without a rig: refused above
-        index = select_low_sensitivity(cands, the_rig, n_poses, rng)
+    if wire_rig is not None:  # --criterion sensitivity (without a wire rig: refused above)
+        index = select_low_sensitivity(cands, wire_rig, n_poses, rng)
     elif criterion == "random":
         index = select_random(cands.n, n_poses, rng)
     else:

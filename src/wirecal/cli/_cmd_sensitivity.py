@@ -13,6 +13,7 @@ from wirecal.cli._app import app
 from wirecal.cli._checks import check_count, check_number, check_seed
 from wirecal.cli._common import console, table
 from wirecal.cli._outputs import check_outputs
+from wirecal.cli._systems import require_wire_rig
 
 #: Most Monte-Carlo samples per configuration (10 701 configurations each).
 MAX_SAMPLES = 1_000
@@ -72,7 +73,7 @@ def sensitivity(
     check_seed(seed)
     check_outputs({"-o": output, "--csv": csv_out}, {"--robot": robot, "--rig": rig})
     the_robot = load_robot(robot)
-    the_rig = load_rig(rig) if rig else paper_sensitivity_rig()
+    the_rig = require_wire_rig(load_rig(rig), "sensitivity") if rig else paper_sensitivity_rig()
     t0 = time.perf_counter()
     smap = sensitivity_map(
         the_robot,

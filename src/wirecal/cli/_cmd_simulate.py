@@ -8,8 +8,9 @@ on it exactly as on measured files; the truth goes to its own YAML file(s).
 from __future__ import annotations
 
 import math
-from dataclasses import replace
+from dataclasses import is_dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import typer
@@ -20,6 +21,9 @@ from wirecal.cli._checks import check_count, check_number, check_seed
 from wirecal.cli._common import LIMITS_HELP, console
 from wirecal.cli._outputs import check_outputs
 
+if TYPE_CHECKING:
+    from wirecal.measurement import MeasurementSystem, WireNoise
+
 #: Largest number of poses (-n, --validation) and of readings per pose (--repeats).
 MAX_POSES = 1_000_000
 MAX_REPEATS = 1_000
@@ -29,7 +33,7 @@ MAX_ROWS = 5_000_000
 
 def parse_errors(spec: str) -> tuple[float, float]:
     """``length=0.5,angle=0.05`` (σ in mm and deg) -> (σ_length [m], σ_angle [rad])."""
-    values = {"length": None, "angle": None}
+    values: dict[str, float | None] = {"length": None, "angle": None}
     for part in spec.split(","):
         key, sep, value = part.partition("=")
         key = key.strip()
@@ -38,11 +42,12 @@ def parse_errors(spec: str) -> tuple[float, float]:
                 f"--errors: expected 'length=<mm>,angle=<deg>' (σ per parameter kind), got {spec!r}"
             )
         try:
-            values[key] = float(value)
+            number = float(value)
         except ValueError:
             raise DataError(f"--errors: {key}: expected a number, got {value!r}") from None
-        if not (values[key] >= 0 and math.isfinite(values[key])):
+        if not (number >= 0 and math.isfinite(number)):
             raise DataError(f"--errors: {key}: expected a finite σ >= 0, got {value.strip()}")
+        values[key] = number
     return (values["length"] or 0.0) * 1e-3, np.deg2rad(values["angle"] or 0.0)
 
 
@@ -61,6 +66,15 @@ def parse_pose6(spec: str, option: str) -> tuple[float, ...]:
             f"{option}: expected 6 finite numbers x,y,z,rx,ry,rz (mm, deg), got {spec!r}"
         )
     return (*(x * 1e-3 for x in v[:3]), *np.deg2rad(v[3:]))
+
+
+def _with_noise(system: MeasurementSystem, noise: WireNoise | None) -> MeasurementSystem:
+    """The system with its reading noise replaced (the systems with a file are dataclasses)."""
+    if not is_dataclass(system) or isinstance(system, type):
+        raise DataError(
+            f"--rig-truth-out: system {system.name!r} ({system.kind}) has no noise field"
+        )
+    return replace(system, noise=noise)
 
 
 def _new_ids(existing: np.ndarray, n: int) -> np.ndarray:
@@ -242,13 +256,16 @@ def simulate(
     dataset = data.with_axis_names(nominal.axis_names)
     if ids is not None:  # the file's point ids, per simulated row
         dataset = replace(dataset, point_ids=ids[data.point_ids])
+    rig_truth = None
+    if rig_truth_out is not None and true_rig is not None:
+        # with the noise it was simulated with: `calibrate --rig` weights by it
+        rig_truth = _with_noise(true_rig, noise)
     with atomic_files() as stage:  # all files or none
         write_measurements(stage(output), dataset, nominal)
         if truth_out is not None:
             save_robot(true_robot.replace(name=f"{nominal.name}-true"), stage(truth_out))
-        if rig_truth_out is not None and true_rig is not None:
-            # with the noise it was simulated with: `calibrate --rig` weights by it
-            save_rig(replace(true_rig, noise=noise), stage(rig_truth_out))
+        if rig_truth_out is not None and rig_truth is not None:
+            save_rig(rig_truth, stage(rig_truth_out))
     n_val = 0 if q_val is None else len(q_val)
     what = (
         f"rig {true_rig.name!r} ({true_rig.n_readings} reading(s) per pose)"

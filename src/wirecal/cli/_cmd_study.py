@@ -13,6 +13,7 @@ from wirecal.cli._app import app
 from wirecal.cli._checks import MAX_SEED, check_count, check_number, check_seed
 from wirecal.cli._common import console, fmt, table
 from wirecal.cli._outputs import check_outputs
+from wirecal.cli._systems import require_wire_rig
 
 #: Most seeds of one study, and readings averaged per point.
 MAX_SEEDS = 10_000
@@ -50,7 +51,9 @@ def study(
     check_number(repeatability_mm, "--repeatability", "mm")
     check_count(repeats, "--repeats", 1, MAX_REPEATS)
     check_outputs({"--json": json_out})
-    rigs = {name: load_rig(name) for name in ("paper-1d", "paper-multiplexed", "paper-3wire")}
+    # the paper's built-in wire rigs
+    names = ("paper-1d", "paper-multiplexed", "paper-3wire")
+    rigs = {name: require_wire_rig(load_rig(name), "study") for name in names}
     scn = paper_scenario(
         load_robot("se4300"),
         seed=scenario_seed,

@@ -14,7 +14,8 @@ from typing import IO, Any, TypeVar
 
 from wirecal._errors import FileFormatError, WirecalError
 
-_PathT = TypeVar("_PathT", str, Path, os.PathLike[str])
+# bound, not constrained: a mapping keyed by ``str | PathLike`` (mixed keys) is accepted too
+_PathT = TypeVar("_PathT", bound=str | os.PathLike[str])
 
 
 def _folder_of(target: Path) -> Path:

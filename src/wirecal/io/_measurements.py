@@ -62,7 +62,7 @@ from wirecal.io._plausibility import (
     nominal_readings,
 )
 from wirecal.kinematics import RobotModel
-from wirecal.measurement import SPLITS, Dataset
+from wirecal.measurement import SPLITS, Dataset, MeasurementSystem, check_system
 
 POINT_NAMES = ("x", "y", "z")
 VALIDATION = "validation"
@@ -332,9 +332,10 @@ def read_measurements(
     """
     check_sep(sep, decimal)
     axes, revolute, model = _robot_axes(robot)
-    rig = None
-    if wire_names is not None and hasattr(wire_names, "reading_range"):
-        rig, wire_names = wire_names, wire_names.reading_names
+    rig: MeasurementSystem | None = None
+    if wire_names is not None and hasattr(wire_names, "reading_range"):  # a system
+        rig = check_system(wire_names, "wire_names")
+        wire_names = rig.reading_names
     wires = tuple(wire_names) if wire_names is not None else ()
     canonical = (*axes, *POINT_NAMES, *wires, point_column, split_column, VALIDATION)
     mapping = dict(columns or {})
@@ -420,9 +421,9 @@ def read_measurements(
             rig.name if rig is not None else "",
         )
 
-    point_ids = _point_ids(cols, point_column)
-    split = _split(cols, split_column)
-    if point_ids is not None and repeat_tolerance is not None:
+    point_ids = _point_ids(cols, point_column, len(q))
+    split = _split(cols, split_column, len(q))
+    if cols.has(point_column) and repeat_tolerance is not None:  # rows of one pose
         check_repeats(
             file,
             q,
@@ -446,9 +447,11 @@ def read_measurements(
     )
 
 
-def _point_ids(cols: Columns, point_column: str) -> NDArray | None:
+def _point_ids(cols: Columns, point_column: str, n: int) -> NDArray:
+    """The point ids of the file's rows; without the column each row its own id 0 … n − 1
+    (the :class:`Dataset` default)."""
     if not cols.has(point_column):
-        return None
+        return np.arange(n)
     table, e = cols.table, cols.exprs[point_column]
     if not e.is_column:
         v = cols.values([point_column], ["point id"], [False])[:, 0]
@@ -463,7 +466,9 @@ def _point_ids(cols: Columns, point_column: str) -> NDArray | None:
     return ids
 
 
-def _split(cols: Columns, split_column: str) -> NDArray | None:
+def _split(cols: Columns, split_column: str, n: int) -> NDArray[np.str_]:
+    """The split of the file's rows; without a split column every row unmarked ``''``
+    (the :class:`Dataset` default)."""
     table = cols.table
     if cols.has(VALIDATION):
         if cols.has(split_column):
@@ -473,7 +478,7 @@ def _split(cols: Columns, split_column: str) -> NDArray | None:
         v = cols.values([VALIDATION], ["validation mark"], [False])[:, 0]
         return np.where(v != 0, "validation", "calibration")
     if not cols.has(split_column):
-        return None
+        return np.full(n, "", dtype="<U11")
     e = cols.exprs[split_column]
     if not e.is_column:
         raise DataError(

@@ -261,7 +261,7 @@ def result_to_dict(
 
 
 def _mm_keys(block: dict[str, Any]) -> dict[str, Any]:
-    out = {}
+    out: dict[str, Any] = {}
     for k, v in block.items():
         if isinstance(v, dict):
             out[k] = _mm_keys(v)

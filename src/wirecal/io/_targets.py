@@ -78,8 +78,8 @@ def read_axes(
     )
     return Dataset(
         q=q,
-        point_ids=_point_ids(cols, point_column),
-        split=_split(cols, split_column),
+        point_ids=_point_ids(cols, point_column, len(q)),
+        split=_split(cols, split_column, len(q)),
         rows=table.lines,
         file=table.file,
         axis_names=axes,

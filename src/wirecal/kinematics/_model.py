@@ -216,7 +216,7 @@ class RobotModel:
         """
         new = dict(self.terms)
         for name, value in terms_from_spec(self, spec).items():
-            new[name] = new.get(name, 0.0) if value is None else value  # type: ignore[arg-type]
+            new[name] = new.get(name, 0.0) if value is None else value
         return dataclasses.replace(self, terms=tuple(new.items()))
 
     def without_terms(self) -> RobotModel:

@@ -240,7 +240,7 @@ def terms_from_spec(robot: RobotModel, spec: Mapping[str, object]) -> dict[str, 
                     f"{list(term.parameters)}, got {values!r:.60}"
                 )
             for p in term.parameters:
-                out[f"j{index + 1}.{p}"] = values.get(p)  # type: ignore[assignment]
+                out[f"j{index + 1}.{p}"] = values.get(p)
     return out
 
 

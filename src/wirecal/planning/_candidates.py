@@ -25,7 +25,13 @@ from numpy.typing import NDArray
 from wirecal._errors import DataError
 from wirecal.geometry import check_array, check_instance, check_int, check_points, check_scalar
 from wirecal.kinematics import RobotModel, tcp_positions
-from wirecal.measurement import WireRig, check_system, evaluate_wires, rig_measurable
+from wirecal.measurement import (
+    MeasurementSystem,
+    WireRig,
+    check_system,
+    evaluate_wires,
+    rig_measurable,
+)
 
 Array = NDArray[np.float64]
 
@@ -63,13 +69,13 @@ class MeasurableLimits:
 
 
 def measurable(
-    rig: WireRig, tcp_in_base: NDArray, limits: MeasurableLimits | None = None
+    rig: MeasurementSystem, tcp_in_base: NDArray, limits: MeasurableLimits | None = None
 ) -> NDArray[np.bool_]:
     """True where ``rig`` can measure the TCP position, shape (n,) (module docstring).
 
     Parameters
     ----------
-    rig : WireRig
+    rig : WireRig or another measurement system (its own rule only: no pulleys)
     tcp_in_base : ndarray, shape (n, 3) — TCP positions in the base frame [m]
     limits : MeasurableLimits, optional
     """
@@ -125,7 +131,7 @@ def draw_ranges(robot: RobotModel) -> Array:
 
 def candidate_poses(
     robot: RobotModel,
-    rig: WireRig | None,
+    rig: MeasurementSystem | None,
     n: int,
     rng: np.random.Generator | None = None,
     *,
@@ -138,7 +144,8 @@ def candidate_poses(
     Parameters
     ----------
     robot : RobotModel — the nominal robot
-    rig : WireRig or None — None: no measurability filter (a laser tracker sees every pose)
+    rig : WireRig, another measurement system, or None — None: no measurability filter (a
+        laser tracker sees every pose)
     n : int — number of candidates
     rng : numpy.random.Generator or None
     limits : MeasurableLimits, optional

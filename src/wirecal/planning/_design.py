@@ -32,7 +32,7 @@ from wirecal.identification import (
     parameter_units,
 )
 from wirecal.kinematics import RobotModel, parameter_jacobian, tcp_positions
-from wirecal.measurement import WireRig, check_system, rig_readings
+from wirecal.measurement import MeasurementSystem, WireRig, check_system, rig_readings
 from wirecal.planning._observability import ObservabilityIndices, observability_indices
 
 Array = NDArray[np.float64]
@@ -44,7 +44,7 @@ Patterns = str | Iterable[str] | None
 
 
 def simulated_model(
-    kind: str, robot: RobotModel, q: ArrayLike, rig: WireRig | None = None
+    kind: str, robot: RobotModel, q: ArrayLike, rig: MeasurementSystem | None = None
 ) -> ResidualModel:
     """``build_model(kind, …)`` on noise-free data of ``robot`` and ``rig`` at ``q``."""
     check_instance(robot, RobotModel, "robot")
@@ -103,7 +103,7 @@ def design_jacobian(
     kind: str,
     robot: RobotModel,
     q: ArrayLike,
-    rig: WireRig | None = None,
+    rig: MeasurementSystem | None = None,
     *,
     free: Patterns = None,
     fix: Patterns = None,
@@ -165,7 +165,7 @@ def assess_design(
     kind: str,
     robot: RobotModel,
     q: ArrayLike,
-    rig: WireRig | None,
+    rig: MeasurementSystem | None,
     sigma: float,
     q_validation: ArrayLike,
     *,

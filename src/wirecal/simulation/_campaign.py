@@ -16,7 +16,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from wirecal.geometry import transform_from_pose
 from wirecal.kinematics import RobotModel, tcp_positions
-from wirecal.measurement import Dataset, WireNoise, WireRig, points_in_sphere, simulate_readings
+from wirecal.measurement import (
+    Dataset,
+    MeasurementSystem,
+    WireNoise,
+    points_in_sphere,
+    simulate_readings,
+)
 from wirecal.simulation._checks import (
     axes_arg,
     count_arg,
@@ -50,7 +56,7 @@ def _layout(robot: RobotModel, q_cal: ArrayLike, q_val: ArrayLike | None, repeat
 
 def simulate_wire_data(
     true_robot: RobotModel,
-    true_rig: WireRig,
+    true_rig: MeasurementSystem,
     q_cal: ArrayLike,
     q_val: ArrayLike | None = None,
     *,
