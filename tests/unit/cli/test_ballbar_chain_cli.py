@@ -98,7 +98,8 @@ def test_rigs_and_show_list_the_ballbar(capsys, monkeypatch):
 def test_evaluating_ballbar_readings_is_a_one_line_refusal(chain, capsys):
     assert main(["evaluate", "se4300", str(chain["cal"]), "--rig", "ballbar"]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "does not locate points" in err
+    assert len(err.splitlines()) == 1 and "evaluate needs a wire rig to locate" in err
+    assert err.endswith("'ballbar' (ballbar) has one reading")
 
 
 def test_a_ballbar_file_with_metres_under_mm_is_refused(tmp_path, capsys):
