@@ -222,13 +222,13 @@ def check_point_rows(
         if gap[i] > worst:
             worst, worst_i, worst_d = float(gap[i]), start + i, float(np.median(df[i]))
     if worst > ROW_DISTANCE_LIMIT:
-        f = 1e3 if unit == "mm" else 1.0
+        scale = 1e3 if unit == "mm" else 1.0  # m to the file's unit
         raise _fail(
             file,
             int(lines[worst_i]),
             labels,
-            f"the measured point is {worst * f:.6g} {unit} off the distances to the other "
-            f"points that the robot's kinematics allow (typically {worst_d * f:.6g} {unit}): "
+            f"the measured point is {worst * scale:.6g} {unit} off the distances to the other "
+            f"points that the robot's kinematics allow (typically {worst_d * scale:.6g} {unit}): "
             "a typo or a unit slip in this row",
         )
 
