@@ -66,62 +66,6 @@ from wirecal.cli._common import (
 )
 from wirecal.cli._outputs import check_outputs
 
-_POSITION = ("x", "y", "z")
-_ROTATION = ("rx", "ry", "rz")
-
-
-def _cells(values: np.ndarray, ok: np.ndarray) -> list[list[str]]:
-    """Columns of text, shape (n_columns, n_rows); empty where not ``ok``."""
-    return [
-        [repr(float(v)) if good else "" for v, good in zip(col, ok, strict=True)]
-        for col in values.T.tolist()
-    ]
-
-
-def _write(path: Path, robot, targets, comp, sep: str, notes: list[str]) -> None:
-    from wirecal.geometry import pose_from_transform, transform_from_rotation_translation
-    from wirecal.io import atomic_write_text
-
-    ok = comp.ok
-    solved = ok | comp.refused  # the solve converged: the correction size is known
-    n = len(targets.rows)
-    header = ["row"]
-    columns: list[list[str]] = [[str(r) for r in targets.rows]]
-    if targets.point is not None:
-        header.append("point")
-        columns.append(targets.point)
-    revolute = robot.revolute_axes
-    header += list(robot.axis_names)
-    columns += _cells(comp.q * np.where(revolute, 180.0 / np.pi, 1e3), ok)
-    header += list(_POSITION)
-    columns += _cells(comp.filtered_positions * 1e3, ok)
-    if comp.orientation == "rotation":
-        poses = pose_from_transform(
-            transform_from_rotation_translation(comp.filtered_rotations, np.zeros((n, 3)))
-        )
-        header += list(_ROTATION)
-        columns += _cells(np.degrees(poses[:, 3:]), ok)
-    elif comp.orientation == "yaw":
-        header.append("yaw")
-        columns += _cells(np.degrees(comp.filtered_yaw)[:, None], ok)
-    header.append("status")
-    columns.append([str(s) for s in comp.status])
-    header.append("residual_mm")
-    columns += _cells(comp.position_error[:, None] * 1e3, np.isfinite(comp.position_error))
-    header.append("shift_mm")
-    columns += _cells(comp.correction[:, None] * 1e3, solved)
-    if comp.orientation != "position":
-        header.append("shift_deg")
-        columns += _cells(np.degrees(comp.angle_correction)[:, None], solved)
-
-    def quote(cell: str) -> str:
-        return '"' + cell.replace('"', '""') + '"' if any(c in cell for c in sep + '"\n') else cell
-
-    lines = ["# length_unit: mm, angle_unit: deg", *(f"# {note}" for note in notes)]
-    lines.append(sep.join(header))
-    lines += [sep.join(quote(c) for c in row) for row in zip(*columns, strict=True)]
-    atomic_write_text(path, "\n".join(lines) + "\n")
-
 
 def _plausibility_note(comp, calibrated: str) -> str | None:
     """One line for a calibrated robot that failed its plausibility check, else None."""
@@ -204,7 +148,7 @@ def compensate(
     """
     from wirecal.evaluation import compensate as compensate_targets
     from wirecal.geometry import matrix_from_euler_zyx
-    from wirecal.io import load_robot, read_targets
+    from wirecal.io import load_robot, read_targets, write_compensated_targets
 
     check_decimal(decimal)
     if decimal == "," and sep in (None, ","):
@@ -263,7 +207,7 @@ def compensate(
             "base frame (a calibration with --base measured places it in the instrument's)"
         )
     note = _plausibility_note(comp, calibrated)
-    _write(output, nom, t, comp, ",", [note[len("warning: ") :]] if note else [])
+    write_compensated_targets(output, nom, t, comp, ",", [note[len("warning: ") :]] if note else [])
     ok = comp.ok
     shift = comp.correction[ok] * 1e3
     orient = {

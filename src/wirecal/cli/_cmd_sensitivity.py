@@ -18,32 +18,6 @@ from wirecal.cli._systems import require_wire_rig
 #: Most Monte-Carlo samples per configuration (10 701 configurations each).
 MAX_SAMPLES = 1_000
 
-CSV_COLUMNS = ("q1_deg", "q2_deg", "q3_deg", "section_deg", "l_mm", "beta_deg", "z_mm", "S")
-
-
-def _csv_text(smap) -> str:
-    cols = np.column_stack(
-        [
-            np.rad2deg(smap.q[:, :3]),
-            np.rad2deg(smap.section),
-            smap.l * 1e3,
-            np.rad2deg(smap.beta),
-            smap.z * 1e3,
-            smap.coefficient,
-        ]
-    )
-
-    lines = [
-        "# length_unit: mm, angle_unit: deg; S = sensitivity coefficient of the wire "
-        "measurement error [mm per mm], empty where no wire path reaches the point",
-        ",".join(CSV_COLUMNS),
-    ]
-    for row in cols:
-        cells = [f"{v:.6g}" for v in row[:-1]]
-        cells.append("" if not np.isfinite(row[-1]) else f"{row[-1]:.6e}")
-        lines.append(",".join(cells))
-    return "\n".join(lines) + "\n"
-
 
 @app.command()
 def sensitivity(
@@ -61,7 +35,7 @@ def sensitivity(
     csv_out: Path | None = typer.Option(None, "--csv", help="the map as CSV (mm, deg)"),
 ) -> None:
     """The sensitivity map of the paper (10 701 configurations in 9 waist sections)."""
-    from wirecal.io import load_rig, load_robot
+    from wirecal.io import load_rig, load_robot, sensitivity_map_csv
     from wirecal.planning import (
         paper_sensitivity_rig,
         sensitivity_findings,
@@ -122,7 +96,7 @@ def sensitivity(
     )
     files: dict[Path, str | bytes] = {}
     if csv_out is not None:
-        files[csv_out] = _csv_text(smap)
+        files[csv_out] = sensitivity_map_csv(smap)
     if output is not None:
         from wirecal.report import sensitivity_figure
 

@@ -35,6 +35,7 @@ from wirecal.io._result import (
     result_to_dict,
     save_result_json,
 )
+from wirecal.io._results_write import sensitivity_map_csv, write_compensated_targets
 from wirecal.io._rig import (
     SYSTEM_FILES,
     SystemFile,
@@ -99,6 +100,8 @@ __all__ = [
     "save_result_json",
     "save_rig",
     "save_robot",
+    "sensitivity_map_csv",
+    "write_compensated_targets",
     "write_measurements",
     "write_poses",
 ]
