@@ -63,11 +63,11 @@ from wirecal.io._plausibility import (
     check_repeats,
     nominal_readings,
 )
+from wirecal.io._row_labels import VALIDATION, point_ids_of, split_of
 from wirecal.kinematics import RobotModel
-from wirecal.measurement import SPLITS, Dataset, MeasurementSystem, check_system
+from wirecal.measurement import Dataset, MeasurementSystem, check_system
 
 POINT_NAMES = ("x", "y", "z")
-VALIDATION = "validation"
 _check_sep = check_sep  # used by the writers
 
 __all__ = [
@@ -435,8 +435,8 @@ def read_measurements(
             rig.name if rig is not None else "",
         )
 
-    point_ids = _point_ids(cols, point_column, len(q))
-    split = _split(cols, split_column, len(q))
+    point_ids = point_ids_of(cols, point_column, len(q))
+    split = split_of(cols, split_column, len(q))
     if cols.has(point_column) and repeat_tolerance is not None:  # rows of one pose
         check_repeats(
             file,
@@ -459,52 +459,3 @@ def read_measurements(
         axis_names=axes,
         ignored_columns=cols.ignored(ignore_columns),
     )
-
-
-def _point_ids(cols: Columns, point_column: str, n: int) -> NDArray:
-    """The point ids of the file's rows; without the column each row its own id 0 … n − 1
-    (the :class:`Dataset` default)."""
-    if not cols.has(point_column):
-        return np.arange(n)
-    table, e = cols.table, cols.exprs[point_column]
-    if not e.is_column:
-        v = cols.values([point_column], ["point id"], [False])[:, 0]
-        return v.astype(np.int64) if np.all(v == np.round(v)) else v
-    ints = table.integers(e.columns[0])
-    if ints is not None:
-        return ints
-    ids = table.strings(e.columns[0])
-    empty = ids == ""
-    if np.any(empty):
-        raise table.error("empty point id", int(np.argmax(empty)), e.columns[0])
-    return ids
-
-
-def _split(cols: Columns, split_column: str, n: int) -> NDArray[np.str_]:
-    """The split of the file's rows; without a split column every row unmarked ``''``
-    (the :class:`Dataset` default)."""
-    table = cols.table
-    if cols.has(VALIDATION):
-        if cols.has(split_column):
-            raise table.error(
-                f"give either a {split_column!r} column or a 'validation' expression, not both"
-            )
-        v = cols.values([VALIDATION], ["validation mark"], [False])[:, 0]
-        return np.where(v != 0, "validation", "calibration")
-    if not cols.has(split_column):
-        return np.full(n, "", dtype="<U11")
-    e = cols.exprs[split_column]
-    if not e.is_column:
-        raise DataError(
-            f"columns: {split_column!r} must name a column; use 'validation=<expression>' to "
-            "mark validation rows by an expression"
-        )
-    codes, bad = table.codes(e.columns[0], SPLITS)
-    if bad is not None:
-        got = table.cells(e.columns[0])[bad]
-        raise table.error(
-            f"expected 'calibration', 'validation' or empty, got {got!r}",
-            bad,
-            e.columns[0],
-        )
-    return np.asarray(SPLITS, dtype="<U11")[codes]

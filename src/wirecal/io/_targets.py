@@ -29,15 +29,14 @@ from numpy.typing import NDArray
 from wirecal._errors import FileFormatError
 from wirecal.io._csv_table import Table, check_sep
 from wirecal.io._measurements import (
-    _point_ids,
     _robot_axes,
-    _split,
     read_axis_block,
     resolve_columns,
     resolve_units,
     to_si,
 )
 from wirecal.io._plausibility import check_angle_units
+from wirecal.io._row_labels import point_ids_of, split_of
 from wirecal.kinematics import RobotModel
 from wirecal.measurement import Dataset
 
@@ -78,8 +77,8 @@ def read_axes(
     )
     return Dataset(
         q=q,
-        point_ids=_point_ids(cols, point_column, len(q)),
-        split=_split(cols, split_column, len(q)),
+        point_ids=point_ids_of(cols, point_column, len(q)),
+        split=split_of(cols, split_column, len(q)),
         rows=table.lines,
         file=table.file,
         axis_names=axes,

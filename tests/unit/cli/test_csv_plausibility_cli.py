@@ -101,8 +101,25 @@ def test_an_axis_value_outside_the_limits_is_refused_unless_allowed(capsys, tmp_
     lim_deg = np.degrees(nominal().limits[1])  # q2
 
     def beyond(lines):
-        c = cells(lines[6])
+        # q2 of line 7 two degrees past its limit, and the point moved with it as the
+        # nominal robot moves it (a deliberate out-of-limits pose that was measured: the
+        # reader's reach check must not mistake it for a typo)
+        from calibrate_cases import TRACKER2BASE
+
+        from wirecal.geometry import transform_from_pose
+        from wirecal.kinematics import tcp_positions
+
+        header, c = cells(lines[1]), cells(lines[6])
+        ax = [header.index(n) for n in nominal().axis_names]
+        xyz = [header.index(n) for n in "xyz"]
+        q_old = np.radians([float(c[k]) for k in ax])
+        q_new = q_old.copy()
+        q_new[1] = math.radians(float(lim_deg[1]) + 2.0)
+        shift = np.diff(tcp_positions(nominal(), np.stack([q_old, q_new])), axis=0)[0]
+        shift = transform_from_pose(TRACKER2BASE)[:3, :3].T @ shift  # a vector, tracker frame
         c[1] = repr(float(lim_deg[1]) + 2.0)
+        for k, d in zip(xyz, shift * 1e3, strict=True):
+            c[k] = repr(float(c[k]) + float(d))
         return [*lines[:6], ",".join(c), *lines[7:]]
 
     bad = edit(tracker_csv, "limits.csv", beyond)
