@@ -153,8 +153,41 @@ class CalibrationRun:
         return "\n".join(lines)
 
 
-def refusal_reason(result: CalibrationResult, plaus: Plausibility) -> str:
-    """Why the result must not be used as a calibrated robot ('' when it may)."""
+#: The calibrated robot must do better on the held-out rows than the nominal one: an RMS
+#: after above this factor of the RMS before (registered alike) refuses the result.
+VALIDATION_WORSE_FACTOR = 1.05
+_VALIDATION_FLOOR = 1e-6  # [m] below this both are at the noise floor of a perfect model
+
+
+def _validation_worse(validation: dict | None) -> str:
+    """The refusal when the calibrated robot is worse than the nominal one on the
+    validation rows ('' when not, or when there are none)."""
+    if not validation:
+        return ""
+    before = np.asarray(validation.get("per_pose_before_m", ()), dtype=float)
+    after = np.asarray(validation.get("per_pose_after_m", ()), dtype=float)
+    ok = np.isfinite(before) & np.isfinite(after)
+    if before.shape != after.shape or not np.any(ok):
+        return ""
+    rms_b = float(np.sqrt(np.mean(before[ok] ** 2)))
+    rms_a = float(np.sqrt(np.mean(after[ok] ** 2)))
+    if rms_a <= VALIDATION_WORSE_FACTOR * rms_b + _VALIDATION_FLOOR:
+        return ""
+    what = str(validation.get("quantity", "error"))
+    return (
+        f"on the {int(ok.sum())} validation poses the {what} grew with the calibration "
+        f"(RMS {rms_b * 1e3:.4g} -> {rms_a * 1e3:.4g} mm): gross errors in the calibration "
+        "rows (see the outlier poses; a robust loss such as soft_l1 down-weights them), or a "
+        "model the data do not fit"
+    )
+
+
+def refusal_reason(
+    result: CalibrationResult, plaus: Plausibility, validation: dict | None = None
+) -> str:
+    """Why the result must not be used as a calibrated robot ('' when it may): the solve did
+    not converge, a standard deviation or an unexplained change exceeds its tolerance, or
+    the calibrated robot is worse than the nominal one on the validation rows."""
     if not result.success:
         return f"the solver did not converge ({result.message})"
     std = plaus.std_flags
@@ -173,7 +206,7 @@ def refusal_reason(result: CalibrationResult, plaus: Plausibility) -> str:
             f"{len(bad)} parameter change(s) exceed their tolerance ({names}; cause: "
             f"{bad[0].cause}): check the column mapping, units and robot model"
         )
-    return ""
+    return _validation_worse(validation)
 
 
 def _located(rig: WireRig, part: Dataset, unlocated: str) -> tuple[Any, NDArray[np.bool_]]:
@@ -321,7 +354,7 @@ def run_calibration(
         result=result,
         validation=validation,
         plausibility=plaus,
-        refusal=refusal_reason(result, plaus),
+        refusal=refusal_reason(result, plaus, validation),
         options=opts,
         calibration_rows=cal.rows[kept],
         n_unlocated=int(np.sum(~kept)),
