@@ -20,6 +20,9 @@ from wirecal.io._common import Fields, angle_factor, length_factor
 from wirecal.kinematics import RobotModel, parameter_unit, split_term_name
 from wirecal.kinematics._terms import terms_from_spec
 
+#: Largest plausible dimensionless term value in a robot file (a scale s: θ = θ₀ + (1+s)q).
+MAX_SCALE = 0.1
+
 
 def _factor(name: str, length_unit: str, angle_unit: str) -> float:
     """SI value = file value · factor."""
@@ -47,7 +50,14 @@ def robot_with_error_terms(
             number = 0.0 if value is None else value
             if isinstance(number, bool) or not isinstance(number, int | float):
                 raise ModelError(f"{name}: expected a number, got {number!r}")
-            pairs.append((name, float(number) * _factor(name, length_unit, angle_unit)))
+            si = float(number) * _factor(name, length_unit, angle_unit)
+            if parameter_unit(name) == "1" and not abs(si) <= MAX_SCALE:
+                raise ModelError(
+                    f"{name}: {si:g} is not a plausible scale error (|s| ≤ {MAX_SCALE:g}: "
+                    "a gear ratio that far off is a wrong ratio in the robot file, not an "
+                    "error to calibrate)"
+                )
+            pairs.append((name, si))
         return robot.replace(terms=tuple(pairs))
     except ModelError as exc:
         raise top.error("error_terms", str(exc)) from None

@@ -231,7 +231,13 @@ def _check_patterns(layout, patterns: tuple[str, ...] | None, option: str) -> No
     except ModelError as exc:
         raise OptionError(
             option,
-            f"{exc}; parameters are named like j1.a, j2.beta, tool.z, rig.x, w1.offset",
+            f"{exc}; parameters are named like j1.a, j2.beta, tool.z, rig.x, w1.offset"
+            + (
+                " (joint error terms such as j2.scale exist once the robot file enables them: "
+                "error_terms: {j2: [scale]})"
+                if any(".scale" in p or "scale" in p.rsplit(".", 1)[-1] for p in patterns)
+                else ""
+            ),
         ) from None
 
 

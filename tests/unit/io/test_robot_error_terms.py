@@ -72,3 +72,14 @@ def test_bad_error_terms_are_one_line_errors(tmp_path, text: str, message: str) 
     with pytest.raises(FileFormatError, match=message) as info:
         load_robot(path)
     assert "\n" not in str(info.value) and str(path) in str(info.value)
+
+
+@pytest.mark.parametrize("value", ["5.0", "-1.0", "0.2"])
+def test_an_implausible_scale_is_refused_with_file_and_key(tmp_path, value: str) -> None:
+    # found by the review: scale 5 (or -1, which freezes the joint) was accepted
+    path = _write(tmp_path, f"error_terms:\n  j2: {{scale: {value}}}\n")
+    with pytest.raises(FileFormatError, match=r"field 'error_terms'.*not a plausible scale"):
+        load_robot(path)
+    assert load_robot(_write(tmp_path, "error_terms:\n  j2: {scale: 0.01}\n")).terms == (
+        ("j2.scale", 0.01),
+    )
