@@ -68,6 +68,12 @@ def parse_pose6(spec: str, option: str) -> tuple[float, ...]:
     return (*(x * 1e-3 for x in v[:3]), *np.deg2rad(v[3:]))
 
 
+def _mm(value: float | tuple[float, ...]) -> str:
+    """A length or per-wire lengths [m] in mm, as a person reads them."""
+    values = np.atleast_1d(np.asarray(value, dtype=float)) * 1e3
+    return "/".join(f"{v:g}" for v in values)
+
+
 def _with_noise(system: MeasurementSystem, noise: WireNoise | None) -> MeasurementSystem:
     """The system with its reading noise replaced (the systems with a file are dataclasses)."""
     if not is_dataclass(system) or isinstance(system, type):
@@ -277,3 +283,21 @@ def simulate(
         f"reading(s) with {what}, seed {seed}: wrote {output}"
         + (f", truth {truth_out}" if truth_out else "")
     )
+    stated = getattr(true_rig, "noise", None)
+    if (
+        true_rig is not None
+        and noise is not None
+        and stated is not None
+        and stated != noise
+        and rig_truth_out is None
+    ):
+        # calibrate weights by the system file's noise unless told otherwise: say so, or the
+        # χ² test of perfect data reads "unmodelled errors" (or "noise overstated")
+        console.print(
+            f"note: simulated with reading noise σ {sigma_mm:g} mm, linearity "
+            f"{linearity_mm:g} mm, resolution {resolution_mm:g} mm; the file of "
+            f"{true_rig.name!r} states σ {_mm(stated.sigma)} mm, linearity "
+            f"{_mm(stated.linearity)} mm, resolution {_mm(stated.resolution)} mm, "
+            "which calibrate weights by: give calibrate the same --sigma, or write the rig "
+            "simulated with --rig-truth-out and calibrate with that"
+        )
