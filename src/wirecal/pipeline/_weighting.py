@@ -191,8 +191,13 @@ def weighting_for(
             kw["sigma"] = float(np.sqrt(ps**2 + ball) / np.sqrt(k))
         elif mode == "gls":
             raise DataError(_NO_NOISE)
-        note = "iid coordinates: equal weights are the generalised ones" if kw else ""
-        return Weighting(kw, weighted=False, note=note or "no noise stated")
+        if mode == "none":
+            note = "weighting none"
+        elif kw:
+            note = "iid coordinates: equal weights are the generalised ones"
+        else:
+            note = "no noise stated"
+        return Weighting(kw, weighted=False, note=note)
     if kind.name != "distance" and mode == "gls":
         raise DataError(
             f"weighting: model {kind.name!r} takes no covariances of located points; the "

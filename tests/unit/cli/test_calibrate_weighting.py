@@ -65,3 +65,15 @@ def test_gls_without_any_noise_is_refused(tmp_path, capsys):
     # a tracker σ makes the position model's residuals iid with that σ: the χ² test runs
     code, _, res = _run(capsys, tmp_path, data, "--weighting", "gls", "--sigma", "0.015")
     assert code == 0 and res["residuals"]["chi2"]["dof"] > 0
+
+
+def test_weighting_none_on_measured_points_says_it_was_asked(tmp_path, capsys):
+    # found by the review: `--weighting none` printed the iid reason as if GLS had been chosen
+    from wirecal.cli._app import main
+
+    data = tmp_path / "t.csv"
+    assert main(["simulate", "--robot", "ur5", "--tracker", "-n", "12", "-o", str(data)]) == 0
+    capsys.readouterr()
+    assert main(["calibrate", "ur5", str(data), "--sigma", "0.015", "--weighting", "none"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "weighting: unweighted least squares (weighting none)" in out
