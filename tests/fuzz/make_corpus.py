@@ -19,8 +19,9 @@ HERE = Path(__file__).resolve().parent
 BAD = HERE.parent / "data" / "bad"
 sys.path.insert(0, str(HERE))
 
-from conftest import Seeds  # noqa: E402
 from fuzz_mutate import Csv  # noqa: E402
+
+from conftest import Seeds  # noqa: E402
 
 
 def csv_variant(seed: Path, fn) -> str:
