@@ -197,22 +197,24 @@ def csv_edit(draw, csv: Csv) -> str:
         keep = draw(st.integers(0, min(3, n_rows)))
         del csv.rows[keep:]
         return f"only {keep} data rows kept"
-    if kind == "duplicate-row" and n_rows:
-        i = draw(st.integers(0, n_rows - 1))
+    if kind == "duplicate-row" and csv.rows:
+        i = draw(st.integers(0, len(csv.rows) - 1))
         csv.rows.insert(i, list(csv.rows[i]))
         return f"row {i} duplicated"
-    if kind == "same-point-other-axes" and n_rows:
-        i = draw(st.integers(0, n_rows - 1))
+    if kind == "same-point-other-axes" and csv.rows:
+        # the rows as they are now (an earlier edit of this variant may have dropped some)
+        i = draw(st.integers(0, len(csv.rows) - 1))
         row = list(csv.rows[i])
-        other = csv.rows[(i + 1) % n_rows]
+        other = csv.rows[(i + 1) % len(csv.rows)]
         p = csv.col("point")
         for k, h in enumerate(csv.header):
             if re.fullmatch(r"q\d+", h) and k < len(row) and k < len(other):
                 row[k] = other[k]
         csv.rows.append(row)
-        return f"row {i} repeated (point id {row[p] if p is not None else '-'}) with other axes"
-    if kind == "ragged-row" and n_rows:
-        i = draw(st.integers(0, n_rows - 1))
+        pid = row[p] if p is not None and p < len(row) else "-"  # a ragged row may lack it
+        return f"row {i} repeated (point id {pid}) with other axes"
+    if kind == "ragged-row" and csv.rows:
+        i = draw(st.integers(0, len(csv.rows) - 1))
         if draw(st.booleans()):
             csv.rows[i] = csv.rows[i][:-1]
             return f"row {i} one cell short"
