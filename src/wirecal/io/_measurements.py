@@ -402,10 +402,11 @@ def read_measurements(
     if model is not None and points is not None:
         from wirecal.kinematics import tcp_positions
 
+        tcp = tcp_positions(model, q)  # nominal FK of every row, for both checks
         check_point_scale(
             file,
             points,
-            lambda rows: tcp_positions(model, q[rows]),
+            lambda rows: tcp[rows],
             table.header_line,
             ", ".join(cols.labels[c] for c in POINT_NAMES),
             lunit,
@@ -413,7 +414,7 @@ def read_measurements(
         check_point_rows(
             file,
             points,
-            tcp_positions(model, q),
+            tcp,
             table.lines,
             ", ".join(cols.labels[c] for c in POINT_NAMES),
             lunit,

@@ -16,6 +16,7 @@ caller that writes files writes nothing when one fails):
 
 from __future__ import annotations
 
+import fnmatch
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,7 +33,7 @@ from wirecal.identification import (
     expand_tolerances,
     model_kind,
 )
-from wirecal.kinematics import RobotModel, edge_unit
+from wirecal.kinematics import JOINT_TERMS, RobotModel, edge_unit
 from wirecal.measurement import Dataset, WireRig, locate
 from wirecal.pipeline._options import CalibrationOptions, OptionError
 from wirecal.pipeline._validation import validation_block
@@ -223,6 +224,16 @@ def _located(rig: WireRig, part: Dataset, unlocated: str) -> tuple[Any, NDArray[
     return loc, loc.ok
 
 
+def _names_a_term(pattern: str) -> bool:
+    """Whether ``pattern``'s last field matches a registered joint term's parameter."""
+    field = pattern.rsplit(".", 1)[-1]
+    return any(
+        fnmatch.fnmatchcase(suffix, field) and field not in ("*", "?")
+        for term in JOINT_TERMS.values()
+        for suffix in term.parameters
+    )
+
+
 def _check_patterns(layout, patterns: tuple[str, ...] | None, option: str) -> None:
     if patterns is None:
         return
@@ -235,7 +246,7 @@ def _check_patterns(layout, patterns: tuple[str, ...] | None, option: str) -> No
             + (
                 " (joint error terms such as j2.scale exist once the robot file enables them: "
                 "error_terms: {j2: [scale]})"
-                if any(".scale" in p or "scale" in p.rsplit(".", 1)[-1] for p in patterns)
+                if any(_names_a_term(p) for p in patterns)
                 else ""
             ),
         ) from None
