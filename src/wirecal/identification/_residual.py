@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from dataclasses import replace as replace_model
+from functools import cached_property
 from typing import TypeVar
 
 import numpy as np
@@ -190,8 +191,9 @@ class ResidualModel:
             other, default_free=self.default_free, default_fix=self.default_fix, base=self.base
         )
 
-    @property
+    @cached_property
     def n_robot(self) -> int:
+        """The robot's parameter count (computed once: every evaluation slices by it)."""
         return len(robot_layout(self.robot))
 
     @property

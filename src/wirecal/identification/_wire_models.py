@@ -157,15 +157,35 @@ class WireModel(ResidualModel):
         return f"{reading_label(self.rig)} residual"
 
     def rig_at(self, x: ArrayLike) -> MeasurementSystem:
-        """The measurement system with the instrument parameters of ``x``."""
+        """The measurement system with the instrument parameters of ``x`` (the last one
+        asked is remembered: a fit evaluates the residuals and the Jacobian at each point)."""
         if self.rig is None:
             raise DataError(f"{self.name} model: built without a measurement system")
-        return self.rig.with_parameters(np.asarray(x, dtype=float)[self.n_robot :])
+        part = np.array(np.asarray(x, dtype=float)[self.n_robot :])
+        key = part.tobytes()
+        memo = self.__dict__.get("_rig_memo")
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        rig = self.rig.with_parameters(part)
+        object.__setattr__(self, "_rig_memo", (key, rig))
+        return rig
+
+    def _tcp(self, robot_x: Array) -> Array:
+        """TCP positions at ``robot_x``, remembered for the last vector asked: the
+        Jacobian follows the residuals at the same point, and a fit of the instrument
+        alone (the "before" registration) moves no joint."""
+        key = robot_x.tobytes()
+        memo = self.__dict__.get("_tcp_memo")
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        tcp = tcp_positions(self.robot, self.q, robot_x, covariates=self.covariates)
+        tcp.flags.writeable = False
+        object.__setattr__(self, "_tcp_memo", (key, tcp))
+        return tcp
 
     def predicted(self, x: ArrayLike) -> Array:
         """Predicted readings, shape (n_poses, n_wires) [m]."""
-        tcp = tcp_positions(self.robot, self.q, self.robot_part(x), covariates=self.covariates)
-        return rig_readings(self.rig_at(x), tcp)
+        return rig_readings(self.rig_at(x), self._tcp(self.robot_part(x)))
 
     def raw_residuals(self, x: ArrayLike) -> Array:
         return (self.readings - self.predicted(x))[self.valid]
@@ -221,17 +241,31 @@ class WireModel(ResidualModel):
         return r[self.valid]
 
     def jacobian(self, x: ArrayLike) -> Array:
-        xr = self.robot_part(x)
-        tcp = tcp_positions(self.robot, self.q, xr, covariates=self.covariates)
-        _, d_point, d_rig = rig_jacobians(self.rig_at(x), tcp)
-        jr = parameter_jacobian(self.robot, self.q, xr, covariates=self.covariates)  # (n, 3, p)
-        d_robot = np.einsum("nki,nip->nkp", d_point, jr)
-        full = -np.concatenate([d_robot, d_rig], axis=2)
+        return self._jacobian(x, None)
+
+    def jacobian_columns(self, x: ArrayLike, cols: NDArray[np.intp]) -> Array:
+        """``jacobian(x)[:, cols]`` without the robot's part when no column is the
+        robot's (the instrument's registration)."""
+        return self._jacobian(x, np.asarray(cols, dtype=np.intp))
+
+    def _jacobian(self, x: ArrayLike, cols: NDArray[np.intp] | None) -> Array:
+        xv = np.asarray(x, dtype=float)
+        xr = self.robot_part(xv)
+        n = xr.size
+        _, d_point, d_rig = rig_jacobians(self.rig_at(xv), self._tcp(xr))
+        if cols is None or np.any(cols < n):
+            jr = parameter_jacobian(self.robot, self.q, xr, covariates=self.covariates)
+            d_robot = np.einsum("nki,nip->nkp", d_point, jr)
+            full = -np.concatenate([d_robot, d_rig], axis=2)
+        else:  # the robot's columns are not asked for: left at zero
+            full = np.zeros((*d_rig.shape[:2], n + d_rig.shape[2]))
+            full[:, :, n:] = -d_rig
         if self.whiteners is not None:
+            # the whole width, as the columns' values must not depend on which are asked
             full = np.einsum(
                 "nij,njp->nip", self.whiteners, np.where(self.valid[..., None], full, 0.0)
             )
-        return full[self.valid]
+        return full[self.valid] if cols is None else full[self.valid][:, cols]
 
 
 def _check_rig(rig: object, name: str) -> None:
