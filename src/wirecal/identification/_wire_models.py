@@ -43,7 +43,6 @@ from wirecal.measurement import (
     WireRig,
     reading_label,
     rig_jacobians,
-    rig_readings,
 )
 
 Array = NDArray[np.float64]
@@ -185,7 +184,8 @@ class WireModel(ResidualModel):
 
     def predicted(self, x: ArrayLike) -> Array:
         """Predicted readings, shape (n_poses, n_wires) [m]."""
-        return rig_readings(self.rig_at(x), self._tcp(self.robot_part(x)))
+        # the system was checked at build time: its own methods, not the checking front
+        return self.rig_at(x).readings(self._tcp(self.robot_part(x)))
 
     def raw_residuals(self, x: ArrayLike) -> Array:
         return (self.readings - self.predicted(x))[self.valid]
@@ -252,7 +252,7 @@ class WireModel(ResidualModel):
         xv = np.asarray(x, dtype=float)
         xr = self.robot_part(xv)
         n = xr.size
-        _, d_point, d_rig = rig_jacobians(self.rig_at(xv), self._tcp(xr))
+        _, d_point, d_rig = self.rig_at(xv).jacobians(self._tcp(xr))
         if cols is None or np.any(cols < n):
             jr = parameter_jacobian(self.robot, self.q, xr, covariates=self.covariates)
             d_robot = np.einsum("nki,nip->nkp", d_point, jr)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -186,9 +186,12 @@ class WireRig(JacobianParts):
         v = check_vector(values, f"rig {self.name!r}: parameter values", n)
         k = len(WIRE_FIELDS)
         wires = tuple(
-            w.with_parameters(v[6 + i * k : 6 + (i + 1) * k]) for i, w in enumerate(self.wires)
+            w._with_finite(v[6 + i * k : 6 + (i + 1) * k]) for i, w in enumerate(self.wires)
         )
-        return replace(self, rig2base=tuple(v[:6]), wires=wires)
+        # the fields as __post_init__ sets them; what it checks besides is unchanged
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__, rig2base=tuple(v[:6].tolist()), wires=wires)
+        return new
 
     def rotation(self) -> Array:
         """Rotation of rig2base, shape (3, 3)."""

@@ -57,7 +57,7 @@ paper's formula (with β corrected) and compare it to :func:`wire_reading` over 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -178,14 +178,31 @@ class Wire:
     def with_parameters(self, values: ArrayLike) -> Wire:
         """A copy with the 8 parameters of :data:`WIRE_FIELDS` replaced."""
         v = check_vector(values, f"wire {self.name!r}: parameter values", len(WIRE_FIELDS))
-        return replace(
-            self,
-            anchor=tuple(v[:3]),
-            offset=v[3],
-            scale=v[4],
-            axis=tuple(axis_from_angles(v[5], v[6])),
-            radius=v[7],
+        return self._with_finite(v)
+
+    def _with_finite(self, v: Array) -> Wire:
+        """:meth:`with_parameters` of 8 finite values (checked by the caller): the fields
+        exactly as ``__post_init__`` sets them, its checks of the fields that do not
+        change (name, sensor) not run again. A fit builds the rig at every evaluation."""
+        axis = axis_from_angles(v[5], v[6])
+        norm = float(np.linalg.norm(axis))
+        radius, scale = float(v[7]), float(v[4])
+        if norm < 1e-12:
+            raise ModelError(f"wire {self.name!r}: axis has zero length, got {axis.tolist()}")
+        if radius < 0:
+            raise ModelError(f"wire {self.name!r}: radius must be >= 0 m, got {radius}")
+        if scale <= 0:
+            raise ModelError(f"wire {self.name!r}: scale must be > 0, got {scale}")
+        new = object.__new__(type(self))
+        new.__dict__.update(
+            self.__dict__,
+            anchor=tuple(float(x) for x in v[:3]),
+            axis=tuple(float(x) for x in axis / norm),
+            radius=radius,
+            offset=float(v[3]),
+            scale=scale,
         )
+        return new
 
 
 class WireEval(NamedTuple):
