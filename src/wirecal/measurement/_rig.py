@@ -38,6 +38,7 @@ from wirecal.measurement._wire import (
     Wire,
     evaluate_wires,
     wire_parameter_gradients,
+    wires_at,
 )
 
 Array = NDArray[np.float64]
@@ -223,17 +224,26 @@ def _points(points: ArrayLike, name: str = "points") -> Array:
 
 
 def _evaluate(rig: WireRig, tcp_in_base: ArrayLike):
+    ev, axes, scales, _, _ = _evaluated(rig, tcp_in_base)
+    return ev, axes, scales
+
+
+def _evaluated(rig: WireRig, tcp_in_base: ArrayLike):
+    """The wires at the checked points, and those points and the rig's rotation (once:
+    a fit evaluates a new rig at every step)."""
     check_instance(rig, WireRig, "rig")
-    p_rig = rig.to_rig(_points(tcp_in_base, "tcp_in_base"))
-    anchors, axes, radii, offsets, scales = rig.arrays()
-    ev = evaluate_wires(p_rig, anchors, axes, radii, offsets, scales)
+    p = _points(tcp_in_base, "tcp_in_base")
+    rot = rig.rotation()
+    p_rig = (p - np.asarray(rig.rig2base[:3])) @ rot  # rig.to_rig(p)
+    anchors, axes, radii, offsets, scales = rig.arrays()  # a checked rig's: finite
+    ev = wires_at(p_rig, anchors, axes, radii, offsets, scales)
     if np.any(ev.inside):
         i, k = (int(v[0]) for v in np.nonzero(ev.inside))
         raise DataError(
             f"point {i}: inside the pulley of wire {rig.wires[k].name!r} "
             "(or at its anchor): no wire path reaches it"
         )
-    return ev, axes, scales
+    return ev, axes, scales, p, rot
 
 
 def rig_readings(rig: MeasurementSystem, tcp_in_base: ArrayLike) -> Array:
@@ -298,8 +308,7 @@ def rig_jacobians(rig: MeasurementSystem, tcp_in_base: ArrayLike) -> tuple[Array
 
 
 def _jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
-    ev, axes, scales = _evaluate(rig, tcp_in_base)
-    rot = rig.rotation()
+    ev, axes, scales, points, rot = _evaluated(rig, tcp_in_base)
     g_rig = scales[None, :, None] * ev.direction
     g_base = g_rig @ rot.T
     n, k = ev.reading.shape
@@ -317,7 +326,7 @@ def _jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Arra
             np.array([0.0, 0.0, 1.0]),
         ]
     )
-    lever = _points(tcp_in_base) - np.asarray(rig.rig2base[:3])
+    lever = points - np.asarray(rig.rig2base[:3])
     cross = np.cross(omegas[None, :, :], lever[:, None, :])  # (n, 3, 3)
     d_params[..., 3:6] = -np.einsum("nkj,naj->nka", g_base, cross)
     grads = wire_parameter_gradients(ev, axes, scales)

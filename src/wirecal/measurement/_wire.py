@@ -259,6 +259,12 @@ def evaluate_wires(
     r = check_array(radii, "radii", (k,), unit="m")
     off = check_array(offsets, "offsets", (k,), unit="m")
     sc = check_array(scales, "scales", (k,))
+    return wires_at(pts, a, u, r, off, sc)
+
+
+def wires_at(pts: Array, a: Array, u: Array, r: Array, off: Array, sc: Array) -> WireEval:
+    """:func:`evaluate_wires` of float arrays known to be finite and of the right shapes
+    (a rig's own, at checked points): the arithmetic without the argument checks."""
     p, a, u, r = pts[:, None, :], a[None], u[None], r[None]
     d = p - a
     s = np.sum(d * u, axis=-1)
