@@ -372,7 +372,7 @@ def parameter_jacobian(
     ex_rot = rz @ rot_y(b[4]) @ np.array([1.0, 0.0, 0.0])
     rel = ch.tcp - t
     for k, axis in enumerate((ex_rot, ey_rot, ez)):  # rx, ry, rz
-        jac[:, :3, m + 3 + k] = np.cross(axis, rel)
+        _cross_into(jac[:, :3, m + 3 + k], np.broadcast_to(axis, rel.shape), rel)
         if orientation:
             jac[:, 3:, m + 3 + k] = axis
     jac[:, :3, m + 6 : m + 9] = ch.rotations[:, -1]

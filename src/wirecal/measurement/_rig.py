@@ -327,7 +327,11 @@ def _jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Arra
         ]
     )
     lever = points - np.asarray(rig.rig2base[:3])
-    cross = np.cross(omegas[None, :, :], lever[:, None, :])  # (n, 3, 3)
+    # omegas × lever, (n, 3, 3): np.cross's arithmetic without its axis handling
+    w, v = omegas[None, :, :], lever[:, None, :]
+    cross = np.empty((lever.shape[0], 3, 3))
+    for c, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        cross[..., c] = w[..., i] * v[..., j] - w[..., j] * v[..., i]
     d_params[..., 3:6] = -np.einsum("nkj,naj->nka", g_base, cross)
     grads = wire_parameter_gradients(ev, axes, scales)
     for i in range(k):  # loop over wires (a handful), not over points
