@@ -47,6 +47,9 @@ from wirecal.measurement import (
 
 Array = NDArray[np.float64]
 
+#: The largest whole Jacobian (elements) a model keeps for the next request at its point.
+_JAC_MEMO_MAX = 1 << 18
+
 
 @dataclass(frozen=True)
 class WireModel(ResidualModel):
@@ -250,6 +253,17 @@ class WireModel(ResidualModel):
 
     def _jacobian(self, x: ArrayLike, cols: NDArray[np.intp] | None) -> Array:
         xv = np.asarray(x, dtype=float)
+        memo = self.__dict__.get("_jac_memo")
+        if memo is not None and memo[0] == xv.tobytes():  # the whole Jacobian at this x
+            return memo[1].copy() if cols is None else memo[1][:, cols]
+        out = self._jacobian_at(xv, cols)
+        if cols is None and out.size <= _JAC_MEMO_MAX:
+            # the identifiability analysis' Jacobian at the start, where the fit's first
+            # step asks for its columns again
+            object.__setattr__(self, "_jac_memo", (xv.tobytes(), out.copy()))
+        return out
+
+    def _jacobian_at(self, xv: Array, cols: NDArray[np.intp] | None) -> Array:
         xr = self.robot_part(xv)
         n = xr.size
         _, d_point, d_rig = self.rig_at(xv).jacobians(self._tcp(xr))

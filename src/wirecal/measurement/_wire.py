@@ -271,7 +271,9 @@ def wires_at(pts: Array, a: Array, u: Array, r: Array, off: Array, sc: Array) ->
     w = d - s[..., None] * u
     t = np.linalg.norm(w, axis=-1)
     on_axis = t <= 0.0
-    e = np.where(on_axis[..., None], _perpendicular_default(np.broadcast_to(u, w.shape)), w)
+    e = w  # the default direction only where a point lies on a pulley's axis
+    if on_axis.any():
+        e = np.where(on_axis[..., None], _perpendicular_default(np.broadcast_to(u, w.shape)), w)
     e = e / np.where(on_axis, 1.0, t)[..., None]
     h = t - r
     dist = np.hypot(s, h)
