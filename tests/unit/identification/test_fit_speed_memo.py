@@ -25,6 +25,7 @@ import numpy as np
 import pytest
 from ident_cases import random_poses, robot_cases
 
+import wirecal.identification._solve as solve
 import wirecal.identification._wire_models as wire_models
 from wirecal._errors import DataError, ModelError
 from wirecal.identification import build_model, calibrate
@@ -128,7 +129,7 @@ def test_fk_runs_once_per_new_point_and_once_for_the_before_registration(kind, m
         wire_models, "parameter_jacobian", lambda *a, **k: jac.append(1) or real_jac(*a, **k)
     )
     before_fk = []
-    real_before = __import__("wirecal.identification._solve", fromlist=["_before"])._before
+    real_before = solve._before
 
     def before(*args, **kwargs):
         n0, j0 = len(fk), len(jac)
@@ -136,7 +137,7 @@ def test_fk_runs_once_per_new_point_and_once_for_the_before_registration(kind, m
         before_fk.append((len(fk) - n0, len(jac) - j0))
         return out
 
-    monkeypatch.setattr("wirecal.identification._solve._before", before)
+    monkeypatch.setattr(solve, "_before", before)
     res = calibrate(model)
     assert res.success
     # the before registration: the nominal robot's FK once, no robot Jacobian at all
