@@ -1,5 +1,5 @@
 import sys
 
-from wirecal.cli._app import main
+from wirecal.cli._boot import main
 
 sys.exit(main())

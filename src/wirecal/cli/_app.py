@@ -5,29 +5,50 @@ flags in ``--help`` (``--tracker``, not ``--tracker <bool>``); SIGTERM ending th
 Ctrl-C does (temporary files removed, nothing half-written).
 
 Commands load lazily: the names and one-line helps come from a text scan of the
-``_cmd_*.py`` sources (``@app.command(...)`` and the function's docstring), and a command's
-module is imported only when that command runs (or its own ``--help`` is shown). So
-``wirecal robots`` or ``wirecal --help`` import neither scipy nor the planning or report
-layers; :func:`build_command` still loads every command (tests, documentation).
+``_cmd_*.py`` sources (``@app.command(...)`` and the function's docstring,
+:func:`wirecal.cli._boot.command_index`), and a command's module is imported only when
+that command runs (or its own ``--help`` is shown); :func:`build_command` still loads every
+command (tests, documentation). The console entry point :func:`main` is
+:func:`wirecal.cli._boot.main`: it answers ``--version``, ``robots`` and ``--help`` without
+importing this module (typer) where it can, and calls :func:`run` for the rest.
 """
 
 from __future__ import annotations
 
 import importlib
-import pkgutil
-import re
-import signal
 import sys
-import threading
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 
 import typer
 import typer.core
 import typer.main
 
 from wirecal._errors import WirecalError
+from wirecal.cli._boot import (
+    APP_HELP,
+    EXIT_TERMINATED,
+    EXIT_USAGE,
+    VERSION_HELP,
+    Terminated,
+    _command_modules,
+    cli_message,
+    command_index,
+    main,
+    short_help,
+    sigterm_unwinds,
+)
+
+__all__ = [
+    "EXIT_TERMINATED",
+    "EXIT_USAGE",
+    "Terminated",
+    "app",
+    "build_command",
+    "cli_message",
+    "command_index",
+    "main",
+    "run",
+]
 
 
 class _LazyGroup(typer.core.TyperGroup):
@@ -45,7 +66,7 @@ class _LazyGroup(typer.core.TyperGroup):
         index = command_index()
         if self._listing and cmd_name in index:  # the one-line help only: no import
             text = index[cmd_name][1]
-            short = " ".join(text.split("\n\n")[0].split())  # rich keeps the source's breaks
+            short = short_help(text)  # on one line: rich keeps the source's breaks
             return typer.core.TyperCommand(cmd_name, help=text, short_help=short)
         modules = [index[cmd_name][0]] if cmd_name in index else _command_modules()
         for module in modules:
@@ -77,21 +98,11 @@ class _LazyGroup(typer.core.TyperGroup):
 app = typer.Typer(
     cls=_LazyGroup,
     name="wirecal",
-    help="Kinematic calibration of industrial robots with draw-wire sensors and laser trackers.",
+    help=APP_HELP,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-
-#: Exit code for a user mistake (bad file, bad argument).
-EXIT_USAGE = 2
-#: Exit code of a run ended by SIGTERM (128 + signal number, as a shell reports it).
-EXIT_TERMINATED = 128 + int(signal.SIGTERM)
-
-
-class Terminated(BaseException):
-    """Raised in the main thread on SIGTERM; unwinds like KeyboardInterrupt so that atomic
-    writers remove their temporary files."""
 
 
 def _version(value: bool) -> None:
@@ -105,58 +116,10 @@ def _version(value: bool) -> None:
 @app.callback()
 def _top(
     version: bool = typer.Option(
-        False, "--version", help="Print the version and exit.", is_eager=True, callback=_version
+        False, "--version", help=VERSION_HELP, is_eager=True, callback=_version
     ),
 ) -> None:
     del version
-
-
-def _command_modules() -> list[str]:
-    """The command modules ``_cmd_*`` of this package, sorted by name."""
-    import wirecal.cli as pkg
-
-    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if m.name.startswith("_cmd_"))
-
-
-#: ``@app.command()`` / ``@app.command("name")`` (other decorators may follow) and the
-#: name of the function it decorates.
-_COMMAND_RE = re.compile(
-    r"^@app\.command\(\s*(?:name\s*=\s*)?(?:\"([^\"]*)\"|'([^']*)')?[^)]*\)[ \t]*\n"
-    r"(?:@[^\n]*\n)*def\s+(\w+)\s*\(",
-    re.M,
-)
-_DOC_RE = re.compile(r'"""(.*?)"""', re.S)
-_INDEX: dict[str, tuple[str, str]] = {}
-
-
-def command_index() -> dict[str, tuple[str, str]]:
-    """Command name -> (module, help text), in module order, from the sources alone.
-
-    A module whose commands the scan cannot see (registered another way) is imported, so
-    every command is listed either way.
-    """
-    if _INDEX:
-        return _INDEX
-    import inspect
-    from pathlib import Path
-
-    folder = Path(__file__).parent
-    for module in _command_modules():
-        text = (folder / f"{module}.py").read_text(encoding="utf-8")
-        found = False
-        for m in _COMMAND_RE.finditer(text):
-            name = m.group(1) or m.group(2) or typer.main.get_command_name(m.group(3))
-            doc = _DOC_RE.search(text, m.end())
-            _INDEX[name] = (module, inspect.cleandoc(doc.group(1)) if doc else "")
-            found = True
-        if not found:  # not a decorated command: import it and read what it registered
-            before = len(app.registered_commands)
-            importlib.import_module(f"wirecal.cli.{module}")
-            for info in app.registered_commands[before:]:
-                assert info.callback is not None
-                name = info.name or typer.main.get_command_name(info.callback.__name__)
-                _INDEX[name] = (module, inspect.getdoc(info.callback) or "")
-    return _INDEX
 
 
 def _load_commands() -> None:
@@ -191,51 +154,12 @@ def build_command(*, lazy: bool = False):
     return command
 
 
-#: Library messages name an option as the keyword argument of the Python call
-#: (``allow_out_of_limits=True``, ``length_unit=…``); on the command line the same option is
-#: a flag. Keyword -> flag, for every keyword a library message names.
-_FLAG_OF_KEYWORD = {
-    "allow_out_of_limits": "--allow-out-of-limits",
-    "length_unit": "--length-unit",
-    "angle_unit": "--angle-unit",
-    "time_unit": "--time-unit",
-    "rig": "--rig",
-    "force": "--force",
-    "robot_arrive": "--robot-log",
-}
-_KEYWORD = re.compile(r"\b(" + "|".join(_FLAG_OF_KEYWORD) + r")=(?:True\b|…)")
-
-
-def cli_message(message: str) -> str:
-    """A library error message as the command line shows it: one line, options as flags
-    (``pass allow_out_of_limits=True`` -> ``pass --allow-out-of-limits``)."""
-    text = " ".join(message.split())
-    return _KEYWORD.sub(lambda m: _FLAG_OF_KEYWORD[m.group(1)], text)
-
-
-def _on_sigterm(signum, frame) -> None:
-    del signum, frame
-    raise Terminated()
-
-
-@contextmanager
-def _sigterm_unwinds() -> Iterator[None]:
-    """While the command runs, SIGTERM raises :class:`Terminated` (main thread only)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    old = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """Console entry point: run the app, turning :class:`WirecalError` into exit code 2."""
+def run(argv: list[str] | None = None) -> int:
+    """Run the typer app, turning :class:`WirecalError` into exit code 2 (the console
+    entry point :func:`main` calls it for every command it does not answer itself)."""
     command = build_command(lazy=True)
     try:
-        with _sigterm_unwinds(), warnings.catch_warnings():
+        with sigterm_unwinds(), warnings.catch_warnings():
             # numpy's floating-point warnings (overflow on absurd cells …) are no message for
             # the user: stderr carries one "error:" line; results are checked on their own
             warnings.simplefilter("ignore", RuntimeWarning)

@@ -2,8 +2,8 @@
 ``wirecal fk ROBOT AXES.csv -o POSES.csv``.
 
 mm and degrees exist here (the CLI edge) only; the library is called in SI units.
-The module imports numpy and the library inside the commands: ``wirecal robots`` lists the
-built-in files without building a model (start-up, issue 17.1).
+The module imports numpy and the library inside the commands. ``wirecal robots`` is
+:mod:`wirecal.cli._robots_list` (the entry point runs it without typer, issue 17.1).
 """
 
 from __future__ import annotations
@@ -60,21 +60,12 @@ def _fmt(value: float, digits: int = 3) -> str:
 @app.command("robots")
 def robots_command() -> None:
     """List the built-in robots (name, DH convention, axes, source of the table)."""
-    table = Table(title="built-in robots", title_justify="left")
-    from wirecal.library import RobotSummary, builtin_files, robot_summary
+    import sys
 
-    for column in ("name", "convention", "axes", "source"):
-        table.add_column(column, overflow="fold")
-    for name in builtin_files("robot"):
-        row = robot_summary(name)  # from the file; the model only when it is implicit
-        if row is None:
-            from wirecal.io import load_robot
+    from wirecal.cli._boot import plain_output
+    from wirecal.cli._robots_list import show_robots
 
-            m = load_robot(name)
-            row = RobotSummary(m.name, m.convention, m.axis_names, m.source)
-        axes = f"{len(row.axis_names)} ({', '.join(row.axis_names)})"
-        table.add_row(name, row.convention, axes, row.source)
-    _console().print(table)
+    show_robots(plain_output(sys.stdout))
 
 
 def _dh_table(robot: RobotModel) -> Table:

@@ -1,13 +1,20 @@
-"""Start-up of the light commands (issue 17.1): ``wirecal robots`` and ``wirecal --help``
-import neither numpy nor scipy, matplotlib or the library's layers; commands load lazily,
-and the listing read from the files equals the one built from the models."""
+"""Start-up of the light commands (issue 17.1): ``wirecal robots``, ``wirecal --help``,
+``wirecal --version`` and ``wirecal`` alone import neither numpy nor scipy, matplotlib,
+the library's layers, nor typer, click or rich (the entry point lays their output out
+itself when it is plain text; ``test_light_output.py`` checks it equals typer's); the
+console script's import path ``wirecal.cli:main`` (pyproject) and ``python -m wirecal`` are
+that light path; commands load lazily, and the listing read from the files equals the one
+built from the models."""
 
 from __future__ import annotations
 
 import json
+import os
+import re
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -29,35 +36,108 @@ HEAVY = (
     "wirecal.simulation",
     # typer >= 0.29 imports pydantic for its option adapters (pyproject caps typer for that)
     "pydantic",
+    # the light path prints without the command-line framework (~0.3 s of imports)
+    "typer",
+    "click",
+    "rich",
+    "wirecal.cli._app",
+    "wirecal.cli._cmd_",
 )
+ROOT = Path(__file__).parents[3]
+
+
+def _entry_point() -> tuple[str, str]:
+    """The console script's module and function, as pyproject declares them."""
+    text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    scripts = text.split("[project.scripts]", 1)[1]
+    m = re.search(r'^wirecal\s*=\s*"([\w.]+):(\w+)"', scripts, re.M)
+    assert m is not None, "pyproject declares no wirecal console script"
+    return m.group(1), m.group(2)
 
 
 def _modules_after(args: list[str], tmp_path) -> tuple[int, list[str]]:
+    module, function = _entry_point()
     code = textwrap.dedent(
         f"""
         import contextlib, io, json, sys
-        from wirecal.cli import main
-        with contextlib.redirect_stdout(io.StringIO()):
+        from {module} import {function} as main
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
             rc = main({args!r})
         print(json.dumps([rc, sorted(sys.modules)]))
         """
     )
+    env = {k: v for k, v in os.environ.items() if k not in ("FORCE_COLOR", "TERMINAL_WIDTH")}
     out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, check=True
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        check=True,
+        env=env,
     ).stdout
     rc, mods = json.loads(out.strip().splitlines()[-1])
     return rc, mods
 
 
-@pytest.mark.parametrize("args", [["robots"], ["--help"]])
-def test_light_command_imports_nothing_heavy(args, tmp_path):
+def _heavy(mods: list[str]) -> list[str]:
+    return [m for m in mods if any(m == h or m.startswith(h + ".") for h in HEAVY)]
+
+
+@pytest.mark.parametrize(
+    ("args", "code"), [(["robots"], 0), (["--help"], 0), (["--version"], 0), ([], 2)]
+)
+def test_light_command_imports_nothing_heavy(args, code, tmp_path):
+    """Through the console script's own import path; no command module is imported."""
     rc, mods = _modules_after(args, tmp_path)
+    assert rc == code
+    assert _heavy(mods) == []
+
+
+def test_python_m_wirecal_is_the_light_path(tmp_path):
+    """``python -m wirecal robots`` runs the same entry point: the listing, nothing heavy."""
+    code = (
+        "import runpy, sys, json, contextlib, io\n"
+        "sys.argv = ['wirecal', 'robots']\n"
+        "buf = io.StringIO()\n"
+        "try:\n"
+        "    with contextlib.redirect_stdout(buf):\n"
+        "        runpy.run_module('wirecal', run_name='__main__', alter_sys=True)\n"
+        "except SystemExit as e:\n"
+        "    rc = e.code\n"
+        "print(json.dumps([rc, buf.getvalue(), sorted(sys.modules)]))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, check=True
+    ).stdout
+    rc, text, mods = json.loads(out.strip().splitlines()[-1])
     assert rc == 0
-    heavy = [m for m in mods if any(m == h or m.startswith(h + ".") for h in HEAVY)]
-    assert heavy == []
-    # only the command's own module of the CLI was imported
-    cmds = sorted(m for m in mods if m.startswith("wirecal.cli._cmd_"))
-    assert cmds == (["wirecal.cli._cmd_robots"] if args == ["robots"] else [])
+    assert text.startswith("built-in robots") and "ur5" in text
+    assert _heavy(mods) == []
+
+
+def test_robots_in_a_terminal_skips_typer(tmp_path):
+    """A terminal gets rich's styled table, still without typer or the command modules."""
+    code = textwrap.dedent(
+        """
+        import io, json, sys
+        class Tty(io.StringIO):
+            def isatty(self):
+                return True
+        sys.stdout = out = Tty()
+        from wirecal.cli import main
+        rc = main(["robots"])
+        text = out.getvalue()
+        sys.stdout = sys.__stdout__
+        print(json.dumps([rc, text, sorted(sys.modules)]))
+        """
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, check=True
+    ).stdout
+    rc, text, mods = json.loads(out.strip().splitlines()[-1])
+    assert rc == 0 and "ur5" in text
+    assert "rich" in mods
+    assert [m for m in _heavy(mods) if not m.startswith("rich")] == []
 
 
 def test_a_heavy_command_still_loads_what_it_needs(tmp_path):
