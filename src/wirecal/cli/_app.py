@@ -25,6 +25,7 @@ import typer.main
 
 from wirecal._errors import WirecalError
 from wirecal.cli._boot import (
+    _FLAG_OF_KEYWORD,  # noqa: F401 (what the tests check the library messages against)
     APP_HELP,
     EXIT_TERMINATED,
     EXIT_USAGE,

@@ -1,0 +1,184 @@
+"""The light start (issue 17.1) prints what typer and rich print, byte for byte.
+
+``wirecal --help``, ``wirecal`` alone and ``wirecal robots`` are laid out by
+``wirecal.cli._plain`` without importing typer or rich when the output is plain text; here
+each is compared with the typer app's / rich's own output for the same input (widths 20 …
+300), so the command list, the one-line helps, the options and the layout cannot drift. The
+layout functions are also compared with rich on tables built for the test (collapse, fold,
+ellipsis, fixed and ratio columns), and the cases the light path must leave to rich are
+checked to go there.
+"""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+from rich import box
+from rich.console import Console
+from rich.panel import Panel
+from rich.table import Table as RichTable
+
+from wirecal import __version__
+from wirecal.cli import _boot
+from wirecal.cli._app import app, build_command, run
+from wirecal.cli._plain import HEAVY_HEAD, Column, Table, panel, printable
+from wirecal.cli._robots_list import print_rich, robot_rows, show_robots
+
+WIDTHS = [20, 23, 31, 40, 47, 59, 64, 72, 80, 81, 97, 100, 120, 133, 160, 200, 300]
+
+
+@pytest.fixture
+def plain_env(monkeypatch):
+    """No variable that styles rich's output or sets its width."""
+    for name in _boot._RICH_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    return monkeypatch
+
+
+@pytest.fixture
+def lazy_app(plain_env):
+    """The typer app as a fresh process has it when it formats the help: no command module
+    imported yet (other tests in this process import them)."""
+    plain_env.setattr(app, "registered_commands", [])
+    return plain_env
+
+
+def _outputs(capsys, call, args):
+    rc = call(list(args))
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+@pytest.mark.parametrize("width", WIDTHS)
+def test_help_equals_typer_help(width, lazy_app, capsys):
+    lazy_app.setenv("COLUMNS", str(width))
+    assert _boot.help_lines(width) is not None  # the light path answers at this width
+    light = _outputs(capsys, _boot.main, ["--help"])
+    typer_run = _outputs(capsys, run, ["--help"])
+    assert light == typer_run
+    assert light[0] == 0 and "Commands" in light[1]
+
+
+def test_no_command_equals_typer(lazy_app, capsys):
+    """``wirecal`` alone: the help on stdout, click's newline on stderr, exit code 2."""
+    lazy_app.setenv("COLUMNS", "80")
+    light = _outputs(capsys, _boot.main, [])
+    assert light == _outputs(capsys, run, [])
+    assert light[0] == 2 and light[2] == "\n"
+
+
+def test_version_equals_typer(plain_env, capsys):
+    light = _outputs(capsys, _boot.main, ["--version"])
+    assert light == _outputs(capsys, run, ["--version"]) == (0, f"wirecal {__version__}\n", "")
+
+
+def test_command_list_and_one_line_helps_equal_typers(lazy_app):
+    """What the light help lists (names in order, one-line helps) is what the typer group
+    lists when it formats its help: the same source scan, the same shortening."""
+    group = build_command(lazy=True)
+    ctx = group.make_context("wirecal", ["--version"], resilient_parsing=True)
+    group._listing = True  # as while formatting the group's help: no module imported
+    try:
+        listed = [(n, group.get_command(ctx, n).short_help) for n in group.list_commands(ctx)]
+    finally:
+        group._listing = False
+    light = [(n, _boot.short_help(t)) for n, (_, t) in _boot.command_index().items()]
+    assert light == listed
+    assert len(light) >= 20 and all(h and "\n" not in h for _, h in light)
+
+
+def test_robots_equals_rich(plain_env, capsys):
+    rows = robot_rows()
+    show_robots(plain=True)
+    light = capsys.readouterr().out
+    print_rich(rows)
+    assert light == capsys.readouterr().out
+    # through the entry point, and the typer command, the same listing
+    assert _outputs(capsys, _boot.main, ["robots"]) == (0, light, "")
+    assert _outputs(capsys, run, ["robots"]) == (0, light, "")
+    assert {r[0] for r in rows} >= {"ur5", "se4300"}
+
+
+def _rich_text(renderable, width: int) -> str:
+    buf = io.StringIO()
+    Console(file=buf, width=width, highlight=False, markup=False).print(renderable)
+    return buf.getvalue()
+
+
+LONG = "a-very-long-unbreakable-word-that-does-not-fit-anywhere-in-a-narrow-column"
+ROWS = [
+    ("ur5", "dh", "6 (q1, q2, q3, q4, q5, q6)", "Universal Robots, DH parameters " * 3),
+    ("x", "", "1 (q1)", LONG),
+    ("a name that is long", "mdh", "", "short"),
+    ("p", "urdf", "2 (q1, q2)", ""),
+]
+
+
+@pytest.mark.parametrize("width", [30, 45, 60, 80, 120, 200])
+@pytest.mark.parametrize("rows", [ROWS, ROWS[1:2], ROWS[3:]])
+def test_boxed_table_equals_rich(width, rows):
+    """The robots layout (heavy head box, title, fold) on rows made to collapse, fold a
+    long word, leave cells empty, or fit without collapsing."""
+    headers = ("name", "convention", "axes", "source")
+    ours = Table([Column(h, overflow="fold") for h in headers], rows, box=HEAVY_HEAD, title="t")
+    theirs = RichTable(title="t", title_justify="left", box=box.HEAVY_HEAD)
+    for h in headers:
+        theirs.add_column(h, overflow="fold")
+    for r in rows:
+        theirs.add_row(*r)
+    assert "\n".join(ours.render(width)) + "\n" == _rich_text(theirs, width)
+
+
+@pytest.mark.parametrize("width", [24, 40, 66, 100])
+def test_command_panel_equals_rich(width):
+    """typer's command panel: a fixed no-wrap first column and a ratio column, expanded,
+    inside a rounded panel; helps that wrap, a word longer than the column (ellipsis)."""
+    rows = [("go", "Short help."), ("design-rig", "Longer help " * 9), ("x", LONG)]
+    ours = Table(
+        [Column(width=10, no_wrap=True), Column(ratio=10)],
+        rows,
+        show_header=False,
+        pad_edge=False,
+        expand=True,
+    )
+    theirs = RichTable(show_header=False, expand=True, box=None, pad_edge=False)
+    theirs.add_column(no_wrap=True, width=10)
+    theirs.add_column(justify="left", no_wrap=False, ratio=10)
+    for r in rows:
+        theirs.add_row(*r)
+    rich_panel = Panel(theirs, title="Commands", title_align="left")
+    assert "\n".join(panel("Commands", ours, width)) + "\n" == _rich_text(rich_panel, width)
+
+
+def test_what_the_light_path_leaves_to_rich(plain_env, capsys):
+    """Markup, emoji codes, control and wide characters are rich's to print; so is a
+    terminal, a forced colour and a non-UTF-8 stream."""
+    assert printable("P1 … P5, Trans·Rz·Ry·Rx, -> DATA.csv")
+    for text in ("widths [mm]", "a :smile: face", "tab\there", "wide 表", "e\u0301"):
+        assert not printable(text, markup=True), text
+    assert printable("widths [mm]") and not printable("a :smile: face")
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    class Latin1(io.StringIO):
+        encoding = "latin-1"
+
+    assert _boot.plain_output(io.StringIO())
+    assert not _boot.plain_output(Tty()) and not _boot.plain_output(Latin1())
+    plain_env.setenv("FORCE_COLOR", "1")
+    assert not _boot.plain_output(io.StringIO())
+
+
+def test_a_help_with_markup_goes_to_typer(lazy_app, capsys):
+    """A command whose help rich would read as markup: the light path declines and the
+    output is typer's (the bracket text is markup there, so it is not shown as written)."""
+    lazy_app.setenv("COLUMNS", "80")
+    index = _boot.command_index()
+    lazy_app.setitem(index, "zz-fake", ("_cmd_robots", "Widths in [bold]mm[/bold]."))
+    assert _boot.help_lines(80) is None
+    light = _outputs(capsys, _boot.main, ["--help"])
+    assert light == _outputs(capsys, run, ["--help"])
+    assert "zz-fake" in light[1] and "Widths in mm." in light[1]
