@@ -68,12 +68,24 @@ def short_help(text: str) -> str:
 
 
 def _command_modules() -> list[str]:
-    """The command modules ``_cmd_*`` of this package, sorted by name."""
-    import pkgutil
+    """The command modules ``_cmd_*.py`` of this package, sorted by name."""
+    folder = os.path.dirname(__file__)
+    return sorted(n[:-3] for n in os.listdir(folder) if n.startswith("_cmd_") and n.endswith(".py"))
 
-    import wirecal.cli as pkg
 
-    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if m.name.startswith("_cmd_"))
+def cleandoc(text: str) -> str:
+    """A docstring as :func:`inspect.cleandoc` cleans it (tabs expanded, the first line's
+    leading space and the other lines' common indentation removed, blank lines at either
+    end dropped), without importing :mod:`inspect` (~15 ms)."""
+    lines = text.expandtabs().split("\n")
+    indents = [len(line) - len(line.lstrip()) for line in lines[1:] if line.lstrip()]
+    margin = min(indents, default=0)
+    lines = [lines[0].lstrip(), *(line[margin:] for line in lines[1:])]
+    while lines and not lines[-1]:
+        lines.pop()
+    while lines and not lines[0]:
+        lines.pop(0)
+    return "\n".join(lines)
 
 
 #: ``@app.command()`` / ``@app.command("name")`` (other decorators may follow) and the
@@ -95,20 +107,19 @@ def command_index() -> dict[str, tuple[str, str]]:
     """
     if _INDEX:
         return _INDEX
-    import inspect
-    from pathlib import Path
-
-    folder = Path(__file__).parent
+    folder = os.path.dirname(__file__)
     for module in _command_modules():
-        text = (folder / f"{module}.py").read_text(encoding="utf-8")
+        with open(os.path.join(folder, f"{module}.py"), encoding="utf-8") as file:
+            text = file.read()
         found = False
         for m in _COMMAND_RE.finditer(text):
             name = m.group(1) or m.group(2) or command_name(m.group(3))
             doc = _DOC_RE.search(text, m.end())
-            _INDEX[name] = (module, inspect.cleandoc(doc.group(1)) if doc else "")
+            _INDEX[name] = (module, cleandoc(doc.group(1)) if doc else "")
             found = True
         if not found:  # not a decorated command: import it and read what it registered
             import importlib
+            import inspect
 
             from wirecal.cli._app import app
 
@@ -258,7 +269,11 @@ def _light(args: list[str]) -> int | None:
     if args == ["robots"]:
         from wirecal.cli._robots_list import show_robots
 
-        return _guarded(lambda: show_robots(plain_output(sys.stdout)) or 0)
+        def robots() -> int:
+            show_robots(plain_output(sys.stdout))
+            return 0
+
+        return _guarded(robots)
     if args in ([], ["--help"]) and plain_output(sys.stdout):
         lines = help_lines(terminal_width())
         if lines is not None:

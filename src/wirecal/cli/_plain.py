@@ -16,7 +16,6 @@ from __future__ import annotations
 import itertools
 import re
 from collections.abc import Sequence
-from math import ceil
 
 _WORD = re.compile(r"\s*\S+\s*")
 _TRAILING_SPACE = re.compile(r"\s*$")
@@ -327,7 +326,10 @@ def _ratio_distribute(total: int, ratios: list[int], minimums: list[int] | None 
     remaining = total
     out = []
     for r, m in zip(ratios, minimums or [0] * len(ratios), strict=True):
-        given = max(m, ceil(r * remaining / total_ratio)) if total_ratio > 0 else remaining
+        if total_ratio > 0:  # rich rounds the float quotient up: math.ceil, as -(-x // 1)
+            given = max(m, int(-(-(r * remaining / total_ratio) // 1)))
+        else:
+            given = remaining
         out.append(given)
         total_ratio -= r
         remaining -= given
