@@ -100,7 +100,7 @@ def test_plain_files_read_as_yaml_reads_them(text):
             "axes:\n  - {name: q1, limits: [-170, 170], speed: 100}\n  # between items\n"
             "  - {name: q2}\n",
             "axes: []\n",
-        ),  # fmt: skip
+        ),
     ],
 )
 def test_other_forms_are_left_to_the_yaml_reader(old, new):
