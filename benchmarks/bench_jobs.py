@@ -1,9 +1,12 @@
 """Row group "jobs" — the whole jobs of issue 17 (items 1–4), each beside what it replaced,
 measured side by side in this run.
 
-* start-up: ``wirecal robots`` and ``wirecal --help`` as child processes (start to exit),
-  beside the same command with every command module imported first (what every start did
-  before the lazy loading); median of repeats, interleaved.
+* start-up: ``wirecal robots`` and ``wirecal --help`` as child processes (start to exit)
+  through the console script's import path (``wirecal.cli:main``: the light path, no
+  typer or rich), beside the same command through the typer app (``_app.run``: what every
+  start ran before the light path), output captured (plain text) and on a terminal (a
+  pty: rich styles it; ``robots`` skips typer, ``--help`` is typer's); median of repeats,
+  interleaved.
 * FK and the axis Jacobian at batch 1 (UR5): wirecal's public call (the small-batch path)
   beside the general vectorised chain (the same call with the parameter vector given) and a
   plain numpy 4×4 product chain written for the benchmark, the stand-in for the peers'
@@ -48,14 +51,42 @@ SOLVER_TEXT = {
 }
 
 
-def _child_time(code: str, cwd: str) -> tuple[float, float]:
-    """Wall and CPU seconds (user + system) of one child process running ``code``."""
+def _child_time(code: str, cwd: str, tty: bool = False) -> tuple[float, float]:
+    """Wall and CPU seconds (user + system) of one child process running ``code``; with
+    ``tty`` its output goes to a pseudo-terminal (read and dropped here)."""
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1] / "src")}
+    for name in ("FORCE_COLOR", "TTY_COMPATIBLE", "TERMINAL_WIDTH", "COLUMNS"):
+        env.pop(name, None)  # the layout and styling a user's shell gives, not the runner's
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    reader = None
+    if tty:
+        import pty
+        import threading
+
+        master, slave = pty.openpty()
+
+        def drain() -> None:
+            try:
+                while os.read(master, 65536):
+                    pass
+            except OSError:  # the child closed the terminal
+                pass
+
+        reader = threading.Thread(target=drain, daemon=True)
+        reader.start()
     t = time.perf_counter()
-    done = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env, check=False,
-                          capture_output=True, text=True)  # fmt: skip
+    if tty:
+        done = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env, check=False,
+                              stdout=slave, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    else:
+        done = subprocess.run([sys.executable, "-c", code], cwd=cwd, env=env, check=False,
+                              capture_output=True, text=True)  # fmt: skip
     wall = time.perf_counter() - t
+    if tty:
+        os.close(slave)
+        assert reader is not None
+        reader.join(timeout=5)
+        os.close(master)
     if done.returncode != 0:  # say why, instead of a bare CalledProcessError
         last = (done.stderr.strip().splitlines() or ["(no stderr)"])[-1]
         raise RuntimeError(f"child `python -c {code!r}` exited {done.returncode}: {last}")
@@ -65,41 +96,44 @@ def _child_time(code: str, cwd: str) -> tuple[float, float]:
 
 
 def _startup(sec: Section, repeats: int) -> None:
-    lazy = "import sys; from wirecal.cli import main; sys.exit(main({args!r}))"
-    eager = (
-        "import sys; from wirecal.cli._app import _load_commands; _load_commands(); "
-        "from wirecal.cli import main; sys.exit(main({args!r}))"
-    )
+    light = "import sys; from wirecal.cli import main; sys.exit(main({args!r}))"
+    typer = "import sys; from wirecal.cli._app import run; sys.exit(run({args!r}))"
     with tempfile.TemporaryDirectory() as cwd:  # no folder named like a robot in the cwd
         for args in (["robots"], ["--help"]):
-            per: dict[str, list[tuple[float, float]]] = {"lazy": [], "eager": [], "python": []}
+            kinds = ("light", "typer", "light tty", "typer tty", "python")
+            per: dict[str, list[tuple[float, float]]] = {k: [] for k in kinds}
             for _ in range(repeats):  # interleaved, one child each per repeat
-                per["lazy"].append(_child_time(lazy.format(args=args), cwd))
-                per["eager"].append(_child_time(eager.format(args=args), cwd))
-                per["python"].append(_child_time("pass", cwd))
+                for kind in kinds:
+                    code = "pass" if kind == "python" else (light if "light" in kind else typer)
+                    per[kind].append(_child_time(code.format(args=args), cwd, "tty" in kind))
             wall = {k: float(np.median([w for w, _ in v])) for k, v in per.items()}
             cpu = {k: float(np.median([c for _, c in v])) for k, v in per.items()}
-            pairs = zip(per["eager"], per["lazy"], strict=True)
-            ratio = float(np.median([e[0] / w[0] for e, w in pairs]))
             job = f"`wirecal {' '.join(args)}` start to exit"
-            sec.add(
-                f"{job} (wall; CPU {fmt_time(cpu['lazy'])})",
-                fmt_time(wall["lazy"]),
-                f"{fmt_time(wall['eager'])}, CPU {fmt_time(cpu['eager'])} (every command "
-                "imported, as every start did before)",
-                fmt_ratio(ratio),
-                f"≤ {START_GOAL_S} s",
-                "yes" if wall["lazy"] <= START_GOAL_S else "no",
-            )
-            text = (
-                f"{job} ≤ {START_GOAL_S} s: {fmt_time(wall['lazy'])} wall, "
-                f"{fmt_time(cpu['lazy'])} CPU"
-            )
-            sec.goals.append((text, wall["lazy"] <= START_GOAL_S))
+            for suffix, where in (("", "output captured"), (" tty", "on a terminal")):
+                mine, before = per["light" + suffix], per["typer" + suffix]
+                pairs = zip(before, mine, strict=True)
+                ratio = float(np.median([b[0] / m[0] for b, m in pairs]))
+                met = wall["light" + suffix] <= START_GOAL_S
+                sec.add(
+                    f"{job}, {where} (wall; CPU {fmt_time(cpu['light' + suffix])})",
+                    fmt_time(wall["light" + suffix]),
+                    f"{fmt_time(wall['typer' + suffix])}, CPU {fmt_time(cpu['typer' + suffix])}"
+                    " (through the typer app, as every start before the light path)",
+                    fmt_ratio(ratio),
+                    f"≤ {START_GOAL_S} s",
+                    "yes" if met else "no",
+                )
+                text = (
+                    f"{job} ({where}) ≤ {START_GOAL_S} s: {fmt_time(wall['light' + suffix])} "
+                    f"wall, {fmt_time(cpu['light' + suffix])} CPU"
+                )
+                sec.goals.append((text, met))
             sec.notes.append(
                 f"{job}: a bare `python -c pass` takes {fmt_time(wall['python'])} wall, "
                 f"{fmt_time(cpu['python'])} CPU here (interpreter start, the floor of any "
-                "command)"
+                "command); output captured, the entry point prints without typer or rich "
+                "(laid out as rich does, tested byte for byte); on a terminal `robots` uses "
+                "rich without typer and `--help` is typer's own"
             )
 
 

@@ -274,16 +274,28 @@ def _light(args: list[str]) -> int | None:
             return 0
 
         return _guarded(robots)
-    if args in ([], ["--help"]) and plain_output(sys.stdout):
-        lines = help_lines(terminal_width())
+    if args in ([], ["--help"]):
+        lines = help_lines(terminal_width()) if plain_output(sys.stdout) else None
         if lines is not None:
-            # then click echoes its own (empty) help text: a newline, on stderr when no
-            # command was given ("no args is help", exit code 2)
-            sys.stdout.write("\n".join(lines) + ("\n\n" if args else "\n"))
-            if not args:
-                sys.stderr.write("\n")
-            return 0 if args else EXIT_USAGE
+            sys.stdout.write("\n".join(lines) + "\n")
+        elif not _help_rich():
+            return None
+        # then click echoes its own (empty) help text: a newline, on stderr when no
+        # command was given ("no args is help", exit code 2)
+        (sys.stdout if args else sys.stderr).write("\n")
+        return 0 if args else EXIT_USAGE
     return None
+
+
+def _help_rich() -> bool:
+    """The help printed by rich as typer prints it (a terminal); ``False``: not printed."""
+    try:
+        from wirecal.cli._help_rich import print_help
+    except ImportError:  # no rich: typer's plain help
+        return False
+    rows = [(name, short_help(text)) for name, (_, text) in command_index().items()]
+    options = [("--version", VERSION_HELP), ("--help", HELP_HELP)]
+    return print_help(APP_HELP, USAGE, options, rows)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -50,11 +50,22 @@ def _outputs(capsys, call, args):
     return rc, out.out, out.err
 
 
+def _light(capsys, args):
+    """``_boot.main(args)`` answering without the typer app (a call to it fails)."""
+
+    def no_typer(argv):
+        raise AssertionError(f"the light path handed {argv} to the typer app")
+
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr("wirecal.cli._app.run", no_typer)
+        return _outputs(capsys, _boot.main, args)
+
+
 @pytest.mark.parametrize("width", WIDTHS)
 def test_help_equals_typer_help(width, lazy_app, capsys):
     lazy_app.setenv("COLUMNS", str(width))
     assert _boot.help_lines(width) is not None  # the light path answers at this width
-    light = _outputs(capsys, _boot.main, ["--help"])
+    light = _light(capsys, ["--help"])
     typer_run = _outputs(capsys, run, ["--help"])
     assert light == typer_run
     assert light[0] == 0 and "Commands" in light[1]
@@ -63,13 +74,13 @@ def test_help_equals_typer_help(width, lazy_app, capsys):
 def test_no_command_equals_typer(lazy_app, capsys):
     """``wirecal`` alone: the help on stdout, click's newline on stderr, exit code 2."""
     lazy_app.setenv("COLUMNS", "80")
-    light = _outputs(capsys, _boot.main, [])
+    light = _light(capsys, [])
     assert light == _outputs(capsys, run, [])
     assert light[0] == 2 and light[2] == "\n"
 
 
 def test_version_equals_typer(plain_env, capsys):
-    light = _outputs(capsys, _boot.main, ["--version"])
+    light = _light(capsys, ["--version"])
     assert light == _outputs(capsys, run, ["--version"]) == (0, f"wirecal {__version__}\n", "")
 
 
@@ -95,7 +106,7 @@ def test_robots_equals_rich(plain_env, capsys):
     print_rich(rows)
     assert light == capsys.readouterr().out
     # through the entry point, and the typer command, the same listing
-    assert _outputs(capsys, _boot.main, ["robots"]) == (0, light, "")
+    assert _light(capsys, ["robots"]) == (0, light, "")
     assert _outputs(capsys, run, ["robots"]) == (0, light, "")
     assert {r[0] for r in rows} >= {"ur5", "se4300"}
 
@@ -172,13 +183,52 @@ def test_what_the_light_path_leaves_to_rich(plain_env, capsys):
     assert not _boot.plain_output(io.StringIO())
 
 
-def test_a_help_with_markup_goes_to_typer(lazy_app, capsys):
-    """A command whose help rich would read as markup: the light path declines and the
-    output is typer's (the bracket text is markup there, so it is not shown as written)."""
+def test_a_help_with_markup_goes_to_rich(lazy_app, capsys):
+    """A command whose help rich would read as markup: the plain layout declines, rich
+    prints it (still without typer), and the output is typer's (the bracket text is
+    markup there, so it is not shown as written)."""
     lazy_app.setenv("COLUMNS", "80")
     index = _boot.command_index()
     lazy_app.setitem(index, "zz-fake", ("_cmd_robots", "Widths in [bold]mm[/bold]."))
     assert _boot.help_lines(80) is None
-    light = _outputs(capsys, _boot.main, ["--help"])
+    light = _light(capsys, ["--help"])
     assert light == _outputs(capsys, run, ["--help"])
     assert "zz-fake" in light[1] and "Widths in mm." in light[1]
+
+
+@pytest.fixture
+def terminal(lazy_app):
+    """A terminal as rich and typer see it when colour is forced (FORCE_COLOR)."""
+    import typer.rich_utils
+
+    lazy_app.setenv("FORCE_COLOR", "1")
+    lazy_app.setattr(typer.rich_utils, "FORCE_TERMINAL", True)  # typer reads it at import
+    return lazy_app
+
+
+@pytest.mark.parametrize("width", [40, 80, 133])
+@pytest.mark.parametrize(
+    "colours",
+    [{"TERM": "xterm"}, {"TERM": "xterm-256color"}, {"COLORTERM": "truecolor"}, {"NO_COLOR": "1"}],
+)
+def test_help_on_a_terminal_equals_typers(width, colours, terminal, capsys):
+    """On a terminal the help is rich's, styled, without typer: the same bytes, colours
+    included, for each colour system rich picks from the environment."""
+    terminal.setenv("COLUMNS", str(width))
+    for name in ("TERM", "COLORTERM", "NO_COLOR"):
+        terminal.delenv(name, raising=False)
+    for name, value in colours.items():
+        terminal.setenv(name, value)
+    light = _light(capsys, ["--help"])
+    assert light == _outputs(capsys, run, ["--help"])
+    assert "\x1b[" in light[1] and "Commands" in light[1]
+    assert _light(capsys, []) == _outputs(capsys, run, [])
+
+
+def test_a_help_with_markup_on_a_terminal_equals_typers(terminal, capsys):
+    terminal.setenv("COLUMNS", "90")
+    index = _boot.command_index()
+    terminal.setitem(index, "zz-fake", ("_cmd_robots", "Widths in [bold]mm[/bold], :smile:."))
+    light = _light(capsys, ["--help"])
+    assert light == _outputs(capsys, run, ["--help"])
+    assert "zz-fake" in light[1]
