@@ -38,17 +38,15 @@ EXIT_USAGE = 2
 #: Exit code of a run ended by SIGTERM (128 + signal number, as a shell reports it).
 EXIT_TERMINATED = 128 + int(signal.SIGTERM)
 
-#: Variables that make rich or typer style the output, or set its width, another way
-#: than :func:`terminal_width` reads it: with any of them set, the typer/rich path runs.
-_RICH_VARIABLES = (
-    "FORCE_COLOR",
-    "TTY_COMPATIBLE",
-    "TTY_INTERACTIVE",
+#: Variables that make rich style its output another way than a non-terminal gets it;
+#: with any of them set, rich prints (:func:`plain_output`).
+_RICH_VARIABLES = ("FORCE_COLOR", "TTY_COMPATIBLE", "JUPYTER_COLUMNS")
+#: The same for typer's help: it forces a terminal or sets the width from these.
+_TYPER_VARIABLES = (
     "PY_COLORS",
     "GITHUB_ACTIONS",
     "_TYPER_FORCE_DISABLE_TERMINAL",
     "TERMINAL_WIDTH",
-    "JUPYTER_COLUMNS",
 )
 
 
@@ -172,11 +170,12 @@ def sigterm_unwinds() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old)
 
 
-def plain_output(stream) -> bool:
-    """Whether rich would print to ``stream`` as plain text at the width
-    :func:`terminal_width` reads: not a terminal, a UTF-8 encoding, no variable forcing
-    a terminal, colour or a width."""
-    if sys.platform == "win32" or any(v in os.environ for v in _RICH_VARIABLES):
+def plain_output(stream, typer_help: bool = False) -> bool:
+    """Whether rich would print to ``stream`` as plain text (at the width
+    :func:`terminal_width` reads, for ``typer_help``): not a terminal, a UTF-8 encoding,
+    no variable forcing a terminal, colour or (typer's) a width."""
+    names = _RICH_VARIABLES + (_TYPER_VARIABLES if typer_help else ())
+    if sys.platform == "win32" or any(v in os.environ for v in names):
         return False
     import builtins
 
@@ -275,7 +274,7 @@ def _light(args: list[str]) -> int | None:
 
         return _guarded(robots)
     if args in ([], ["--help"]):
-        lines = help_lines(terminal_width()) if plain_output(sys.stdout) else None
+        lines = help_lines(terminal_width()) if plain_output(sys.stdout, True) else None
         if lines is not None:
             sys.stdout.write("\n".join(lines) + "\n")
         elif not _help_rich():

@@ -31,7 +31,7 @@ WIDTHS = [20, 23, 31, 40, 47, 59, 64, 72, 80, 81, 97, 100, 120, 133, 160, 200, 3
 @pytest.fixture
 def plain_env(monkeypatch):
     """No variable that styles rich's output or sets its width."""
-    for name in _boot._RICH_VARIABLES:
+    for name in _boot._RICH_VARIABLES + _boot._TYPER_VARIABLES:
         monkeypatch.delenv(name, raising=False)
     return monkeypatch
 
@@ -40,7 +40,12 @@ def plain_env(monkeypatch):
 def lazy_app(plain_env):
     """The typer app as a fresh process has it when it formats the help: no command module
     imported yet (other tests in this process import them)."""
+    import typer.rich_utils
+
     plain_env.setattr(app, "registered_commands", [])
+    # what typer read from the variables when it was imported (CI sets GITHUB_ACTIONS)
+    plain_env.setattr(typer.rich_utils, "FORCE_TERMINAL", None)
+    plain_env.setattr(typer.rich_utils, "MAX_WIDTH", None)
     return plain_env
 
 
@@ -179,6 +184,8 @@ def test_what_the_light_path_leaves_to_rich(plain_env, capsys):
 
     assert _boot.plain_output(io.StringIO())
     assert not _boot.plain_output(Tty()) and not _boot.plain_output(Latin1())
+    plain_env.setenv("GITHUB_ACTIONS", "true")  # typer forces a terminal for its help
+    assert _boot.plain_output(io.StringIO()) and not _boot.plain_output(io.StringIO(), True)
     plain_env.setenv("FORCE_COLOR", "1")
     assert not _boot.plain_output(io.StringIO())
 

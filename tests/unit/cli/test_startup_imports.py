@@ -66,7 +66,7 @@ def _modules_after(args: list[str], tmp_path) -> tuple[int, list[str]]:
         print(json.dumps([rc, sorted(sys.modules)]))
         """
     )
-    env = {k: v for k, v in os.environ.items() if k not in ("FORCE_COLOR", "TERMINAL_WIDTH")}
+    env = _plain_env()
     out = subprocess.run(
         [sys.executable, "-c", code],
         capture_output=True,
@@ -77,6 +77,13 @@ def _modules_after(args: list[str], tmp_path) -> tuple[int, list[str]]:
     ).stdout
     rc, mods = json.loads(out.strip().splitlines()[-1])
     return rc, mods
+
+
+def _plain_env() -> dict[str, str]:
+    """The environment without the variables that make rich or typer style the output."""
+    from wirecal.cli._boot import _RICH_VARIABLES, _TYPER_VARIABLES
+
+    return {k: v for k, v in os.environ.items() if k not in _RICH_VARIABLES + _TYPER_VARIABLES}
 
 
 def _heavy(mods: list[str]) -> list[str]:
@@ -107,7 +114,12 @@ def test_python_m_wirecal_is_the_light_path(tmp_path):
         "print(json.dumps([rc, buf.getvalue(), sorted(sys.modules)]))\n"
     )
     out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, check=True
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        check=True,
+        env=_plain_env(),
     ).stdout
     rc, text, mods = json.loads(out.strip().splitlines()[-1])
     assert rc == 0
@@ -115,27 +127,37 @@ def test_python_m_wirecal_is_the_light_path(tmp_path):
     assert _heavy(mods) == []
 
 
-def test_robots_in_a_terminal_skips_typer(tmp_path):
-    """A terminal gets rich's styled table, still without typer or the command modules."""
+@pytest.mark.parametrize("args", [["robots"], ["--help"]])
+def test_a_terminal_skips_typer(args, tmp_path):
+    """A terminal gets rich's styled table or help, still without typer, click or the
+    command modules."""
     code = textwrap.dedent(
-        """
+        f"""
         import io, json, sys
         class Tty(io.StringIO):
             def isatty(self):
                 return True
         sys.stdout = out = Tty()
         from wirecal.cli import main
-        rc = main(["robots"])
+        rc = main({args!r})
         text = out.getvalue()
         sys.stdout = sys.__stdout__
         print(json.dumps([rc, text, sorted(sys.modules)]))
         """
     )
+    env = {k: v for k, v in os.environ.items() if k not in ("NO_COLOR", "FORCE_COLOR")}
+    env["TERM"] = "xterm-256color"  # a colour terminal, whatever runs the tests
     out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, check=True
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        check=True,
+        env=env,
     ).stdout
     rc, text, mods = json.loads(out.strip().splitlines()[-1])
-    assert rc == 0 and "ur5" in text
+    assert rc == 0 and ("ur5" if args == ["robots"] else "design-rig") in text
+    assert "\x1b[" in text  # styled: the terminal path, not the plain one
     assert "rich" in mods
     assert [m for m in _heavy(mods) if not m.startswith("rich")] == []
 
