@@ -175,20 +175,43 @@ def plain_output(stream, typer_help: bool = False) -> bool:
     :func:`terminal_width` reads, for ``typer_help``): not a terminal, a UTF-8 encoding,
     no variable forcing a terminal, colour or (typer's) a width."""
     names = _RICH_VARIABLES + (_TYPER_VARIABLES if typer_help else ())
-    if sys.platform == "win32" or any(v in os.environ for v in names):
+    if any(v in os.environ for v in names):
         return False
+    return output_kind(stream) == "plain"
+
+
+def output_kind(stream) -> str | None:
+    """How a rich console (no options forcing anything) prints to ``stream``: ``"plain"``
+    (no terminal: no styles), ``"styled"`` (a terminal: styles as ANSI codes), or
+    ``None`` where this does not follow rich's rules (Windows, Jupyter, IDLE, a dumb
+    terminal, not UTF-8: rich itself must print)."""
     import builtins
 
-    if hasattr(builtins, "get_ipython"):  # Jupyter/IPython: rich has its own rules there
-        return False
+    if sys.platform == "win32" or hasattr(builtins, "get_ipython"):
+        return None
+    if "JUPYTER_COLUMNS" in os.environ or getattr(sys.stdin, "__module__", "").startswith(
+        "idlelib"
+    ):
+        return None
     encoding = (getattr(stream, "encoding", "utf-8") or "utf-8").lower()
     if not encoding.startswith("utf"):
-        return False
-    isatty = getattr(stream, "isatty", None)
-    try:
-        return isatty is None or not isatty()
-    except ValueError:  # a closed stream: let rich decide
-        return False
+        return None
+    compatible, force = os.environ.get("TTY_COMPATIBLE", ""), os.environ.get("FORCE_COLOR")
+    if compatible in ("0", "1"):
+        terminal = compatible == "1"
+    elif force is not None:
+        terminal = force != ""
+    else:
+        isatty = getattr(stream, "isatty", None)
+        try:
+            terminal = isatty is not None and bool(isatty())
+        except ValueError:  # a closed stream: rich says no terminal
+            terminal = False
+    if not terminal:
+        return "plain"
+    if os.environ.get("TERM", "").lower() in ("dumb", "unknown"):
+        return None  # rich prints a dumb terminal 80 wide whatever width it was given
+    return "styled"
 
 
 def terminal_width() -> int:
@@ -269,7 +292,7 @@ def _light(args: list[str]) -> int | None:
         from wirecal.cli._robots_list import show_robots
 
         def robots() -> int:
-            show_robots(plain_output(sys.stdout))
+            show_robots(output_kind(sys.stdout))
             return 0
 
         return _guarded(robots)

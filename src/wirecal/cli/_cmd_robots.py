@@ -62,10 +62,10 @@ def robots_command() -> None:
     """List the built-in robots (name, DH convention, axes, source of the table)."""
     import sys
 
-    from wirecal.cli._boot import plain_output
+    from wirecal.cli._boot import output_kind
     from wirecal.cli._robots_list import show_robots
 
-    show_robots(plain_output(sys.stdout))
+    show_robots(output_kind(sys.stdout))
 
 
 def _dh_table(robot: RobotModel) -> Table:

@@ -210,11 +210,14 @@ class Table:
             widths = [w + p for w, p in zip(widths, pads, strict=True)]
         return widths
 
-    def render(self, max_width: int) -> list[str]:
-        """The table's lines (title first) at most ``max_width`` cells wide."""
+    def render(self, max_width: int, styled: bool = False) -> list[str]:
+        """The table's lines (title first) at most ``max_width`` cells wide; ``styled``:
+        with rich's default table styles as ANSI codes (title italic, header bold), as
+        rich writes them to a terminal, each segment on its own."""
         widths = self.widths(max_width - self.extra_width)
         table_width = sum(widths) + self.extra_width
-        out = wrap(self.title, table_width) if self.title else []
+        title = _sgr(ITALIC if styled else "")
+        out = [title(line) for line in wrap(self.title, table_width)] if self.title else []
         box = self.box
         if box:
             out.append(box["top"][0] + box["top"][2].join(box["top"][1] * w for w in widths))
@@ -224,15 +227,16 @@ class Table:
         ]
         for k, row in enumerate(rows):
             header = self.show_header and k == 0
+            style = _sgr(BOLD if styled and header else "")
             cells = []
             for i, (text, w) in enumerate(zip(row, widths, strict=True)):
                 left, right = self._pads(i)
                 column = self.columns[i]
                 inner = wrap(text, w - left - right, column.overflow, column.no_wrap)
-                cells.append([" " * left + line + " " * right for line in inner])
+                cells.append([style(" " * left) + style(x) + style(" " * right) for x in inner])
             height = max(len(c) for c in cells)
             for c, w in zip(cells, widths, strict=True):
-                blank = [" " * w] * (height - len(c))
+                blank = [style(" " * w)] * (height - len(c))
                 c[:] = blank + c if header else c + blank
             edge = box["head"] if box and header else box["body"] if box else None
             for line in range(height):
@@ -245,6 +249,17 @@ class Table:
             b = box["bottom"]
             out.append(b[0] + b[2].join(b[1] * w for w in widths) + b[3])
         return out
+
+
+#: SGR parameters of rich's default ``table.title`` and ``table.header`` styles.
+ITALIC, BOLD = "3", "1"
+
+
+def _sgr(code: str):
+    """A segment of text as rich writes it with a style of SGR ``code`` (none: as is)."""
+    if not code:
+        return lambda text: text
+    return lambda text: f"\x1b[{code}m{text}\x1b[0m" if text else ""
 
 
 def panel(title: str, table: Table, width: int) -> list[str]:

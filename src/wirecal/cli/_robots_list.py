@@ -127,16 +127,18 @@ def read_summary(text: str, name: str) -> tuple[str, str, tuple[str, ...], str] 
     return fields["name"], fields["convention"], tuple(axes), fields["source"]
 
 
-def show_robots(plain: bool) -> None:
-    """Print the listing; ``plain``: the output is no terminal (rich would not style it)."""
+def show_robots(kind: str | None) -> None:
+    """Print the listing; ``kind``: how rich would print it (:func:`output_kind`): plain
+    text or ANSI styles laid out here, ``None``: rich prints it."""
     rows = robot_rows()
-    if plain:
+    if kind is not None:
         from wirecal.cli._plain import HEAVY_HEAD, Column, Table, printable
 
         if all(printable(cell) for row in rows for cell in (*row, *HEADERS, TITLE)):
             columns = [Column(h, overflow="fold") for h in HEADERS]
             table = Table(columns, rows, box=HEAVY_HEAD, title=TITLE)
-            sys.stdout.write("\n".join(table.render(WIDTH)) + "\n")
+            lines = table.render(WIDTH, styled=kind == "styled")
+            sys.stdout.write("\n".join(lines) + "\n")
             return
     print_rich(rows)
 

@@ -106,7 +106,7 @@ def test_command_list_and_one_line_helps_equal_typers(lazy_app):
 
 def test_robots_equals_rich(plain_env, capsys):
     rows = robot_rows()
-    show_robots(plain=True)
+    show_robots("plain")
     light = capsys.readouterr().out
     print_rich(rows)
     assert light == capsys.readouterr().out
@@ -116,9 +116,38 @@ def test_robots_equals_rich(plain_env, capsys):
     assert {r[0] for r in rows} >= {"ur5", "se4300"}
 
 
-def _rich_text(renderable, width: int) -> str:
+@pytest.mark.parametrize(
+    "colours", [{"TERM": "xterm"}, {"COLORTERM": "truecolor"}, {"NO_COLOR": "1"}]
+)
+def test_robots_on_a_terminal_equals_rich(colours, plain_env, capsys):
+    """On a terminal: title italic, header bold, as rich writes them (each segment)."""
+    for name in ("TERM", "COLORTERM", "NO_COLOR"):
+        plain_env.delenv(name, raising=False)
+    for name, value in colours.items():
+        plain_env.setenv(name, value)
+    plain_env.setenv("FORCE_COLOR", "1")
+    assert _boot.output_kind(io.StringIO()) == "styled"
+    rows = robot_rows()
+    show_robots("styled")
+    light = capsys.readouterr().out
+    print_rich(rows)
+    assert light == capsys.readouterr().out
+    assert light.startswith("\x1b[3mbuilt-in robots")
+    assert _light(capsys, ["robots"]) == (0, light, "")
+
+
+def _rich_text(renderable, width: int, terminal: bool = False) -> str:
     buf = io.StringIO()
-    Console(file=buf, width=width, highlight=False, markup=False).print(renderable)
+    system = "standard" if terminal else None
+    console = Console(
+        file=buf,
+        width=width,
+        highlight=False,
+        markup=False,
+        force_terminal=terminal,
+        color_system=system,
+    )
+    console.print(renderable)
     return buf.getvalue()
 
 
@@ -131,11 +160,13 @@ ROWS = [
 ]
 
 
+@pytest.mark.parametrize("styled", [False, True])
 @pytest.mark.parametrize("width", [30, 45, 60, 80, 120, 200])
 @pytest.mark.parametrize("rows", [ROWS, ROWS[1:2], ROWS[3:]])
-def test_boxed_table_equals_rich(width, rows):
+def test_boxed_table_equals_rich(width, rows, styled):
     """The robots layout (heavy head box, title, fold) on rows made to collapse, fold a
-    long word, leave cells empty, or fit without collapsing."""
+    long word (a header too), leave cells empty, or fit without collapsing; plain and as
+    on a terminal."""
     headers = ("name", "convention", "axes", "source")
     ours = Table([Column(h, overflow="fold") for h in headers], rows, box=HEAVY_HEAD, title="t")
     theirs = RichTable(title="t", title_justify="left", box=box.HEAVY_HEAD)
@@ -143,7 +174,7 @@ def test_boxed_table_equals_rich(width, rows):
         theirs.add_column(h, overflow="fold")
     for r in rows:
         theirs.add_row(*r)
-    assert "\n".join(ours.render(width)) + "\n" == _rich_text(theirs, width)
+    assert "\n".join(ours.render(width, styled)) + "\n" == _rich_text(theirs, width, styled)
 
 
 @pytest.mark.parametrize("width", [24, 40, 66, 100])
@@ -184,6 +215,13 @@ def test_what_the_light_path_leaves_to_rich(plain_env, capsys):
 
     assert _boot.plain_output(io.StringIO())
     assert not _boot.plain_output(Tty()) and not _boot.plain_output(Latin1())
+    plain_env.setenv("TERM", "xterm")
+    assert _boot.output_kind(Tty()) == "styled" and _boot.output_kind(Latin1()) is None
+    plain_env.setenv("TERM", "dumb")  # rich prints it 80 wide whatever it was given
+    assert _boot.output_kind(Tty()) is None and _boot.output_kind(io.StringIO()) == "plain"
+    plain_env.setenv("TTY_COMPATIBLE", "0")
+    assert _boot.output_kind(Tty()) == "plain"
+    plain_env.delenv("TTY_COMPATIBLE")
     plain_env.setenv("GITHUB_ACTIONS", "true")  # typer forces a terminal for its help
     assert _boot.plain_output(io.StringIO()) and not _boot.plain_output(io.StringIO(), True)
     plain_env.setenv("FORCE_COLOR", "1")
