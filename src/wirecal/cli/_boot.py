@@ -230,9 +230,10 @@ def terminal_width() -> int:
     return width or 80
 
 
-def help_lines(width: int) -> list[str] | None:
-    """``wirecal --help`` as typer prints it without a terminal, ``width`` cells wide, or
-    ``None`` when a help text needs rich (markup, wide characters)."""
+def help_lines(width: int, styled: bool = False) -> list[str] | None:
+    """``wirecal --help`` as typer prints it, ``width`` cells wide, without a terminal or
+    (``styled``) on one, or ``None`` when a help text needs rich (markup, wide
+    characters)."""
     from wirecal.cli._plain import Column, Table, Unmeasured, padded, panel, printable
 
     rows = [(name, short_help(text)) for name, (_, text) in command_index().items()]
@@ -257,12 +258,24 @@ def help_lines(width: int) -> list[str] | None:
         pad_edge=False,
         expand=True,
     )
-    return [
-        *padded(USAGE, width, 1, 1),
-        *padded(first, width, 0, 1),
-        *panel("Options", options, width),
-        *panel("Commands", commands, width),
+    if not styled:
+        return [
+            *padded(USAGE, width, 1, 1),
+            *padded(first, width, 0, 1),
+            *panel("Options", options, width),
+            *panel("Commands", commands, width),
+        ]
+    from wirecal.cli._plain_ansi import BOLD, BOLD_CYAN, NONE, padded_text, render, table_lines
+    from wirecal.cli._plain_ansi import panel as styled_panel
+
+    segments = [
+        *padded_text(USAGE, width, 1, 1, BOLD),
+        *padded_text(first, width, 0, 1, NONE),
+        *styled_panel("Options", table_lines(options, width - 4, [NONE] * 6), width),
+        *styled_panel("Commands", table_lines(commands, width - 4, [BOLD_CYAN, NONE]), width),
     ]
+    no_color = os.environ.get("NO_COLOR", "") != ""
+    return [render(line, no_color) for line in segments]
 
 
 def _guarded(run: Callable[[], int]) -> int:
@@ -297,7 +310,10 @@ def _light(args: list[str]) -> int | None:
 
         return _guarded(robots)
     if args in ([], ["--help"]):
-        lines = help_lines(terminal_width()) if plain_output(sys.stdout, True) else None
+        kind = output_kind(sys.stdout)
+        if any(v in os.environ for v in _RICH_VARIABLES + _TYPER_VARIABLES):
+            kind = None  # forced styles or width: rich decides
+        lines = help_lines(terminal_width(), kind == "styled") if kind else None
         if lines is not None:
             sys.stdout.write("\n".join(lines) + "\n")
         elif not _help_rich():

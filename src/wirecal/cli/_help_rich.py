@@ -1,4 +1,6 @@
-"""``wirecal --help`` on a terminal: rich's styled help without typer (issue 17.1).
+"""``wirecal --help`` printed by rich without typer (issue 17.1): where the entry point's
+own layouts decline (a help text with markup or wide characters; variables that force a
+terminal, colour or a width).
 
 Built from the same rich renderables, styles and highlighting patterns typer's help uses
 (``typer.rich_utils.rich_format_help`` for a group with options and commands), so rich

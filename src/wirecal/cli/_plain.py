@@ -44,19 +44,23 @@ def printable(text: str, *, markup: bool = False) -> bool:
 def wrap(text: str, width: int, overflow: str = "fold", no_wrap: bool = False) -> list[str]:
     """``text`` (one line) wrapped as rich's ``Text.wrap`` does, each line padded to
     ``width``."""
+    return [p.ljust(width) for _, p in pieces(text, width, overflow, no_wrap)]
+
+
+def pieces(text: str, width: int, overflow: str = "fold", no_wrap: bool = False):
+    """The lines of ``text`` wrapped as rich's ``Text.wrap`` does, unpadded, each with the
+    offset in ``text`` it starts at (``(offset, line)``)."""
     if no_wrap:
-        pieces = [text]
+        bounds = [0, len(text)]
     else:
-        breaks = _divide_line(text, width, fold=overflow == "fold")
-        bounds = [0, *breaks, len(text)]
-        pieces = [text[a:b] for a, b in itertools.pairwise(bounds)]
-        pieces = [_rstrip_end(p, width) for p in pieces]
-    lines = []
-    for p in pieces:
+        bounds = [0, *_divide_line(text, width, fold=overflow == "fold"), len(text)]
+    out = []
+    for a, b in itertools.pairwise(bounds):
+        p = text[a:b] if no_wrap else _rstrip_end(text[a:b], width)
         if len(p) > width:
             p = p[: width - 1] + "…" if overflow == "ellipsis" else p[:width]
-        lines.append(p.ljust(width))
-    return lines
+        out.append((a, p))
+    return out
 
 
 def _rstrip_end(text: str, width: int) -> str:

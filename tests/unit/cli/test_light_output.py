@@ -277,3 +277,39 @@ def test_a_help_with_markup_on_a_terminal_equals_typers(terminal, capsys):
     light = _light(capsys, ["--help"])
     assert light == _outputs(capsys, run, ["--help"])
     assert "zz-fake" in light[1]
+
+
+@pytest.mark.parametrize("width", [20, 40, 59, 80, 100, 133, 200])
+@pytest.mark.parametrize(
+    "colours",
+    [{"TERM": "xterm"}, {"TERM": "xterm-256color"}, {"COLORTERM": "truecolor"}, {"NO_COLOR": "1"}],
+)
+def test_styled_help_equals_typers(width, colours, terminal, capsys):
+    """On a terminal the entry point writes the help's styles itself (no rich): the same
+    bytes as typer's help on that terminal, for each colour system and with NO_COLOR."""
+    terminal.setenv("COLUMNS", str(width))
+    for name in ("TERM", "COLORTERM", "NO_COLOR"):
+        terminal.delenv(name, raising=False)
+    for name, value in colours.items():
+        terminal.setenv(name, value)
+    lines = _boot.help_lines(width, styled=True)
+    assert lines is not None
+    rc, out, _ = _outputs(capsys, run, ["--help"])
+    assert rc == 0 and "\n".join(lines) + "\n\n" == out
+    assert ("\x1b[1;36m" in out) == ("NO_COLOR" not in colours) and "\x1b[2m" in out
+
+
+def test_the_entry_point_styles_the_help_on_a_terminal(lazy_app, capsys):
+    """A terminal (stdout a tty) gets the styled help from the entry point itself."""
+
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    lazy_app.setenv("COLUMNS", "90")
+    lazy_app.setenv("TERM", "xterm-256color")
+    lazy_app.delenv("NO_COLOR", raising=False)
+    tty = Tty()
+    lazy_app.setattr("sys.stdout", tty)
+    assert _boot._light(["--help"]) == 0
+    assert tty.getvalue() == "\n".join(_boot.help_lines(90, styled=True) or []) + "\n\n"

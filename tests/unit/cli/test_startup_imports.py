@@ -129,8 +129,8 @@ def test_python_m_wirecal_is_the_light_path(tmp_path):
 
 @pytest.mark.parametrize("args", [["robots"], ["--help"]])
 def test_a_terminal_skips_typer(args, tmp_path):
-    """A terminal gets the styled table (written here, as rich writes it) or rich's styled
-    help, without typer, click or the command modules."""
+    """A terminal gets the styled table and help, written as rich writes them, without
+    rich, typer, click or the command modules."""
     code = textwrap.dedent(
         f"""
         import io, json, sys
@@ -158,11 +158,7 @@ def test_a_terminal_skips_typer(args, tmp_path):
     rc, text, mods = json.loads(out.strip().splitlines()[-1])
     assert rc == 0 and ("ur5" if args == ["robots"] else "design-rig") in text
     assert "\x1b[" in text  # styled: the terminal path, not the plain one
-    if args == ["robots"]:  # the styles written here too: not even rich
-        assert _heavy(mods) == []
-    else:  # the help printed by rich
-        assert "rich" in mods
-        assert [m for m in _heavy(mods) if not m.startswith("rich")] == []
+    assert _heavy(mods) == []  # the styles written by the entry point: not even rich
 
 
 def test_a_heavy_command_still_loads_what_it_needs(tmp_path):
