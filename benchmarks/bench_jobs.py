@@ -5,8 +5,7 @@ measured side by side in this run.
   through the console script's import path (``wirecal.cli:main``: the light path, no
   typer or rich), beside the same command through the typer app (``_app.run``: what every
   start ran before the light path), output captured (plain text) and on a terminal (a
-  pty: rich styles it; ``robots`` skips typer, ``--help`` is typer's); median of repeats,
-  interleaved.
+  pty: styled); median of repeats, interleaved.
 * FK and the axis Jacobian at batch 1 (UR5): wirecal's public call (the small-batch path)
   beside the general vectorised chain (the same call with the parameter vector given) and a
   plain numpy 4×4 product chain written for the benchmark, the stand-in for the peers'
@@ -137,9 +136,9 @@ def _startup(sec: Section, repeats: int) -> None:
             sec.notes.append(
                 f"{job}: a bare `python -c pass` takes {fmt_time(wall['python'])} wall, "
                 f"{fmt_time(cpu['python'])} CPU here (interpreter start, the floor of any "
-                "command); output captured, the entry point prints without typer or rich "
-                "(laid out as rich does, tested byte for byte); on a terminal `robots` uses "
-                "rich without typer and `--help` is typer's own"
+                "command); captured and on a terminal alike, the entry point prints without "
+                "typer or rich (laid out and styled as rich does, tested byte for byte "
+                "against typer's and rich's output)"
             )
 
 
