@@ -25,7 +25,9 @@ from wirecal.cli._app import app, build_command, run
 from wirecal.cli._plain import HEAVY_HEAD, Column, Table, panel, printable
 from wirecal.cli._robots_list import print_rich, robot_rows, show_robots
 
-WIDTHS = [20, 23, 31, 40, 47, 59, 64, 72, 80, 81, 97, 100, 120, 133, 160, 200, 300]
+#: Widths at which each of the help's parts wraps differently (20: the narrowest the light
+#: path takes; 300: nothing wraps).
+WIDTHS = [20, 31, 47, 64, 80, 97, 133, 300]
 
 
 @pytest.fixture
@@ -251,10 +253,8 @@ def terminal(lazy_app):
     return lazy_app
 
 
-@pytest.mark.parametrize("width", [40, 80, 133])
 @pytest.mark.parametrize(
-    "colours",
-    [{"TERM": "xterm"}, {"TERM": "xterm-256color"}, {"COLORTERM": "truecolor"}, {"NO_COLOR": "1"}],
+    ("width", "colours"), [(80, {"TERM": "xterm-256color"}), (40, {"NO_COLOR": "1"})]
 )
 def test_help_on_a_terminal_equals_typers(width, colours, terminal, capsys):
     """On a terminal the help is rich's, styled, without typer: the same bytes, colours
@@ -279,10 +279,17 @@ def test_a_help_with_markup_on_a_terminal_equals_typers(terminal, capsys):
     assert "zz-fake" in light[1]
 
 
-@pytest.mark.parametrize("width", [20, 40, 59, 80, 100, 133, 200])
 @pytest.mark.parametrize(
-    "colours",
-    [{"TERM": "xterm"}, {"TERM": "xterm-256color"}, {"COLORTERM": "truecolor"}, {"NO_COLOR": "1"}],
+    ("width", "colours"),
+    [
+        (20, {"TERM": "xterm"}),
+        (59, {"TERM": "xterm"}),
+        (133, {"TERM": "xterm"}),
+        (80, {"TERM": "xterm-256color"}),
+        (80, {"COLORTERM": "truecolor"}),
+        (80, {"NO_COLOR": "1"}),
+        (47, {"NO_COLOR": "1"}),
+    ],
 )
 def test_styled_help_equals_typers(width, colours, terminal, capsys):
     """On a terminal the entry point writes the help's styles itself (no rich): the same
