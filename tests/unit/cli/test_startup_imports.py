@@ -40,6 +40,9 @@ HEAVY = (
     "typer",
     "click",
     "rich",
+    # the built-in robot files are read by a line reader (YAML only for other forms)
+    "yaml",
+    "wirecal.library",
     "wirecal.cli._app",
     "wirecal.cli._cmd_",
 )
