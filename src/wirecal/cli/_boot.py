@@ -3,12 +3,14 @@
 Start-up (issue 17.1): importing typer, click and rich costs ~0.3 s of CPU, more than the
 light commands themselves. So :func:`main` answers ``wirecal --version``, ``wirecal
 robots`` and ``wirecal --help`` (also ``wirecal`` alone: the help, exit code 2) without
-them when the output is plain text (not a terminal; nothing in the environment forcing
-colour or a width): the listing and the help are laid out by :mod:`wirecal.cli._plain`
-exactly as rich lays them out, the help's command list and one-line helps from the same
-source scan the typer app lists them from (:func:`command_index`). ``robots`` in a terminal
-uses rich but still not typer. Everything else goes to the typer app
-(:func:`wirecal.cli._app.run`). The tests compare the two outputs byte for byte.
+them: the listing and the help are laid out by :mod:`wirecal.cli._plain` exactly as rich
+lays them out, and on a terminal styled as rich styles them
+(:mod:`wirecal.cli._plain_ansi`); the help's command list and one-line helps come from the
+same source scan the typer app lists them from (:func:`command_index`). Where those rules
+do not hold (a variable forcing colour or a width, markup in a help, Windows, a dumb
+terminal …) rich prints (:mod:`wirecal.cli._help_rich`, still without typer). Everything
+else goes to the typer app (:func:`wirecal.cli._app.run`). The tests compare the outputs
+with typer's and rich's byte for byte.
 
 Also here, for both paths: the error boundary's message form (:func:`cli_message`), the
 exit codes, and SIGTERM ending a run like Ctrl-C does.
