@@ -160,18 +160,24 @@ class _StreamedPairs:
     """The all-pairs distance sums with no pair list: what a model that does not store
     its n(n−1)/2 distances gives the fit (``fit_pair_sums``)."""
 
-    def __init__(self, robot, q, points):
-        self.robot, self.q, self.points = robot, q, points
+    def __init__(self, robot, q, points, cov=None):
+        self.robot, self.q, self.points, self.cov = robot, q, points, cov
         self.n_robot = robot.parameter_vector().size
 
     def normal_equations(self, x, cols, level="normal"):
-        from wirecal.identification._pairs_normal import pair_normal_equations
+        from wirecal.identification._pairs_normal import pair_normal_equations, pair_sums_memo
         from wirecal.kinematics import parameter_jacobian, tcp_positions
 
         xr = np.asarray(x, dtype=float)[: self.n_robot]
+        hit = pair_sums_memo(self, xr, cols, level)  # as DistanceModel: the last JᵀJ kept
+        if hit is not None:
+            return hit
         p = tcp_positions(self.robot, self.q, xr)
         jp = None if level == "cost" else parameter_jacobian(self.robot, self.q, xr)[:, :, cols]
-        return pair_normal_equations(p, jp, self.points, None, level=level)
+        eq = pair_normal_equations(p, jp, self.points, self.cov, level=level)
+        if eq.normal is not None:
+            self._pair_sums_memo = (xr.tobytes(), np.array(cols), eq)
+        return eq
 
     def residuals(self, x):
         return np.zeros(0)  # the per-pair list is what this path leaves out

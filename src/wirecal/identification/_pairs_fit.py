@@ -40,7 +40,7 @@ Array = NDArray[np.float64]
 
 #: Distance (max over parameters, in x_scale units) from N's point beyond which it is
 #: evaluated again.
-REFRESH = 1.0
+REFRESH = 10.0
 
 
 def _factor(normal: Array, scale: Array) -> tuple[Array, Array, Array]:
@@ -91,13 +91,13 @@ def _solve(normal: Array, gradient: Array, scale: Array) -> Array:
     return (v @ (inv * (v.T @ (gradient / d)))) / d
 
 
-def _polish(model, cols, full, z: Array, ref: dict, scale: Array, kw: dict) -> Array:
+def _polish(sums_at, z: Array, ref: dict, scale: Array, kw: dict) -> Array:
     """Two Gauss–Newton steps −N⁺g from ``z`` (a fresh gradient each, N of ``ref``): what
     is left of the decrease is below the cost's rounding, where trf's trial steps cannot
     tell better from worse; kept only inside the bounds."""
     lo, hi = kw.get("bounds", (-np.inf, np.inf))
     for _ in range(2):
-        eq = model.normal_equations(full(z), cols, level="gradient")
+        eq = sums_at(z)  # the first: the last accepted point's, already computed
         new = z - _solve(ref["normal"], eq.gradient, scale)
         if not (np.all(new >= lo) and np.all(new <= hi)):
             break
@@ -125,17 +125,25 @@ def fit_pair_sums(
     evaluations."""
     scale = np.asarray(x_scale, dtype=float)
     ref: dict = {"z": None, "normal": None, "count": 0}
-    costs: dict = {}
+    sums: dict = {}  # the sums at the last point: a trial point's gradient comes with its SSR
+
+    def sums_at(z: Array, level: str = "gradient"):
+        key = z.tobytes()
+        if key not in sums or (level == "normal" and sums[key].normal is None):
+            sums.clear()
+            sums[key] = model.normal_equations(full(z), cols, level=level)
+        return sums[key]
+
+    def far(z: Array) -> bool:
+        return ref["z"] is None or np.max(np.abs(z - ref["z"]) / scale, initial=0.0) > REFRESH
 
     def ssr_at(z: Array) -> float:
-        key = z.tobytes()
-        if key not in costs:
-            costs.clear()
-            costs[key] = model.normal_equations(full(z), cols, level="cost").ssr
-        return costs[key]
+        # a point the solver accepts far from N's gets N there (``jac``): computed with its
+        # SSR in one pass (a rejected one costs that pass, the rare case)
+        return sums_at(z, "normal" if far(z) else "gradient").ssr
 
     def refresh(z: Array):
-        eq = model.normal_equations(full(z), cols, level="normal")
+        eq = sums_at(z, "normal")
         ref.update(z=z.copy(), normal=eq.normal, count=ref["count"] + 1)
         return eq
 
@@ -149,11 +157,10 @@ def fit_pair_sums(
 
     def jac(z: Array, *_args) -> Array:
         z = np.asarray(z, dtype=float)
-        far = ref["z"] is None or np.max(np.abs(z - ref["z"]) / scale, initial=0.0) > REFRESH
-        if far:
+        if far(z):
             eq = refresh(z)
         else:
-            eq = model.normal_equations(full(z), cols, level="gradient")
+            eq = sums_at(z)
             if not _consistent(ref["normal"], eq.gradient, eq.ssr, scale):
                 eq = refresh(z)
         decrease = float(eq.gradient @ _solve(ref["normal"], eq.gradient, scale))
@@ -175,7 +182,7 @@ def fit_pair_sums(
         fun, start[cols], jac=jac, method=method, x_scale=scale, **kw
     )
     if left.get("stopped"):
-        sol.x = _polish(model, cols, full, np.asarray(sol.x, dtype=float), ref, scale, kw)
+        sol.x = _polish(sums_at, np.asarray(sol.x, dtype=float), ref, scale, kw)
         sol.status, sol.success = 2, True
         sol.message = (
             "`ftol` termination condition is satisfied (the Gauss–Newton decrease left "

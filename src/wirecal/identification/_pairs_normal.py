@@ -50,10 +50,19 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from wirecal.identification._pairs_kernel import SYM, kernel, tile_numpy
+
 Array = NDArray[np.float64]
 
-#: Pairs per block: a block's (B, 3, n, 3) pair products are ~3.5 MB.
+#: Pairs per block of :func:`_blocks` (the row blocks of the passes that take whole rows).
 PAIRS_PER_BLOCK = 49152
+
+#: Tile side of the sums: a tile's B blocks (3T × 3T) are 1.2 MB, the size of the core's
+#: cache, and its product with the Jacobian (3T × k) runs near BLAS's peak.
+TILE = 128
+
+#: From this many pairs on the compiled kernel is used (when numba is installed).
+COMPILED_FROM = 100_000
 
 #: Eigenvalues of the (diagonally scaled) N below this fraction of the largest are
 #: recomputed from the pairs in the identifiability factor: singular values below 10⁻³ of
@@ -144,10 +153,6 @@ def _weights2(
     return np.divide(keep, var, out=np.zeros_like(var), where=keep > 0), dist_m
 
 
-#: The 6 distinct entries (a, c), a ≤ c, of a symmetric 3 × 3 matrix.
-_SYM = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
-
-
 def pair_normal_equations(
     model_points: Array,
     point_jacobian: Array | None,
@@ -166,11 +171,15 @@ def pair_normal_equations(
     ``"normal"`` (also JᵀJ) or ``"noise"`` (also the noise map's products). ``stored``:
     the measured distances and squared weights (None: 1) of all pairs in row-major i < j
     order, when the caller holds them (else computed per block from the points).
+
+    The pairs are visited a tile of TILE × TILE at a time (``_pairs_kernel``: the
+    element-wise sums, compiled when numba is installed); the tile's B blocks times the
+    points' Jacobian are one BLAS product per tile (two for ``"noise"``).
     """
     n = model_points.shape[0]
     k = 0 if point_jacobian is None else point_jacobian.shape[2]
     rows = n * (n - 1) // 2
-    want_n = level in ("normal", "noise")
+    lv = _LEVELS.index(level)
     pt = np.ascontiguousarray(np.asarray(model_points, dtype=float).T)
     mt = np.ascontiguousarray(np.asarray(measured_points, dtype=float).T)
     # the points' Jacobian per coordinate, (3, n, k): J_j's row a for every j at once, its
@@ -180,70 +189,83 @@ def pair_normal_equations(
     jt = None
     if point_jacobian is not None:
         jt = np.ascontiguousarray(_off_rigid(pt.T, point_jacobian).transpose(1, 0, 2))
+    if jt is None:
+        lv = 0
+    cov6 = np.zeros((6, 0))
+    if point_cov is not None:
+        cov6 = np.ascontiguousarray(np.stack([point_cov[:, a, c] for a, c in SYM]))
+    sd = sw = np.zeros(0)
+    if stored is not None:
+        sd = np.ascontiguousarray(stored[0], dtype=float)
+        sw = np.zeros(0) if stored[1] is None else np.ascontiguousarray(stored[1], dtype=float)
+    # N and the noise products through a basis of the Jacobian's column space: J_p = Q Wᵀ,
+    # Q (3n, r) with r = rank ≤ k (a free set with dependent columns, 23 with rank 11 for
+    # the SE4300's distances): the products per tile cost r columns instead of k
+    jq, w_t = jt, None
+    if jt is not None and lv >= 2:
+        jq, w_t = _column_basis(jt)
+    tile = pair_kernel(rows)
+    t = max(1, min(TILE, n))
+    n_t = -(-n // t)
+    acc = np.zeros(2)  # SSR and Σ w² d̃² (for the SSR's rounding)
     force = np.zeros((3, n))
-    a_diag = np.zeros((3, 3, n)) if want_n else None
+    adiag = np.zeros((6, n))
     cross = np.zeros((k, k))
-    h_off = np.zeros((3, n, k)) if level == "noise" else None
-    ssr = 0.0
-    size2 = 0.0  # Σ w² d̃², for the SSR's rounding
-    for i0, i1 in _blocks(n):
-        keep = _upper(i0, i1, n)
-        w2, dist_m = _weights2(mt, point_cov, i0, i1, keep, stored)
-        size2 += float(np.einsum("bj,bj,bj->", w2, dist_m, dist_m))
-        if level == "cost":
-            d2 = np.zeros_like(keep)
-            for a in range(3):
-                c = pt[a][None, i0:] - pt[a][i0:i1, None]
-                d2 += c * c
-            e = dist_m - np.sqrt(d2) * keep
-            ssr += float(np.einsum("bj,bj,bj->", w2, e, e))
-            continue
-        u, dist = _unit(pt, i0, i1, keep)
-        e = dist_m - dist
-        w2e = w2 * e
-        ssr += float(np.einsum("bj,bj->", w2e, e))
-        for a in range(3):
-            fb = w2e * u[a]
-            force[a, i0:i1] += fb.sum(axis=1)
-            force[a, i0:] -= fb.sum(axis=0)
-        if not want_n:
-            continue
-        assert jt is not None and a_diag is not None
-        # B_ij[a, c] = w² u_a u_c per pair; X += Σ_b J_bᵀ Σ_j B_bj J_j, row by row of B
-        off = np.zeros((3, i1 - i0, k))
-        for a, c in _SYM:
-            bac = w2 * u[a] * u[c]
-            rs, cs = bac.sum(axis=1), bac.sum(axis=0)
-            a_diag[a, c, i0:i1] += rs
-            a_diag[a, c, i0:] += cs
-            off[a] += bac @ jt[c, i0:]
-            if a != c:
-                a_diag[c, a, i0:i1] += rs
-                a_diag[c, a, i0:] += cs
-                off[c] += bac @ jt[a, i0:]
-            if h_off is not None:  # the transposed products: Σ_b B_bj J_b for each j
-                h_off[c, i0:] += bac.T @ jt[a, i0:i1]
-                if a != c:
-                    h_off[a, i0:] += bac.T @ jt[c, i0:i1]
-        for a in range(3):
-            cross += jt[a, i0:i1].T @ off[a]
-        if h_off is not None:
-            h_off[:, i0:i1] += off
+    h_st = None
+    bt = np.zeros((3 * t, 3 * t))
+    if lv < 2:
+        for ti in range(n_t):
+            for tj in range(ti, n_t):
+                tile(pt, mt, cov6, sd, sw, ti * t, tj * t, t, lv, acc, force, adiag, bt)
+    else:
+        assert jq is not None
+        kq = jq.shape[2]
+        # the Jacobian's rows by tile: j_st[T][a t + l] = J_{T t + l}[a] (0 past n)
+        pad = np.zeros((3, n_t * t, kq))
+        pad[:, :n] = jq
+        j_st = np.ascontiguousarray(pad.reshape(3, n_t, t, kq).transpose(1, 0, 2, 3))
+        j_st = j_st.reshape(n_t, 3 * t, kq)
+        h_st = np.zeros((n_t, 3 * t, kq)) if lv == 3 else None
+        cross = np.zeros((kq, kq))
+        off = np.zeros((3 * t, kq))
+        prod = np.zeros((3 * t, kq))
+        for ti in range(n_t):
+            off[:] = 0.0  # Σ_j B_ij J_j for the tile's rows i
+            for tj in range(ti, n_t):
+                tile(pt, mt, cov6, sd, sw, ti * t, tj * t, t, 2, acc, force, adiag, bt)
+                np.matmul(bt, j_st[tj], out=prod)
+                off += prod
+                if h_st is not None:  # the transposed products: Σ_i B_ij J_i for each j
+                    np.matmul(bt.T, j_st[ti], out=prod)
+                    h_st[tj] += prod
+            cross += j_st[ti].T @ off
+            if h_st is not None:
+                h_st[ti] += off
+    ssr, size2 = float(acc[0]), float(acc[1])
     floor = 2.0 * np.finfo(float).eps * float(np.sqrt(max(ssr, 0.0) * size2))
     if jt is None:
         return NormalEquations(None, np.zeros(0), ssr, rows, ssr_floor=floor)
     # g = Jᵀr with ∂r/∂x = −w uᵀ(J_j − J_i): the pair adds w²e uᵀ J_i − w²e uᵀ J_j
     gradient = np.einsum("cnk,cn->k", jt, force)
-    if not want_n:
+    if lv < 2:
         return NormalEquations(None, gradient, ssr, rows, ssr_floor=floor)
-    assert a_diag is not None
-    aj = np.einsum("acn,cnk->ank", a_diag, jt)  # A_i J_i, (3, n, k)
-    diag = np.einsum("ank,anl->kl", jt, aj)
+    a_diag = np.zeros((3, 3, n))
+    for s, (a, c) in enumerate(SYM):
+        a_diag[a, c] = a_diag[c, a] = adiag[s]
+    assert jq is not None
+    kq = jq.shape[2]
+    aj = np.einsum("acn,cnk->ank", a_diag, jq)  # A_i J_i, (3, n, kq)
+    diag = np.einsum("ank,anl->kl", jq, aj)
     normal = diag - cross - cross.T
+    if w_t is not None:
+        normal = w_t.T @ normal @ w_t
     normal = 0.5 * (normal + normal.T)
-    if h_off is None:
+    if h_st is None:
         return NormalEquations(normal, gradient, ssr, rows, ssr_floor=floor)
-    h = (aj - h_off).transpose(1, 0, 2)  # (n, 3, k) rows of Dᵀ W² D J_p
+    h_off = h_st.reshape(n_t, 3, t, kq).transpose(1, 0, 2, 3).reshape(3, n_t * t, kq)[:, :n]
+    h = (aj - h_off).transpose(1, 0, 2)  # (n, 3, kq) rows of Dᵀ W² D J_p
+    if w_t is not None:
+        h = h @ w_t
     # |W D L|²_F = Σ_{i<j} w² uᵀ(C_i + C_j)u = Σ_i C_i : A_i (u of the model points)
     if point_cov is None:
         frob2 = float(np.einsum("ccn->", a_diag))
@@ -253,6 +275,37 @@ def pair_normal_equations(
         factors = np.linalg.cholesky(point_cov)
         nt = -np.einsum("nca,nck->nak", factors, h)
     return NormalEquations(normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, floor)
+
+
+#: Columns of the (column-normalised) point Jacobian below this singular value, relative
+#: to the largest, are dependent to rounding and left out of the tiles' products.
+RANK_TOL = 1e-12
+
+
+def _column_basis(jt: Array) -> tuple[Array, Array | None]:
+    """``jt`` (3, n, k) as Q (3, n, r) and Wᵀ (r, k) with jt = Q Wᵀ to ``RANK_TOL`` of its
+    normalised columns, r its rank; (jt, None) when it has full column rank."""
+    k = jt.shape[2]
+    flat = jt.reshape(-1, k)
+    norms = np.linalg.norm(flat, axis=0)
+    norms[norms == 0] = 1.0
+    scaled = flat / norms
+    _, s, vt = np.linalg.svd(scaled, full_matrices=False)
+    r = int(np.sum(s > RANK_TOL * s[0])) if s.size and s[0] > 0 else 0
+    if r == 0 or r >= k:
+        return jt, None
+    v = vt[:r].T  # (k, r)
+    q = np.ascontiguousarray((scaled @ v).reshape(jt.shape[0], jt.shape[1], r))
+    return q, v.T * norms[None, :]
+
+
+def pair_kernel(rows: int):
+    """The tile kernel for ``rows`` pairs: the compiled one from ``COMPILED_FROM`` pairs
+    on (below it numba's import, ~0.3 s, costs more than it saves), else numpy's."""
+    if rows >= COMPILED_FROM:
+        fn, _ = kernel()
+        return fn
+    return tile_numpy
 
 
 _LEVELS = ("cost", "gradient", "normal", "noise")
