@@ -18,9 +18,10 @@ tracker for ``position``, the 1D rig for ``point-distance``), 10² … ``--max-p
 poses. Single runs: it is a scaling picture, not a kernel timing. BLAS is limited to one
 thread per process.
 
-Pairs (issue 17.3): ``distance-all`` on simulated SE4300 tracker points (σ = 0.05 mm,
-unweighted), 10², 10³, 10⁴ poses: ``calibrate`` of the model (≤ 10³: the model still stores
-the pair list and the result the per-pair residuals), and the pair sums alone — the
+Pairs (issue 17.3): ``distance-all`` on simulated SE4300 tracker points (σ = 0.05 mm
+unweighted, and weighted by anisotropic point covariances), 10², 10³, 10⁴ poses:
+``calibrate`` of the model (≤ 10³: the model still stores the pair list and the result
+the per-pair residuals), and the pair sums alone — the
 identifiability factor and the fit streamed over blocks of pairs with no pair list
 (the measured distances recomputed per block): CPU time, the number of JᵀJ and cost
 evaluations, the sums' peak allocation (tracemalloc) and the TCP validation error on 200
@@ -183,7 +184,8 @@ class _StreamedPairs:
         return np.zeros(0)  # the per-pair list is what this path leaves out
 
 
-def _pairs_case(n: int) -> tuple[list[str], str]:
+def _pairs_case(n: int, weighted: bool = False) -> tuple[list[str], str, float]:
+    import resource
     import tracemalloc
 
     from wirecal.geometry import fit_rigid_transform
@@ -196,7 +198,7 @@ def _pairs_case(n: int) -> tuple[list[str], str]:
     from wirecal.identification._fit import FitSettings
     from wirecal.identification._identifiability import parameter_units
     from wirecal.identification._pairs_fit import fit_pair_sums
-    from wirecal.identification._pairs_normal import pair_gram_factor
+    from wirecal.identification._pairs_normal import COMPILED_FROM, pair_gram_factor
     from wirecal.io import load_robot
     from wirecal.kinematics import parameter_jacobian, tcp_positions
     from wirecal.simulation import paper_true_se4300
@@ -207,7 +209,15 @@ def _pairs_case(n: int) -> tuple[list[str], str]:
     lim = nominal.limits
     lo, hi = np.maximum(lim[:, 0], -2.5), np.minimum(lim[:, 1], 2.5)
     q = rng.uniform(lo, hi, (n, nominal.n_axes))
-    points = tcp_positions(truth, q) + rng.normal(0, 0.05e-3, (n, 3))
+    cov = None
+    if weighted:  # anisotropic point errors, σ 0.02–0.08 mm per axis, random orientation
+        rot = np.linalg.qr(rng.normal(size=(n, 3, 3)))[0]
+        var = rng.uniform(0.02e-3, 0.08e-3, (n, 3)) ** 2
+        cov = np.einsum("nab,nb,ncb->nac", rot, var, rot)
+        noise = np.einsum("nab,nb->na", rot, np.sqrt(var) * rng.normal(size=(n, 3)))
+        points = tcp_positions(truth, q) + noise
+    else:
+        points = tcp_positions(truth, q) + rng.normal(0, 0.05e-3, (n, 3))
     q_val = rng.uniform(lo, hi, (200, nominal.n_axes))
 
     def validation_mm(robot_x):
@@ -218,14 +228,21 @@ def _pairs_case(n: int) -> tuple[list[str], str]:
     full_cell = "—"
     if n <= 1_000:
         c0, t0 = time.process_time(), time.perf_counter()
-        res = calibrate(DistanceModel.build(nominal, q, points, pairs="all", sigma=0.05e-3))
+        res = calibrate(
+            DistanceModel.build(
+                nominal, q, points, pairs="all", sigma=0.05e-3, point_covariance=cov
+            )
+        )
         cpu, wall = time.process_time() - c0, time.perf_counter() - t0
         full_cell = f"{cpu:.2f} ({wall:.1f}), nfev {res.nfev}, {validation_mm(res.x):.4f} mm"
     x0 = nominal.parameter_vector()
     small = DistanceModel.build(nominal, q[:3], points[:3], pairs="all")
     layout, free = small.layout, free_mask(small, None, None)
     units = parameter_units(layout)
-    model = _StreamedPairs(nominal, q, points)
+    # the weights as DistanceModel's: covariances over a mean distance variance (here 2 × the
+    # mean per-axis variance: a common factor, which changes neither x nor the covariance)
+    pc = None if cov is None else cov / (2.0 * float(np.mean(np.einsum("naa->n", cov))) / 3.0)
+    model = _StreamedPairs(nominal, q, points, pc)
     tracemalloc.start()
     c0, t0 = time.process_time(), time.perf_counter()
     cols_f = np.flatnonzero(free)
@@ -233,7 +250,7 @@ def _pairs_case(n: int) -> tuple[list[str], str]:
     jp = parameter_jacobian(nominal, q, x0)[:, :, cols_f]
     factor = np.zeros((cols_f.size, len(layout)))
     factor[:, cols_f] = pair_gram_factor(
-        tcp_positions(nominal, q, x0), jp, points, None, units[cols_f], eq.normal
+        tcp_positions(nominal, q, x0), jp, points, pc, units[cols_f], eq.normal
     )
     ident = analyse_identifiability(factor, layout, free)
     t_ident = time.process_time() - c0
@@ -254,30 +271,80 @@ def _pairs_case(n: int) -> tuple[list[str], str]:
     cpu, wall = time.process_time() - c0, time.perf_counter() - t0
     peak = tracemalloc.get_traced_memory()[1] / 1e6
     tracemalloc.stop()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
     val = validation_mm(full(sol.x))
+    compiled = n * (n - 1) // 2 >= COMPILED_FROM and _kernel_state()[0]
     cell = (
         f"{cpu:.2f} ({wall:.1f}); identifiability {t_ident:.2f}; nfev {sol.nfev}, "
-        f"JᵀJ {sol.n_normal + 1}; peak {peak:.0f} MB; {val:.4f} mm"
+        f"JᵀJ {sol.n_normal + 1}; {'numba' if compiled else 'numpy'} kernel; "
+        f"peak {peak:.0f} MB (process RSS {rss:.0f} MB); {val:.4f} mm"
     )
-    return [f"| {n:,} | {n * (n - 1) // 2:,} | {full_cell} | {cell} |"], cell
+    kind = "weighted" if weighted else "unweighted"
+    return [f"| {n:,} | {kind} | {n * (n - 1) // 2:,} | {full_cell} | {cell} |"], cell, cpu
+
+
+_KERNEL: list = []
+
+
+def _kernel_state() -> tuple[bool, float]:
+    """Whether the compiled kernel is on, and the CPU time its first load took (numba's
+    import and the kernel's compilation, or its load from numba's cache)."""
+    if not _KERNEL:
+        from wirecal.identification._pairs_kernel import kernel
+
+        c0 = time.process_time()
+        on = kernel()[1]
+        _KERNEL.append((on, time.process_time() - c0))
+    return _KERNEL[0]
+
+
+#: Goals of issue 17.3 [s CPU]: the whole fit (identifiability and covariance included).
+PAIRS_GOALS = {1_000: 0.5, 10_000: 10.0}
 
 
 def pairs_part(max_poses: int) -> list[str]:
+    from wirecal.identification._pairs_kernel import fast_path_note
+
     sizes = [n for n in (100, 1_000, 10_000) if n <= max_poses]
+    on, t_load = _kernel_state()
     out = [
-        "distance-all (issue 17.3), simulated SE4300 tracker points σ = 0.05 mm: CPU [s] "
+        "distance-all (issue 17.3), simulated SE4300 tracker points (unweighted: σ = 0.05 mm; "
+        "weighted: anisotropic point covariances, 0.02–0.08 mm per axis): CPU [s] "
         "(wall [s]); nfev = cost evaluations of the solver, JᵀJ = normal-matrix passes "
         "(identifiability included); validation = TCP RMS on 200 new poses after a rigid "
-        "registration:",
+        "registration; peak = the sums' Python allocations (tracemalloc):",
         "",
-        "| poses | pairs | `calibrate` (model with its pair list) | pair sums alone, no pair "
-        "list |",
-        "|---|---|---|---|",
+        (
+            f"Compiled kernel: numba, loaded in {t_load:.2f} s CPU once per process (numba's "
+            "import and the kernel from numba's cache; the first compilation on a machine "
+            "takes ~2 s more), not in the rows below; used from 2·10⁶ pairs (2,000 poses) on."
+            if on
+            else f"Compiled kernel: off — {fast_path_note()}."
+        ),
+        "",
+        "| poses | points | pairs | `calibrate` (model with its pair list) | pair sums alone, "
+        "no pair list |",
+        "|---|---|---|---|---|",
     ]
+    goals = []
     for n in sizes:
-        rows, cell = _pairs_case(n)
-        print(n, cell, flush=True)
-        out += rows
+        for weighted in (False, True):
+            rows, cell, cpu = _pairs_case(n, weighted)
+            print(n, weighted, cell, flush=True)
+            out += rows
+            if n in PAIRS_GOALS:
+                goal = PAIRS_GOALS[n]
+                kind = "weighted" if weighted else "unweighted"
+                goals.append(
+                    f"- goal: {n:,} poses {kind} ≤ {goal:g} s CPU (pair sums): {cpu:.2f} s — "
+                    + ("met" if cpu <= goal else "not met")
+                )
+    out += ["", *goals]
+    if max_poses >= 100_000:
+        out.append(
+            "- 10⁵ poses not run: 5·10⁹ pairs, ~100× the 10⁴ fit (every pass is linear in the "
+            "pairs), far beyond the 2 minutes this row may take."
+        )
     return out
 
 

@@ -1,6 +1,6 @@
 """The element-wise part of the all-pairs sums (``_pairs_normal``), one tile of pairs at a
-time: a compiled kernel (numba, the optional ``fast`` extra) and a numpy one with the same
-arithmetic (issue 17.3).
+time, compiled with numba (the optional ``fast`` extra; issue 17.3). Without numba the
+sums run in numpy (``_pairs_normal._row_sums``, the same arithmetic by blocks of rows).
 
 A tile is the pairs (i, j), i < j, with i in rows [i0, i0 + T) and j in columns
 [j0, j0 + T) of the upper triangle; pairs outside the triangle (j ≤ i on a diagonal tile,
@@ -20,8 +20,10 @@ unweighted, w² = 1); ``stored_d`` / ``stored_w2`` the measured distances / squa
 of all pairs in row-major order (empty: computed from the points).
 
 The compiled kernel is used when numba imports (``kernel()``; ``WIRECAL_NUMBA=0`` turns
-it off) and the numpy one otherwise; both give the same sums to rounding (a test compares
-them to 1e-12). numba compiles once per machine (``cache=True``, ~2 s the first time).
+it off); it and the numpy path give the same sums to rounding (a test compares them to
+1e-12). numba compiles once per machine (``cache=True``, ~2 s the first time). Its loop is
+scalar: numba's strict floating point (``fastmath=False``) does not vectorise the per-row
+sums, and a vectorised variant with the row sums done by BLAS measured no faster.
 """
 
 from __future__ import annotations
@@ -42,79 +44,6 @@ _COMPILED: list = []  # [kernel or None] once tried
 
 def _offset(i: int, n: int) -> int:
     return i * (n - 1) - i * (i - 1) // 2
-
-
-def tile_numpy(
-    pt: Array,
-    mt: Array,
-    cov6: Array,
-    stored_d: Array,
-    stored_w2: Array,
-    i0: int,
-    j0: int,
-    t: int,
-    level: int,
-    acc: Array,
-    force: Array,
-    adiag: Array,
-    bt: Array,
-) -> None:
-    """The numpy kernel (module docstring)."""
-    n = pt.shape[1]
-    i1, j1 = min(i0 + t, n), min(j0 + t, n)
-    if i1 <= i0 or j1 <= j0:
-        if level >= 2:
-            bt[:] = 0.0
-        return
-    ii = np.arange(i0, i1)[:, None]
-    jj = np.arange(j0, j1)[None, :]
-    keep = jj > ii
-    if not keep.any():
-        if level >= 2:
-            bt[:] = 0.0
-        return
-    diff = [pt[a][None, j0:j1] - pt[a][i0:i1, None] for a in range(3)]
-    d = np.sqrt(diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2])
-    if stored_d.size:
-        idx = np.where(keep, ii * (n - 1) - ii * (ii - 1) // 2 + (jj - ii - 1), 0)
-        dm = np.where(keep, stored_d[idx], 0.0)
-        w2 = np.where(keep, stored_w2[idx], 0.0) if stored_w2.size else keep.astype(float)
-    else:
-        dmv = [mt[a][None, j0:j1] - mt[a][i0:i1, None] for a in range(3)]
-        dm2 = dmv[0] * dmv[0] + dmv[1] * dmv[1] + dmv[2] * dmv[2]
-        dm = np.where(keep, np.sqrt(dm2), 0.0)
-        if cov6.shape[1]:
-            quad = np.zeros_like(dm)
-            for s, (a, c) in enumerate(SYM):
-                cs = cov6[s][i0:i1, None] + cov6[s][None, j0:j1]
-                quad += (1.0 if a == c else 2.0) * dmv[a] * dmv[c] * cs
-            w2 = np.divide(dm2, quad, out=np.zeros_like(dm), where=keep)
-        else:
-            w2 = keep.astype(float)
-    dk = np.where(keep, d, 0.0)
-    e = dm - dk
-    w2e = w2 * e
-    acc[0] += float(np.sum(w2e * e))
-    acc[1] += float(np.sum(w2 * dm * dm))
-    if level < 1:
-        return
-    inv = np.divide(1.0, d, out=np.zeros_like(d), where=keep & (d > 0))
-    u = [c * inv for c in diff]
-    for a in range(3):
-        fb = w2e * u[a]
-        force[a, i0:i1] += fb.sum(axis=1)
-        force[a, j0:j1] -= fb.sum(axis=0)
-    if level < 2:
-        return
-    bt[:] = 0.0
-    ni, nj = i1 - i0, j1 - j0
-    for s, (a, c) in enumerate(SYM):
-        bac = w2 * u[a] * u[c]
-        adiag[s, i0:i1] += bac.sum(axis=1)
-        adiag[s, j0:j1] += bac.sum(axis=0)
-        bt[a * t : a * t + ni, c * t : c * t + nj] = bac
-        if a != c:
-            bt[c * t : c * t + ni, a * t : a * t + nj] = bac
 
 
 def _compile() -> Callable | None:
@@ -249,13 +178,14 @@ def _compile() -> Callable | None:
     return tile_numba
 
 
-def kernel() -> tuple[Callable, bool]:
-    """The tile kernel and whether it is the compiled one (numba imported, compiled once
-    per process, from numba's cache after the first run on a machine)."""
+def kernel() -> tuple[Callable | None, bool]:
+    """The compiled tile kernel (None when numba is absent or turned off) and whether it
+    is on; numba is imported and the kernel compiled once per process (from numba's
+    cache after the first run on a machine)."""
     if not _COMPILED:
         _COMPILED.append(_compile())
     k = _COMPILED[0]
-    return (k, True) if k is not None else (tile_numpy, False)
+    return k, k is not None
 
 
 def fast_path_note() -> str | None:

@@ -50,7 +50,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from wirecal.identification._pairs_kernel import SYM, kernel, tile_numpy
+from wirecal.identification._pairs_kernel import SYM, kernel
+from wirecal.identification._pairs_tiles import tile_sums
 
 Array = NDArray[np.float64]
 
@@ -61,8 +62,10 @@ PAIRS_PER_BLOCK = 49152
 #: cache, and its product with the Jacobian (3T × k) runs near BLAS's peak.
 TILE = 128
 
-#: From this many pairs on the compiled kernel is used (when numba is installed).
-COMPILED_FROM = 100_000
+#: From this many pairs (2,000 poses) on the compiled kernel is used when numba is installed:
+#: below it numba's import and the kernel's load (0.3–0.9 s CPU once per process) cost more
+#: than the kernel saves (1,000 poses: 0.38 s against 0.46 s in numpy, measured).
+COMPILED_FROM = 2_000_000
 
 #: Eigenvalues of the (diagonally scaled) N below this fraction of the largest are
 #: recomputed from the pairs in the identifiability factor: singular values below 10⁻³ of
@@ -172,9 +175,11 @@ def pair_normal_equations(
     the measured distances and squared weights (None: 1) of all pairs in row-major i < j
     order, when the caller holds them (else computed per block from the points).
 
-    The pairs are visited a tile of TILE × TILE at a time (``_pairs_kernel``: the
-    element-wise sums, compiled when numba is installed); the tile's B blocks times the
-    points' Jacobian are one BLAS product per tile (two for ``"noise"``).
+    With numba installed and from ``COMPILED_FROM`` pairs on, the pairs are visited a tile
+    of TILE × TILE at a time by the compiled kernel (``_pairs_tiles``, ``_pairs_kernel``),
+    the tile's B blocks times the points' Jacobian one BLAS product per tile (two for
+    ``"noise"``); else in numpy, a block of rows at a time (``_row_sums``). Both give the
+    same sums to rounding.
     """
     n = model_points.shape[0]
     k = 0 if point_jacobian is None else point_jacobian.shape[2]
@@ -191,56 +196,19 @@ def pair_normal_equations(
         jt = np.ascontiguousarray(_off_rigid(pt.T, point_jacobian).transpose(1, 0, 2))
     if jt is None:
         lv = 0
-    cov6 = np.zeros((6, 0))
-    if point_cov is not None:
-        cov6 = np.ascontiguousarray(np.stack([point_cov[:, a, c] for a, c in SYM]))
-    sd = sw = np.zeros(0)
-    if stored is not None:
-        sd = np.ascontiguousarray(stored[0], dtype=float)
-        sw = np.zeros(0) if stored[1] is None else np.ascontiguousarray(stored[1], dtype=float)
     # N and the noise products through a basis of the Jacobian's column space: J_p = Q Wᵀ,
     # Q (3n, r) with r = rank ≤ k (a free set with dependent columns, 23 with rank 11 for
-    # the SE4300's distances): the products per tile cost r columns instead of k
+    # the SE4300's distances): the products per block cost r columns instead of k
     jq, w_t = jt, None
     if jt is not None and lv >= 2:
         jq, w_t = _column_basis(jt)
-    tile = pair_kernel(rows)
-    t = max(1, min(TILE, n))
-    n_t = -(-n // t)
-    acc = np.zeros(2)  # SSR and Σ w² d̃² (for the SSR's rounding)
-    force = np.zeros((3, n))
-    adiag = np.zeros((6, n))
-    cross = np.zeros((k, k))
-    h_st = None
-    bt = np.zeros((3 * t, 3 * t))
-    if lv < 2:
-        for ti in range(n_t):
-            for tj in range(ti, n_t):
-                tile(pt, mt, cov6, sd, sw, ti * t, tj * t, t, lv, acc, force, adiag, bt)
+    compiled = pair_kernel(rows)
+    if compiled is not None:
+        acc, force, a_diag, cross, h_off = tile_sums(
+            compiled, pt, mt, point_cov, stored, jq, lv, max(1, min(TILE, n))
+        )
     else:
-        assert jq is not None
-        kq = jq.shape[2]
-        # the Jacobian's rows by tile: j_st[T][a t + l] = J_{T t + l}[a] (0 past n)
-        pad = np.zeros((3, n_t * t, kq))
-        pad[:, :n] = jq
-        j_st = np.ascontiguousarray(pad.reshape(3, n_t, t, kq).transpose(1, 0, 2, 3))
-        j_st = j_st.reshape(n_t, 3 * t, kq)
-        h_st = np.zeros((n_t, 3 * t, kq)) if lv == 3 else None
-        cross = np.zeros((kq, kq))
-        off = np.zeros((3 * t, kq))
-        prod = np.zeros((3 * t, kq))
-        for ti in range(n_t):
-            off[:] = 0.0  # Σ_j B_ij J_j for the tile's rows i
-            for tj in range(ti, n_t):
-                tile(pt, mt, cov6, sd, sw, ti * t, tj * t, t, 2, acc, force, adiag, bt)
-                np.matmul(bt, j_st[tj], out=prod)
-                off += prod
-                if h_st is not None:  # the transposed products: Σ_i B_ij J_i for each j
-                    np.matmul(bt.T, j_st[ti], out=prod)
-                    h_st[tj] += prod
-            cross += j_st[ti].T @ off
-            if h_st is not None:
-                h_st[ti] += off
+        acc, force, a_diag, cross, h_off = _row_sums(pt, mt, point_cov, stored, jq, lv)
     ssr, size2 = float(acc[0]), float(acc[1])
     floor = 2.0 * np.finfo(float).eps * float(np.sqrt(max(ssr, 0.0) * size2))
     if jt is None:
@@ -249,20 +217,15 @@ def pair_normal_equations(
     gradient = np.einsum("cnk,cn->k", jt, force)
     if lv < 2:
         return NormalEquations(None, gradient, ssr, rows, ssr_floor=floor)
-    a_diag = np.zeros((3, 3, n))
-    for s, (a, c) in enumerate(SYM):
-        a_diag[a, c] = a_diag[c, a] = adiag[s]
-    assert jq is not None
-    kq = jq.shape[2]
+    assert jq is not None and a_diag is not None
     aj = np.einsum("acn,cnk->ank", a_diag, jq)  # A_i J_i, (3, n, kq)
     diag = np.einsum("ank,anl->kl", jq, aj)
     normal = diag - cross - cross.T
     if w_t is not None:
         normal = w_t.T @ normal @ w_t
     normal = 0.5 * (normal + normal.T)
-    if h_st is None:
+    if h_off is None:
         return NormalEquations(normal, gradient, ssr, rows, ssr_floor=floor)
-    h_off = h_st.reshape(n_t, 3, t, kq).transpose(1, 0, 2, 3).reshape(3, n_t * t, kq)[:, :n]
     h = (aj - h_off).transpose(1, 0, 2)  # (n, 3, kq) rows of Dᵀ W² D J_p
     if w_t is not None:
         h = h @ w_t
@@ -275,6 +238,71 @@ def pair_normal_equations(
         factors = np.linalg.cholesky(point_cov)
         nt = -np.einsum("nca,nck->nak", factors, h)
     return NormalEquations(normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, floor)
+
+
+def _row_sums(
+    pt: Array,
+    mt: Array,
+    point_cov: Array | None,
+    stored: tuple[Array, Array | None] | None,
+    jt: Array | None,
+    lv: int,
+) -> tuple[Array, Array, Array | None, Array, Array | None]:
+    """The sums in numpy, a block of rows of the triangle at a time (``_blocks``): SSR and
+    Σ w²d̃² (2,), the forces F (3, n), A (3, 3, n), X (k, k) and the transposed products
+    Σ_j B_ij J_j over both sides (3, n, k) (None below their level)."""
+    n = pt.shape[1]
+    k = 0 if jt is None else jt.shape[2]
+    want_n = lv >= 2
+    acc = np.zeros(2)
+    force = np.zeros((3, n))
+    a_diag = np.zeros((3, 3, n)) if want_n else None
+    cross = np.zeros((k, k))
+    h_off = np.zeros((3, n, k)) if lv == 3 else None
+    for i0, i1 in _blocks(n):
+        keep = _upper(i0, i1, n)
+        w2, dist_m = _weights2(mt, point_cov, i0, i1, keep, stored)
+        acc[1] += float(np.einsum("bj,bj,bj->", w2, dist_m, dist_m))
+        if lv == 0:
+            d2 = np.zeros_like(keep)
+            for a in range(3):
+                c = pt[a][None, i0:] - pt[a][i0:i1, None]
+                d2 += c * c
+            e = dist_m - np.sqrt(d2) * keep
+            acc[0] += float(np.einsum("bj,bj,bj->", w2, e, e))
+            continue
+        u, dist = _unit(pt, i0, i1, keep)
+        e = dist_m - dist
+        w2e = w2 * e
+        acc[0] += float(np.einsum("bj,bj->", w2e, e))
+        for a in range(3):
+            fb = w2e * u[a]
+            force[a, i0:i1] += fb.sum(axis=1)
+            force[a, i0:] -= fb.sum(axis=0)
+        if not want_n:
+            continue
+        assert jt is not None and a_diag is not None
+        # B_ij[a, c] = w² u_a u_c per pair; X += Σ_b J_bᵀ Σ_j B_bj J_j, row by row of B
+        off = np.zeros((3, i1 - i0, k))
+        for a, c in SYM:
+            bac = w2 * u[a] * u[c]
+            rs, cs = bac.sum(axis=1), bac.sum(axis=0)
+            a_diag[a, c, i0:i1] += rs
+            a_diag[a, c, i0:] += cs
+            off[a] += bac @ jt[c, i0:]
+            if a != c:
+                a_diag[c, a, i0:i1] += rs
+                a_diag[c, a, i0:] += cs
+                off[c] += bac @ jt[a, i0:]
+            if h_off is not None:  # the transposed products: Σ_b B_bj J_b for each j
+                h_off[c, i0:] += bac.T @ jt[a, i0:i1]
+                if a != c:
+                    h_off[a, i0:] += bac.T @ jt[c, i0:i1]
+        for a in range(3):
+            cross += jt[a, i0:i1].T @ off[a]
+        if h_off is not None:
+            h_off[:, i0:i1] += off
+    return acc, force, a_diag, cross, h_off
 
 
 #: Columns of the (column-normalised) point Jacobian below this singular value, relative
@@ -300,12 +328,12 @@ def _column_basis(jt: Array) -> tuple[Array, Array | None]:
 
 
 def pair_kernel(rows: int):
-    """The tile kernel for ``rows`` pairs: the compiled one from ``COMPILED_FROM`` pairs
-    on (below it numba's import, ~0.3 s, costs more than it saves), else numpy's."""
+    """The compiled tile kernel for ``rows`` pairs from ``COMPILED_FROM`` pairs on when
+    numba is installed (below it numba's import costs more than it saves); None: numpy."""
     if rows >= COMPILED_FROM:
-        fn, _ = kernel()
-        return fn
-    return tile_numpy
+        fn, on = kernel()
+        return fn if on else None
+    return None
 
 
 _LEVELS = ("cost", "gradient", "normal", "noise")

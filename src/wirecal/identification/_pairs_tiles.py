@@ -1,0 +1,82 @@
+"""The all-pairs sums of ``_pairs_normal`` a tile of pairs at a time with the compiled
+element-wise kernel (``_pairs_kernel``) and one BLAS product per tile (issue 17.3).
+
+Tile (I, J), I ≤ J, holds the pairs i < j with i in rows [I t, I t + t) and j in columns
+[J t, J t + t). The kernel writes the tile's B blocks as one (3t, 3t) matrix (row a t + i,
+column c t + j: B_ij[a, c]) and the Jacobian's rows of tile J are stacked alike (row c t + j:
+J_j[c]), so ``Σ_j B_ij J_j`` for the tile's rows is one (3t × 3t)·(3t × k) product, and
+the transposed sums ``Σ_i B_ij J_i`` of the noise level the product of its transpose.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from wirecal.identification._pairs_kernel import SYM
+
+Array = NDArray[np.float64]
+
+
+def tile_sums(
+    kernel: Callable,
+    pt: Array,
+    mt: Array,
+    point_cov: Array | None,
+    stored: tuple[Array, Array | None] | None,
+    jt: Array | None,
+    lv: int,
+    t: int,
+) -> tuple[Array, Array, Array | None, Array, Array | None]:
+    """What ``_pairs_normal._row_sums`` gives — SSR and Σ w²d̃² (2,), the forces (3, n),
+    A (3, 3, n), X (k, k), the transposed products (3, n, k) — from tiles of ``t`` points
+    (``lv``: 0 cost, 1 gradient, 2 normal, 3 noise; ``jt`` the Jacobian (3, n, k))."""
+    n = pt.shape[1]
+    cov6 = np.zeros((6, 0))
+    if point_cov is not None:
+        cov6 = np.ascontiguousarray(np.stack([point_cov[:, a, c] for a, c in SYM]))
+    sd = sw = np.zeros(0)
+    if stored is not None:
+        sd = np.ascontiguousarray(stored[0], dtype=float)
+        sw = np.zeros(0) if stored[1] is None else np.ascontiguousarray(stored[1], dtype=float)
+    n_t = -(-n // t)
+    acc = np.zeros(2)
+    force = np.zeros((3, n))
+    adiag = np.zeros((6, n))
+    bt = np.zeros((3 * t, 3 * t))
+    k = 0 if jt is None else jt.shape[2]
+    cross = np.zeros((k, k))
+    h_off = None
+    if lv < 2:
+        for ti in range(n_t):
+            for tj in range(ti, n_t):
+                kernel(pt, mt, cov6, sd, sw, ti * t, tj * t, t, lv, acc, force, adiag, bt)
+        return acc, force, None, cross, None
+    assert jt is not None
+    pad = np.zeros((3, n_t * t, k))
+    pad[:, :n] = jt
+    j_st = np.ascontiguousarray(pad.reshape(3, n_t, t, k).transpose(1, 0, 2, 3))
+    j_st = j_st.reshape(n_t, 3 * t, k)  # j_st[J][c t + l] = J_{J t + l}[c] (0 past n)
+    h_st = np.zeros((n_t, 3 * t, k)) if lv == 3 else None
+    off = np.zeros((3 * t, k))
+    prod = np.zeros((3 * t, k))
+    for ti in range(n_t):
+        off[:] = 0.0  # Σ_j B_ij J_j for the tile's rows i
+        for tj in range(ti, n_t):
+            kernel(pt, mt, cov6, sd, sw, ti * t, tj * t, t, 2, acc, force, adiag, bt)
+            np.matmul(bt, j_st[tj], out=prod)
+            off += prod
+            if h_st is not None:  # the transposed products: Σ_i B_ij J_i for each j
+                np.matmul(bt.T, j_st[ti], out=prod)
+                h_st[tj] += prod
+        cross += j_st[ti].T @ off
+        if h_st is not None:
+            h_st[ti] += off
+    a_diag = np.zeros((3, 3, n))
+    for s, (a, c) in enumerate(SYM):
+        a_diag[a, c] = a_diag[c, a] = adiag[s]
+    if h_st is not None:
+        h_off = h_st.reshape(n_t, 3, t, k).transpose(1, 0, 2, 3).reshape(3, n_t * t, k)[:, :n]
+    return acc, force, a_diag, cross, h_off
