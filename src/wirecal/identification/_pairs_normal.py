@@ -50,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from wirecal.identification._pairs_kernel import SYM, kernel
+from wirecal.identification._pairs_kernel import SYM, fast_path_note, kernel
 from wirecal.identification._pairs_tiles import tile_sums
 
 Array = NDArray[np.float64]
@@ -475,3 +475,11 @@ def pair_gram_factor(
             rows_low = np.sqrt(np.clip(w, 0.0, None))[:, None] * combo.T
             factor[np.flatnonzero(low)[: rows_low.shape[0]]] = rows_low
     return factor / d[None, :]
+
+
+def pair_sums_note(model_name: str, n_poses: int) -> str | None:
+    """A note for a distance-all calibration whose sums will run without the compiled
+    kernel (numba absent or turned off) at a size where it matters; None otherwise."""
+    if model_name != "distance-all" or n_poses * (n_poses - 1) // 2 < COMPILED_FROM:
+        return None
+    return fast_path_note()

@@ -35,6 +35,7 @@ from wirecal.identification import (
     expand_tolerances,
     model_kind,
 )
+from wirecal.identification._pairs_normal import pair_sums_note
 from wirecal.kinematics import JOINT_TERMS, RobotModel, edge_unit, tcp_positions
 from wirecal.measurement import Dataset, PointSystem, WireRig, locate
 from wirecal.pipeline._folds import extrapolation_notes
@@ -394,6 +395,9 @@ def run_calibration(
         if noise.known:
             notes.append(f"not weighted: {weighting.note}")
     poses = pose_arguments(kind, cal, kept, counts, opts)  # orientations of a 6-DoF probe
+    slow = pair_sums_note(kind.name, q.shape[0])  # distance-all without its compiled kernel
+    if slow:
+        notes.append(slow)
     res_model = build_model(
         kind.name,
         robot,

@@ -137,3 +137,23 @@ def test_with_the_compiled_kernel_off_numpy_runs_and_a_note_says_so(monkeypatch)
     note = pk.fast_path_note()
     assert note is not None and "numpy" in note and "\n" not in note
     assert pn.pair_kernel(10**9) is None
+
+
+def test_a_distance_all_calibration_without_the_kernel_says_so(monkeypatch):
+    """From COMPILED_FROM pairs on, a distance-all run without the compiled kernel carries
+    the note (here the threshold lowered to 30 poses); other models and smaller runs not."""
+    from wirecal.pipeline import CalibrationOptions, run_calibration
+    from wirecal.planning import candidate_poses
+    from wirecal.simulation import paper_true_se4300, simulate_tracker_data
+
+    monkeypatch.setenv("WIRECAL_NUMBA", "0")
+    monkeypatch.setattr(pk, "_COMPILED", [])
+    monkeypatch.setattr(pn, "COMPILED_FROM", 30 * 29 // 2)
+    assert pn.pair_sums_note("distance-all", 29) is None
+    assert pn.pair_sums_note("distance", 30) is None
+    nominal = load_robot("se4300")
+    rng = np.random.default_rng(3)
+    q = candidate_poses(nominal, None, 30, rng).q
+    data = simulate_tracker_data(paper_true_se4300(nominal), q, sigma=SIGMA, rng=rng)
+    run = run_calibration(nominal, data, None, CalibrationOptions(model="distance-all"))
+    assert pk.fast_path_note() in run.notes
