@@ -232,9 +232,10 @@ def _distance_all(sec: Section, quick: bool) -> None:
             sec.goals.append((f"distance-all at 1,000 poses ≤ {DISTANCE_ALL_GOAL_S} s: "
                               f"{fmt_time(new)}", new <= DISTANCE_ALL_GOAL_S))  # fmt: skip
     sec.notes.append(
-        "distance-all at 10⁴ poses is not run: the fit no longer forms the 5·10⁷ Jacobian "
-        "rows, but the model's build still stores the pair list and the measured distances "
-        "(~1.2 GB) and the final report its residual vector; 10⁴ poses ≤ 10 s is not met"
+        "distance-all at 10⁴ poses is measured by `benchmarks/scaling.py --part pairs "
+        "--max-poses 10000` (the pair sums with no pair list, weighted and unweighted, "
+        "the compiled kernel's load stated): not run here, where `calibrate` builds the "
+        "model with its pair list"
     )
 
 

@@ -5,19 +5,22 @@ The solver sees a residual vector r̃ (k + 1) and a Jacobian J̃ (k + 1, k) that
 the m pair rows: ``|r̃|² = SSR``, ``J̃ᵀr̃ = g = Jᵀr`` and ``J̃ᵀJ̃ = N``. Its quadratic model
 ``½|r̃ + J̃δ|² = ½SSR + gᵀδ + ½δᵀNδ`` is then the rows' own, and so are its steps.
 
-Cost. N is a (3B × 3n)·(3n × k) product per block of pairs; SSR and g are a few element-
-wise passes over the pairs (g adds the points' Jacobian, O(nk)). So:
+Cost. N is a (3t × 3t)·(3t × k) product per tile of pairs; SSR and g are one element-
+wise pass over the pairs (g adds the points' Jacobian, O(nk)). So:
 
-* r̃(x) = (0, …, 0, √SSR(x)) needs the distances only (a trial point the solver rejects
-  costs one pass);
+* r̃(x) = (0, …, 0, √SSR(x)): one pass over the pairs that also gives the gradient (the
+  force sums add little to the distances' cost), kept for ``jac`` at the same point, so
+  an accepted point costs one pass; a trial point far (``REFRESH``) from N's point gets N
+  in that pass too;
 * J̃(x) = H [I; 0] R, with RᵀR = N_ref and H the Householder reflection that maps
   e_{k+1} to c = (b, √(1 − |b|²)), b = R⁻ᵀ g(x) / √SSR(x): then J̃ᵀr̃ = Rᵀ b √SSR = g(x).
   |b| ≤ 1 holds when N_ref is N(x) (bᵀb·SSR = gᵀN⁺g is the part of SSR the columns can
   remove); N_ref is N at the last point where it was evaluated and is evaluated again at
-  x when x has moved more than ``REFRESH`` (in the parameters' scaling units, 1 mm / 1
-  mrad) from there, or when |b| > 1. Near the solution, where N changes by ~10⁻³ of itself
-  per millimetre, the steps are Gauss–Newton steps with a 10⁻³-accurate N: the same
-  minimum, reached in about as many steps, with one N evaluation instead of one per step;
+  x when x has moved more than ``REFRESH`` (in the parameters' scaling units, 10 mm / 10
+  mrad) from there, or when |b| > 1. N changes by ~10⁻³ of itself per millimetre, so the
+  steps are Gauss–Newton steps with an N accurate to ~10⁻² or better: the same minimum
+  (the gradient is exact), a step or two more than with a fresh N, each one pass, where
+  an N is several (10⁴ poses: 4 gradient passes against an N and 2 of them before);
 * at the solution N is evaluated once more (with the noise map's products) for the
   covariance: the returned ``jac`` is a factor of N there;
 * trf stops (status 2, its ``ftol``) as soon as the Gauss–Newton decrease still possible
@@ -38,8 +41,8 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-#: Distance (max over parameters, in x_scale units) from N's point beyond which it is
-#: evaluated again.
+#: Distance (max over parameters, in x_scale units: 10 mm / 10 mrad) from N's point beyond
+#: which it is evaluated again.
 REFRESH = 10.0
 
 

@@ -182,8 +182,8 @@ def test_the_sums_hold_no_pair_list_in_memory():
 
 
 def test_the_fit_evaluates_the_normal_matrix_once_per_millimetre_of_travel(monkeypatch):
-    """A trial point costs the distances only; JᵀJ is evaluated at the start, when the
-    parameters have moved > 1 mm / 1 mrad, and at the solution (for the covariance); the
+    """A trial point costs one pass over the distances; JᵀJ is evaluated at the start, when
+    the parameters have moved > 10 mm / 10 mrad, and at the solution (covariance); the
     fit stops when the decrease left is below the cost's rounding, where the solver on
     the rows goes on with trial steps that rounding rejects; the same minimum."""
     robot, q, points, _ = _case(150, 2.0, seed=3)
