@@ -26,9 +26,11 @@ wise pass over the pairs (g adds the points' Jacobian, O(nk)). So:
 * trf stops (status 2, its ``ftol``) as soon as the Gauss–Newton decrease still possible
   from an accepted point, gᵀN⁻¹g, is below ftol of the SSR or 10× the SSR's rounding
   (2ε √(SSR Σw²d²): each residual is a difference of distances ~1 m), and two Gauss–Newton
-  steps with fresh gradients finish the fit. On the rows trf finds this out by trial
-  steps that the cost's rounding rejects one after another (8 of 11 evaluations of a
-  1,000-pose fit) and stops where it is, short of those last steps.
+  steps with fresh gradients finish the fit, the second on the N and g of the final pass
+  (the covariance's N is then that of the point one step of ≪ ftol before the result).
+  On the rows trf finds this out by trial steps that the cost's rounding rejects one
+  after another (8 of 11 evaluations of a 1,000-pose fit) and stops where it is, short of
+  those last steps.
 """
 
 from __future__ import annotations
@@ -94,18 +96,19 @@ def _solve(normal: Array, gradient: Array, scale: Array) -> Array:
     return (v @ (inv * (v.T @ (gradient / d)))) / d
 
 
-def _polish(sums_at, z: Array, ref: dict, scale: Array, kw: dict) -> Array:
-    """Two Gauss–Newton steps −N⁺g from ``z`` (a fresh gradient each, N of ``ref``): what
-    is left of the decrease is below the cost's rounding, where trf's trial steps cannot
-    tell better from worse; kept only inside the bounds."""
+def _gn_step(z: Array, normal: Array, gradient: Array, scale: Array, kw: dict) -> Array:
+    """The Gauss–Newton step −N⁺g from ``z``, kept only inside the bounds."""
     lo, hi = kw.get("bounds", (-np.inf, np.inf))
-    for _ in range(2):
-        eq = sums_at(z)  # the first: the last accepted point's, already computed
-        new = z - _solve(ref["normal"], eq.gradient, scale)
-        if not (np.all(new >= lo) and np.all(new <= hi)):
-            break
-        z = new
-    return z
+    new = z - _solve(normal, gradient, scale)
+    return new if np.all(new >= lo) and np.all(new <= hi) else z
+
+
+def _polish(sums_at, z: Array, ref: dict, scale: Array, kw: dict) -> Array:
+    """The first of two Gauss–Newton steps −N⁺g that finish the fit, from the last
+    accepted point (its gradient already computed, N of ``ref``): what is left of the
+    decrease is below the cost's rounding, where trf's trial steps cannot tell better from
+    worse. The second comes with N and g at the solution (``fit_pair_sums``)."""
+    return _gn_step(z, ref["normal"], sums_at(z).gradient, scale, kw)
 
 
 def fit_pair_sums(
@@ -193,6 +196,10 @@ def fit_pair_sums(
         )
     x = full(sol.x)
     eq = model.normal_equations(x, cols, level="noise")
+    if left.get("stopped"):  # the second step, on the exact N there (N, noise: at x)
+        sol.x = _gn_step(np.asarray(sol.x, dtype=float), eq.normal, eq.gradient, scale, kw)
+        x = full(sol.x)
+
     sol.jac = reduced_rows(eq.normal, eq.gradient, eq.ssr, scale)[1]
     sol.fun = model.residuals(x)
     sol.noise_products = (eq.noise_t_jac, eq.noise_frob2)
