@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -38,6 +38,7 @@ from wirecal.measurement._wire import (
     Wire,
     evaluate_wires,
     wire_parameter_gradients,
+    wires_at,
 )
 
 Array = NDArray[np.float64]
@@ -186,9 +187,12 @@ class WireRig(JacobianParts):
         v = check_vector(values, f"rig {self.name!r}: parameter values", n)
         k = len(WIRE_FIELDS)
         wires = tuple(
-            w.with_parameters(v[6 + i * k : 6 + (i + 1) * k]) for i, w in enumerate(self.wires)
+            w._with_finite(v[6 + i * k : 6 + (i + 1) * k]) for i, w in enumerate(self.wires)
         )
-        return replace(self, rig2base=tuple(v[:6]), wires=wires)
+        # the fields as __post_init__ sets them; what it checks besides is unchanged
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__, rig2base=tuple(v[:6].tolist()), wires=wires)
+        return new
 
     def rotation(self) -> Array:
         """Rotation of rig2base, shape (3, 3)."""
@@ -220,17 +224,26 @@ def _points(points: ArrayLike, name: str = "points") -> Array:
 
 
 def _evaluate(rig: WireRig, tcp_in_base: ArrayLike):
+    ev, axes, scales, _, _ = _evaluated(rig, tcp_in_base)
+    return ev, axes, scales
+
+
+def _evaluated(rig: WireRig, tcp_in_base: ArrayLike):
+    """The wires at the checked points, and those points and the rig's rotation (once:
+    a fit evaluates a new rig at every step)."""
     check_instance(rig, WireRig, "rig")
-    p_rig = rig.to_rig(_points(tcp_in_base, "tcp_in_base"))
-    anchors, axes, radii, offsets, scales = rig.arrays()
-    ev = evaluate_wires(p_rig, anchors, axes, radii, offsets, scales)
+    p = _points(tcp_in_base, "tcp_in_base")
+    rot = rig.rotation()
+    p_rig = (p - np.asarray(rig.rig2base[:3])) @ rot  # rig.to_rig(p)
+    anchors, axes, radii, offsets, scales = rig.arrays()  # a checked rig's: finite
+    ev = wires_at(p_rig, anchors, axes, radii, offsets, scales)
     if np.any(ev.inside):
         i, k = (int(v[0]) for v in np.nonzero(ev.inside))
         raise DataError(
             f"point {i}: inside the pulley of wire {rig.wires[k].name!r} "
             "(or at its anchor): no wire path reaches it"
         )
-    return ev, axes, scales
+    return ev, axes, scales, p, rot
 
 
 def rig_readings(rig: MeasurementSystem, tcp_in_base: ArrayLike) -> Array:
@@ -295,8 +308,7 @@ def rig_jacobians(rig: MeasurementSystem, tcp_in_base: ArrayLike) -> tuple[Array
 
 
 def _jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Array]:
-    ev, axes, scales = _evaluate(rig, tcp_in_base)
-    rot = rig.rotation()
+    ev, axes, scales, points, rot = _evaluated(rig, tcp_in_base)
     g_rig = scales[None, :, None] * ev.direction
     g_base = g_rig @ rot.T
     n, k = ev.reading.shape
@@ -314,8 +326,12 @@ def _jacobians(rig: WireRig, tcp_in_base: ArrayLike) -> tuple[Array, Array, Arra
             np.array([0.0, 0.0, 1.0]),
         ]
     )
-    lever = _points(tcp_in_base) - np.asarray(rig.rig2base[:3])
-    cross = np.cross(omegas[None, :, :], lever[:, None, :])  # (n, 3, 3)
+    lever = points - np.asarray(rig.rig2base[:3])
+    # omegas × lever, (n, 3, 3): np.cross's arithmetic without its axis handling
+    w, v = omegas[None, :, :], lever[:, None, :]
+    cross = np.empty((lever.shape[0], 3, 3))
+    for c, (i, j) in enumerate(((1, 2), (2, 0), (0, 1))):
+        cross[..., c] = w[..., i] * v[..., j] - w[..., j] * v[..., i]
     d_params[..., 3:6] = -np.einsum("nkj,naj->nka", g_base, cross)
     grads = wire_parameter_gradients(ev, axes, scales)
     for i in range(k):  # loop over wires (a handful), not over points
