@@ -5,27 +5,32 @@ The solver sees a residual vector r̃ (k + 1) and a Jacobian J̃ (k + 1, k) that
 the m pair rows: ``|r̃|² = SSR``, ``J̃ᵀr̃ = g = Jᵀr`` and ``J̃ᵀJ̃ = N``. Its quadratic model
 ``½|r̃ + J̃δ|² = ½SSR + gᵀδ + ½δᵀNδ`` is then the rows' own, and so are its steps.
 
-Cost. N is a (3B × 3n)·(3n × k) product per block of pairs; SSR and g are a few element-
-wise passes over the pairs (g adds the points' Jacobian, O(nk)). So:
+Cost. N is a (3t × 3t)·(3t × k) product per tile of pairs; SSR and g are one element-
+wise pass over the pairs (g adds the points' Jacobian, O(nk)). So:
 
-* r̃(x) = (0, …, 0, √SSR(x)) needs the distances only (a trial point the solver rejects
-  costs one pass);
+* r̃(x) = (0, …, 0, √SSR(x)): one pass over the pairs that also gives the gradient (the
+  force sums add little to the distances' cost), kept for ``jac`` at the same point, so
+  an accepted point costs one pass; a trial point far (``REFRESH``) from N's point gets N
+  in that pass too;
 * J̃(x) = H [I; 0] R, with RᵀR = N_ref and H the Householder reflection that maps
   e_{k+1} to c = (b, √(1 − |b|²)), b = R⁻ᵀ g(x) / √SSR(x): then J̃ᵀr̃ = Rᵀ b √SSR = g(x).
   |b| ≤ 1 holds when N_ref is N(x) (bᵀb·SSR = gᵀN⁺g is the part of SSR the columns can
   remove); N_ref is N at the last point where it was evaluated and is evaluated again at
-  x when x has moved more than ``REFRESH`` (in the parameters' scaling units, 1 mm / 1
-  mrad) from there, or when |b| > 1. Near the solution, where N changes by ~10⁻³ of itself
-  per millimetre, the steps are Gauss–Newton steps with a 10⁻³-accurate N: the same
-  minimum, reached in about as many steps, with one N evaluation instead of one per step;
+  x when x has moved more than ``REFRESH`` (in the parameters' scaling units, 10 mm / 10
+  mrad) from there, or when |b| > 1. N changes by ~10⁻³ of itself per millimetre, so the
+  steps are Gauss–Newton steps with an N accurate to ~10⁻² or better: the same minimum
+  (the gradient is exact), a step or two more than with a fresh N, each one pass, where
+  an N is several (10⁴ poses: 4 gradient passes against an N and 2 of them before);
 * at the solution N is evaluated once more (with the noise map's products) for the
   covariance: the returned ``jac`` is a factor of N there;
 * trf stops (status 2, its ``ftol``) as soon as the Gauss–Newton decrease still possible
   from an accepted point, gᵀN⁻¹g, is below ftol of the SSR or 10× the SSR's rounding
   (2ε √(SSR Σw²d²): each residual is a difference of distances ~1 m), and two Gauss–Newton
-  steps with fresh gradients finish the fit. On the rows trf finds this out by trial
-  steps that the cost's rounding rejects one after another (8 of 11 evaluations of a
-  1,000-pose fit) and stops where it is, short of those last steps.
+  steps with fresh gradients finish the fit, the second on the N and g of the final pass
+  (the covariance's N is then that of the point one step of ≪ ftol before the result).
+  On the rows trf finds this out by trial steps that the cost's rounding rejects one
+  after another (8 of 11 evaluations of a 1,000-pose fit) and stops where it is, short of
+  those last steps.
 """
 
 from __future__ import annotations
@@ -38,9 +43,9 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
-#: Distance (max over parameters, in x_scale units) from N's point beyond which it is
-#: evaluated again.
-REFRESH = 1.0
+#: Distance (max over parameters, in x_scale units: 10 mm / 10 mrad) from N's point beyond
+#: which it is evaluated again.
+REFRESH = 10.0
 
 
 def _factor(normal: Array, scale: Array) -> tuple[Array, Array, Array]:
@@ -91,18 +96,19 @@ def _solve(normal: Array, gradient: Array, scale: Array) -> Array:
     return (v @ (inv * (v.T @ (gradient / d)))) / d
 
 
-def _polish(model, cols, full, z: Array, ref: dict, scale: Array, kw: dict) -> Array:
-    """Two Gauss–Newton steps −N⁺g from ``z`` (a fresh gradient each, N of ``ref``): what
-    is left of the decrease is below the cost's rounding, where trf's trial steps cannot
-    tell better from worse; kept only inside the bounds."""
+def _gn_step(z: Array, normal: Array, gradient: Array, scale: Array, kw: dict) -> Array:
+    """The Gauss–Newton step −N⁺g from ``z``, kept only inside the bounds."""
     lo, hi = kw.get("bounds", (-np.inf, np.inf))
-    for _ in range(2):
-        eq = model.normal_equations(full(z), cols, level="gradient")
-        new = z - _solve(ref["normal"], eq.gradient, scale)
-        if not (np.all(new >= lo) and np.all(new <= hi)):
-            break
-        z = new
-    return z
+    new = z - _solve(normal, gradient, scale)
+    return new if np.all(new >= lo) and np.all(new <= hi) else z
+
+
+def _polish(sums_at, z: Array, ref: dict, scale: Array, kw: dict) -> Array:
+    """The first of two Gauss–Newton steps −N⁺g that finish the fit, from the last
+    accepted point (its gradient already computed, N of ``ref``): what is left of the
+    decrease is below the cost's rounding, where trf's trial steps cannot tell better from
+    worse. The second comes with N and g at the solution (``fit_pair_sums``)."""
+    return _gn_step(z, ref["normal"], sums_at(z).gradient, scale, kw)
 
 
 def fit_pair_sums(
@@ -125,17 +131,25 @@ def fit_pair_sums(
     evaluations."""
     scale = np.asarray(x_scale, dtype=float)
     ref: dict = {"z": None, "normal": None, "count": 0}
-    costs: dict = {}
+    sums: dict = {}  # the sums at the last point: a trial point's gradient comes with its SSR
+
+    def sums_at(z: Array, level: str = "gradient"):
+        key = z.tobytes()
+        if key not in sums or (level == "normal" and sums[key].normal is None):
+            sums.clear()
+            sums[key] = model.normal_equations(full(z), cols, level=level)
+        return sums[key]
+
+    def far(z: Array) -> bool:
+        return ref["z"] is None or np.max(np.abs(z - ref["z"]) / scale, initial=0.0) > REFRESH
 
     def ssr_at(z: Array) -> float:
-        key = z.tobytes()
-        if key not in costs:
-            costs.clear()
-            costs[key] = model.normal_equations(full(z), cols, level="cost").ssr
-        return costs[key]
+        # a point the solver accepts far from N's gets N there (``jac``): computed with its
+        # SSR in one pass (a rejected one costs that pass, the rare case)
+        return sums_at(z, "normal" if far(z) else "gradient").ssr
 
     def refresh(z: Array):
-        eq = model.normal_equations(full(z), cols, level="normal")
+        eq = sums_at(z, "normal")
         ref.update(z=z.copy(), normal=eq.normal, count=ref["count"] + 1)
         return eq
 
@@ -149,11 +163,10 @@ def fit_pair_sums(
 
     def jac(z: Array, *_args) -> Array:
         z = np.asarray(z, dtype=float)
-        far = ref["z"] is None or np.max(np.abs(z - ref["z"]) / scale, initial=0.0) > REFRESH
-        if far:
+        if far(z):
             eq = refresh(z)
         else:
-            eq = model.normal_equations(full(z), cols, level="gradient")
+            eq = sums_at(z)
             if not _consistent(ref["normal"], eq.gradient, eq.ssr, scale):
                 eq = refresh(z)
         decrease = float(eq.gradient @ _solve(ref["normal"], eq.gradient, scale))
@@ -175,7 +188,7 @@ def fit_pair_sums(
         fun, start[cols], jac=jac, method=method, x_scale=scale, **kw
     )
     if left.get("stopped"):
-        sol.x = _polish(model, cols, full, np.asarray(sol.x, dtype=float), ref, scale, kw)
+        sol.x = _polish(sums_at, np.asarray(sol.x, dtype=float), ref, scale, kw)
         sol.status, sol.success = 2, True
         sol.message = (
             "`ftol` termination condition is satisfied (the Gauss–Newton decrease left "
@@ -183,6 +196,10 @@ def fit_pair_sums(
         )
     x = full(sol.x)
     eq = model.normal_equations(x, cols, level="noise")
+    if left.get("stopped"):  # the second step, on the exact N there (N, noise: at x)
+        sol.x = _gn_step(np.asarray(sol.x, dtype=float), eq.normal, eq.gradient, scale, kw)
+        x = full(sol.x)
+
     sol.jac = reduced_rows(eq.normal, eq.gradient, eq.ssr, scale)[1]
     sol.fun = model.residuals(x)
     sol.noise_products = (eq.noise_t_jac, eq.noise_frob2)
