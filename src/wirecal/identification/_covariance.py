@@ -60,6 +60,7 @@ def fit_covariance(
     r: Array,
     units: Array,
     noise_products: tuple[Array, float] | None = None,
+    rows: tuple[float, int] | None = None,
 ) -> FitCovariance:
     """Covariance of the fitted columns ``jb`` (m, k) at ``x`` with residuals ``r``.
 
@@ -69,8 +70,9 @@ def fit_covariance(
     projector off the columns of J. ``jb`` may be any factor with the same ``JᵀJ`` when
     ``noise_products`` gives ``Dᵀ J`` (q, k) and ``|D|²_F`` (a fit on normal equations).
     """
-    dof = r.size - jb.shape[1]
-    ssr = float(r @ r)
+    # rows: (SSR, number of rows) when the residual list is not formed (all pairs)
+    dof = (r.size if rows is None else rows[1]) - jb.shape[1]
+    ssr = float(r @ r) if rows is None else float(rows[0])
     sigma_hat2 = ssr / dof if dof > 0 else np.nan
     cov, s = parameter_covariance(jb, units, sigma_hat2)
     noise_dof = float(dof)

@@ -1,4 +1,9 @@
-"""Outlier poses of a robust fit, and the identifiability of what remains without them."""
+"""Outlier poses of a robust fit, and the identifiability of what remains without them.
+
+The all-pairs distance model flags its poses by the same rule on its implicit rows
+(``_pairs_stats.flag_outlier_poses_pairs``); its robust fit itself runs on the rows, so it
+is refused above ``DENSE_PAIRS`` pairs (:func:`check_robust_size`).
+"""
 
 from __future__ import annotations
 
@@ -13,7 +18,9 @@ from wirecal.identification._identifiability import (
     analyse_identifiability,
     structural_point,
 )
+from wirecal._errors import DataError
 from wirecal.identification._models import ResidualModel
+from wirecal.identification._pairs_stats import DENSE_PAIRS, flag_outlier_poses_pairs
 
 Array = NDArray[np.float64]
 
@@ -26,6 +33,9 @@ def flag_outlier_poses(model: ResidualModel, x: ArrayLike, k: float) -> NDArray[
     two poses) — is flagged and its rows set aside, then the next, until none exceeds k σ:
     a bad point raises the pairs of its partners too, and must not take them along.
     """
+    if getattr(model, "has_normal_equations", False):  # all pairs: the rows stay implicit
+        pts = model.model_points(x)  # type: ignore[attr-defined]
+        return flag_outlier_poses_pairs(pts, model.points, k)  # type: ignore[attr-defined]
     r = np.asarray(model.raw_residuals(x), dtype=float)
     involved = model.row_poses()
     sig = max(1.4826 * float(np.median(np.abs(r - np.median(r)))), 1e-15)
@@ -46,13 +56,30 @@ def flag_outlier_poses(model: ResidualModel, x: ArrayLike, k: float) -> NDArray[
     return np.array(sorted(flagged), dtype=np.intp)
 
 
+def check_robust_size(model: ResidualModel, loss: str) -> None:
+    """Refuse a robust loss on an all-pairs distance model of more than ``DENSE_PAIRS``
+    pairs: the robust fit runs on the pair rows themselves (their Jacobian alone would be
+    m × k × 8 bytes)."""
+    if not getattr(model, "has_normal_equations", False) or model.n_residuals <= DENSE_PAIRS:
+        return
+    n_max = int((1 + np.sqrt(1 + 8 * DENSE_PAIRS)) // 2)
+    raise DataError(
+        f"{model.name} model: a robust loss ({loss}) fits the pair rows themselves, at most "
+        f"{DENSE_PAIRS:,} pairs ({n_max:,} poses); these {model.n_poses:,} poses have "
+        f"{model.n_residuals:,}: use the linear loss, or the distance model of consecutive pairs"
+    )
+
+
 def reanalysed(
     fit_model: ResidualModel, x0: Array, mask: NDArray[np.bool_], rtol: float, old: Identifiability
 ) -> Identifiability:
     """The identifiability of what remains after the outlier poses were removed; what only
     the flagged poses excited is now fixed, with that reason."""
     xs = structural_point(fit_model.layout, x0)
-    jac = gram_equivalent(fit_model.structural_jacobian(xs), mask)
+    gram = getattr(fit_model, "gram_factor", None)  # all pairs: from blocks of rows
+    jac = gram(xs, mask) if gram is not None else None
+    if jac is None:
+        jac = gram_equivalent(fit_model.structural_jacobian(xs), mask)
     new = analyse_identifiability(jac, fit_model.layout, mask, rtol=rtol)
     lost = set(fit_model.layout.names_where(old.identifiable & ~new.identifiable))
     if not lost:

@@ -119,7 +119,7 @@ def fit_pair_sums(
     never formed). ``x_scale`` of the columns; ``ls_kwargs`` the other keyword arguments
     of ``least_squares``; ``first_normal`` N at ``start`` when already computed.
 
-    The result's ``fun`` is the model's own residual vector at the solution, ``jac`` a
+    The result's ``fun`` is empty (the rows are not formed; ``ssr`` their SSR), ``jac`` a
     (k + 1, k) factor of JᵀJ there, ``noise_products`` the noise map's transpose applied to
     J with the map's squared norm (for the covariance), ``n_normal`` the number of N
     evaluations."""
@@ -184,7 +184,8 @@ def fit_pair_sums(
     x = full(sol.x)
     eq = model.normal_equations(x, cols, level="noise")
     sol.jac = reduced_rows(eq.normal, eq.gradient, eq.ssr, scale)[1]
-    sol.fun = model.residuals(x)
+    sol.fun = np.zeros(0)  # the m rows are not formed: calibrate's passes (_pairs_stats)
+    sol.ssr = eq.ssr
     sol.noise_products = (eq.noise_t_jac, eq.noise_frob2)
     sol.n_normal = ref["count"] + 1
     return sol

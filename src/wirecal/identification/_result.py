@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from wirecal._errors import DataError, WirecalError
 from wirecal.identification._identifiability import Identifiability
 from wirecal.identification._models import ResidualModel
+from wirecal.identification._pairs_stats import DENSE_PAIRS, PairResiduals, pair_residual_pass
 from wirecal.kinematics import RobotModel, parameter_jacobian
 
 Array = NDArray[np.float64]
@@ -35,11 +36,21 @@ class ResidualStats:
 
     @classmethod
     def of(cls, r: Array, row_pose: NDArray[np.intp], n_poses: int) -> ResidualStats:
+        if np.shape(row_pose) != np.shape(r):
+            raise DataError(
+                f"residual statistics: {np.size(r)} residuals for {np.size(row_pose)} row poses"
+            )
         sq = np.bincount(row_pose, weights=r**2, minlength=n_poses)
         cnt = np.bincount(row_pose, minlength=n_poses)
         with np.errstate(invalid="ignore", divide="ignore"):
             per_pose = np.sqrt(sq / cnt)
         return cls(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
+
+    @classmethod
+    def of_model(cls, r: Array, model: ResidualModel) -> ResidualStats:
+        """:meth:`of` with the model's rows: the pose a row is counted under is its last
+        (the later pose of a pair; the all-pairs model forms its pairs for this)."""
+        return cls.of(r, model.row_poses()[:, -1], model.n_poses)
 
 
 @dataclass(frozen=True)
@@ -78,6 +89,14 @@ class CalibrationResult:
         Tolerance of each parameter [m, rad or 1] (:mod:`wirecal.identification` plausibility).
     change_checked : ndarray of bool, shape (n_params,)
         Whether the change of a parameter is checked against its tolerance.
+    residuals : ndarray
+        The residual rows at ``x`` [m], every pose's; for the all-pairs distance model
+        above ``DENSE_PAIRS`` pairs (1,000 poses) empty: ``pair_residuals`` summarises them.
+    ssr, n_rows : float, int
+        Sum of squared residuals [m²] and number of rows of the final fit.
+    pair_residuals : PairResiduals or None
+        All-pairs distance model: the statistics of every pair's residual at ``x`` (per
+        pose, the worst pairs), computed without the list; None for the other models.
     """
 
     model: ResidualModel
@@ -105,6 +124,9 @@ class CalibrationResult:
     registration: str = ""
     quantity: str = ""
     x_before: Array | None = None
+    ssr: float = float("nan")
+    n_rows: int = 0
+    pair_residuals: PairResiduals | None = None
 
     @property
     def layout(self):
@@ -187,3 +209,24 @@ class CalibrationResult:
             jp, cov = self.model.tcp_jacobian(self.x, qa)[:, :, ident], self.covariance
         var = np.einsum("nip,pq,niq->n", jp, cov, jp)
         return np.sqrt(np.maximum(var, 0.0))
+
+
+def pair_fit_statistics(
+    model: ResidualModel, fit_model: ResidualModel, x_before: Array, x: Array
+) -> tuple[ResidualStats, ResidualStats, Array, tuple[float, int], PairResiduals]:
+    """All-pairs distance model (``_pairs_stats``): ``before`` and ``after`` (RMS and max over
+    the final fit's rows, per pose over every pose's), the residual list of every pose when
+    it has at most ``DENSE_PAIRS`` rows (else empty), the final fit's (SSR, rows), and the
+    summary of every pose's pairs at ``x`` — one pass over the pairs per model."""
+    passes = {}
+    for key, mdl in (("fit", fit_model), ("all", model)):
+        if key == "all" and mdl is fit_model:
+            passes["all"] = passes["fit"]
+            continue
+        pts = [mdl.model_points(x_before), mdl.model_points(x)]  # type: ignore[attr-defined]
+        passes[key] = pair_residual_pass(pts, mdl.points, mdl._point_cov())  # type: ignore[attr-defined]
+    (fb, fa), (eb, ea) = passes["fit"], passes["all"]
+    before = ResidualStats(fb.rms, fb.max_abs, eb.per_pose_rms)
+    after = ResidualStats(fa.rms, fa.max_abs, ea.per_pose_rms)
+    r = model.residuals(x) if model.n_residuals <= DENSE_PAIRS else np.zeros(0)
+    return before, after, r, (fa.ssr, fa.n_pairs), ea

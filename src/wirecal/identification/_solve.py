@@ -30,9 +30,14 @@ from wirecal.identification._identifiability import (
     structural_point,
 )
 from wirecal.identification._models import ResidualModel
-from wirecal.identification._outliers import flag_outlier_poses, reanalysed
+from wirecal.identification._outliers import check_robust_size, flag_outlier_poses, reanalysed
 from wirecal.identification._plausibility import resolve_tolerances
-from wirecal.identification._result import QUANTITIES, CalibrationResult, ResidualStats
+from wirecal.identification._result import (
+    QUANTITIES,
+    CalibrationResult,
+    ResidualStats,
+    pair_fit_statistics,
+)
 
 __all__ = ["LOSSES", "METHODS", "calibrate", "flag_outlier_poses", "free_mask"]
 
@@ -147,6 +152,7 @@ def calibrate(
     )
     fit_model, ident, outliers, start = model, ident, np.zeros(0, dtype=np.intp), x0
     if loss != "linear":
+        check_robust_size(model, loss)
         fit_model, ident, outliers, start = _robust_stage(
             model, ident, mask, settings, loss, outlier_k, rtol
         )
@@ -154,21 +160,29 @@ def calibrate(
     sol = fit_columns(fit_model, cols, start, settings, method=method)
     x = x0.copy()
     x[cols] = sol.x
-    r = np.asarray(sol.fun, dtype=float)  # the final fit's rows at x
-    r_all = r if fit_model is model else model.residuals(x)  # every pose, for the report
     reg_cols = _registration_columns(model, ident)
-    x_before, before = _before(model, fit_model, x0, x, reg_cols, settings)
+    pairs, rows = None, None  # all pairs: statistics by passes over the pairs, no row list
+    if getattr(fit_model, "has_normal_equations", False) and not reg_cols.size:
+        x_before = x0.copy()
+        before, after, r_all, rows, pairs = pair_fit_statistics(model, fit_model, x_before, x)
+        r = r_all if fit_model is model else np.zeros(0)
+    else:
+        r = np.asarray(sol.fun, dtype=float)  # the final fit's rows at x
+        r_all = r if fit_model is model else model.residuals(x)  # every pose, for the report
+        x_before, before = _before(model, fit_model, x0, x, reg_cols, settings)
+        # per-pose RMS over every row (flagged poses show their large residuals); RMS and
+        # max over the rows the final fit used
+        per_pose = ResidualStats.of_model(r_all, model).per_pose_rms
+        after = ResidualStats(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose)
     fc = fit_covariance(
         fit_model, x, np.asarray(sol.jac), r, settings.x_scale[cols],
-        getattr(sol, "noise_products", None),
+        getattr(sol, "noise_products", None), rows=rows,
     )  # fmt: skip
+    n_rows = r.size if rows is None else rows[1]
     std = np.full(x.shape, np.nan)
     std[cols] = fc.std
     names = model.layout.names
     s = fc.singular_values
-    # per-pose RMS over every row (flagged poses show their large residuals); RMS and max
-    # over the rows the final fit used
-    per_pose = ResidualStats.of(r_all, model.row_pose, model.n_poses).per_pose_rms
     return CalibrationResult(
         model=model,
         x=x,
@@ -176,13 +190,13 @@ def calibrate(
         covariance=fc.covariance,
         identifiability=ident,
         before=before,
-        after=ResidualStats(float(np.sqrt(np.mean(r**2))), float(np.max(np.abs(r))), per_pose),
+        after=after,
         residuals=r_all,
         sigma_hat=float(np.sqrt(fc.ssr / fc.dof)) if fc.dof > 0 else np.nan,
         dof=fc.dof,
         chi2=fit_chi2(model.sigma, fc.ssr, fc.dof, fc.noise_dof),
         correlations=strong_correlations(names, fc.covariance, fc.std, cols),
-        observability_o1=float(np.exp(np.mean(np.log(s))) / np.sqrt(r.size)) if s.size else np.nan,
+        observability_o1=float(np.exp(np.mean(np.log(s))) / np.sqrt(n_rows)) if s.size else np.nan,
         outlier_poses=outliers,
         success=bool(sol.success),
         status=int(sol.status),
@@ -195,6 +209,9 @@ def calibrate(
         registration=_registration_text(model, [names[k] for k in reg_cols]),
         quantity=getattr(model, "quantity", None) or QUANTITIES.get(model.name, "residual"),
         x_before=x_before,
+        ssr=fc.ssr,
+        n_rows=int(n_rows),
+        pair_residuals=pairs,
     )
 
 
@@ -271,6 +288,6 @@ def _before(
     stats = ResidualStats(
         float(np.sqrt(np.mean(r_before**2))),
         float(np.max(np.abs(r_before))),
-        ResidualStats.of(r_every, model.row_pose, model.n_poses).per_pose_rms,
+        ResidualStats.of_model(r_every, model).per_pose_rms,
     )
     return x_before, stats
