@@ -414,6 +414,14 @@ def _print_summary(result, plaus, validation, rows_in_file) -> None:
             rows.append([f"validation orientation error {stat} [deg]", fmt(b, 5), fmt(a, 5)])
     console.print(f"before / after, registered alike: {result.registration}")
     console.print(table("before / after", ["quantity", "before", "after"], rows))
+    pairs = result.pair_residuals  # all pairs above 1,000 poses: summarised, not listed
+    if pairs is not None and result.residuals.size != pairs.n_pairs and pairs.worst.size:
+        (i, j), r = pairs.worst[0], pairs.worst_residual[0]
+        console.print(
+            f"{pairs.n_pairs:,} pair residuals summarised per pose and by the "
+            f"{len(pairs.worst_residual)} worst pairs (result JSON, residuals.worst_pairs); "
+            f"worst: file lines {rows_in_file[i]} and {rows_in_file[j]}, {r * 1e3:.4f} mm"
+        )
     console.print(
         table(
             "identified parameters",

@@ -12,13 +12,13 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from wirecal._errors import DataError
 from wirecal.identification._blocks import gram_equivalent
 from wirecal.identification._identifiability import (
     Identifiability,
     analyse_identifiability,
     structural_point,
 )
-from wirecal._errors import DataError
 from wirecal.identification._models import ResidualModel
 from wirecal.identification._pairs_stats import DENSE_PAIRS, flag_outlier_poses_pairs
 

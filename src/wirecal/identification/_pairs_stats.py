@@ -253,8 +253,9 @@ def _order_statistic(blocks, rank: int) -> float:
         for b in blocks():
             v = b[(b >= lo) & (b <= hi)]
             v = v[_bin(v, lo, width, bins) == k]
-            new_lo, new_hi = min(new_lo, float(v.min(initial=np.inf))), max(
-                new_hi, float(v.max(initial=-np.inf))
+            new_lo, new_hi = (
+                min(new_lo, float(v.min(initial=np.inf))),
+                max(new_hi, float(v.max(initial=-np.inf))),
             )
         lo, hi = new_lo, new_hi
     return lo

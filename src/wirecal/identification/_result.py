@@ -218,7 +218,7 @@ def pair_fit_statistics(
     the final fit's rows, per pose over every pose's), the residual list of every pose when
     it has at most ``DENSE_PAIRS`` rows (else empty), the final fit's (SSR, rows), and the
     summary of every pose's pairs at ``x`` — one pass over the pairs per model."""
-    passes = {}
+    passes: dict[str, list[PairResiduals]] = {}
     for key, mdl in (("fit", fit_model), ("all", model)):
         if key == "all" and mdl is fit_model:
             passes["all"] = passes["fit"]

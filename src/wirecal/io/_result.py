@@ -138,6 +138,37 @@ def calibrated_robot(result: CalibrationResult, plaus: Plausibility | None = Non
     return robot.replace(metadata=meta, name=f"{robot.name}-calibrated")
 
 
+#: The per-pose arrays of the all-pairs summary (left out with the other per-pose details).
+_PER_POSE_PAIRS = ("per_pose_pairs_rms_mm", "per_pose_pairs_max_mm")
+
+
+def _pairs_block(result: CalibrationResult, numbers: Any, numbering: str) -> dict[str, Any]:
+    """The all-pairs distance model's residual summary (mm): the worst pairs by pose
+    number, RMS and max |r| of every pair each pose belongs to; without the per-pair list
+    when the result has none (``after_mm`` then left out, and the note says so)."""
+    pr = result.pair_residuals
+    assert pr is not None
+    listed = result.residuals.size == pr.n_pairs
+    note = (
+        f"all {pr.n_pairs:,} pair residuals (distance of poses i < j) are "
+        + ("listed in after_mm and " if listed else "not listed; they are ")
+        + f"summarised per pose (per_pose_pairs_*: every pair a pose belongs to) and by the "
+        f"{len(pr.worst_residual)} largest |r| (worst_pairs, poses numbered as outlier_poses)"
+    )
+    block: dict[str, Any] = {
+        "pairs_note": note,
+        "n_pairs": pr.n_pairs,
+        "worst_pairs": [
+            {"poses": [int(numbers[i]), int(numbers[j])], "residual_mm": float(r) * MM}
+            for (i, j), r in zip(pr.worst, pr.worst_residual, strict=True)
+        ],
+        "worst_pairs_numbering": numbering,
+        "per_pose_pairs_rms_mm": pr.involved_rms * MM,
+        "per_pose_pairs_max_mm": pr.involved_max * MM,
+    }
+    return block
+
+
 def result_to_dict(
     result: CalibrationResult,
     *,
@@ -262,10 +293,15 @@ def result_to_dict(
         "nominal_robot": robot_to_dict(model.robot),
         "calibrated_robot": robot_to_dict(calibrated_robot(result, plaus)),
     }
+    if result.pair_residuals is not None:
+        numbers = np.arange(1, model.n_poses + 1) if rows is None else np.asarray(rows)
+        out["residuals"].update(_pairs_block(result, numbers, numbering))
+        if result.residuals.size != result.pair_residuals.n_pairs:  # not formed: summarised
+            out["residuals"].pop("after_mm")
     if validation is not None:
         out["validation"] = _mm_keys(validation)
     if not detail:
-        for key in ("per_pose_before_mm", "per_pose_after_mm", "after_mm"):
+        for key in (*_PER_POSE_PAIRS, "per_pose_before_mm", "per_pose_after_mm", "after_mm"):
             out["residuals"].pop(key, None)
         out.pop("calibration_axes_deg")
         for key in [k for k in out.get("validation", {}) if k != "stats" and k.endswith("_mm")]:

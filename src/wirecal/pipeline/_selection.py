@@ -284,9 +284,11 @@ def _score(robot, names, family, parent, cal, folds, k, system, opts) -> Candida
     if parent is not None:  # what the set it extends fixed stays fixed (and is reported)
         fixed = (*parent.fixed, *fixed)
     r = full.result
-    res = np.asarray(r.residuals, dtype=float)
-    n, p = res.size, int(r.identifiability.rank)
-    ssr = max(float(res @ res), 1e-300)
+    res = np.asarray(r.residuals, dtype=float)  # empty for all pairs above 1,000 poses
+    n, p = (
+        (res.size, int(r.identifiability.rank)) if res.size else (r.n_rows, r.identifiability.rank)
+    )
+    ssr = max(float(res @ res) if res.size else r.ssr, 1e-300)
     loglik = n * math.log(ssr / n)
     score = CandidateScore(
         spec=spec_of(robot, kept),

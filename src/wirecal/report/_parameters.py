@@ -57,7 +57,8 @@ def residual_section(data: Mapping[str, Any], where: str) -> str:
     # the JSON says how its outliers are numbered (file lines from calibrate; older files and
     # results without a file: 1-based pose numbers)
     numbering = data.get("outlier_numbering") or "pose numbers, 1-based"
-    out += f"<p>Outlier poses ({esc(numbering)}; left out of the final fit): {esc(text)}</p></div>"
+    out += f"<p>Outlier poses ({esc(numbering)}; left out of the final fit): {esc(text)}</p>"
+    out += _pairs_part(res) + "</div>"
     if r is not None and r.size:
         fig = figs.residual_histogram_figure(
             r,
@@ -67,6 +68,24 @@ def residual_section(data: Mapping[str, Any], where: str) -> str:
         alt = f"residual histogram: {figs.figure_axes_text(fig)}"
         out += "<div>" + img(figs.figure_to_data_uri(fig), alt) + "</div>"
     return out + "</div>"
+
+
+def _pairs_part(res: Mapping[str, Any]) -> str:
+    """The all-pairs distance model: how its pair residuals are summarised, and the worst
+    pairs (the JSON's ``pairs_note`` and ``worst_pairs``); "" for the other models."""
+    note = res.get("pairs_note")
+    if not isinstance(note, str):
+        return ""
+    worst = res.get("worst_pairs")
+    rows = []
+    for w in worst if isinstance(worst, list) else []:
+        poses = w.get("poses") if isinstance(w, Mapping) else None
+        if isinstance(poses, list) and len(poses) == 2:
+            rows.append([str(poses[0]), str(poses[1]), w.get("residual_mm")])
+    out = f"<p>Pair residuals: {esc(note)}.</p>"
+    if rows:
+        out += table(["pose i", "pose j", "residual [mm]"], rows, digits=4)
+    return out
 
 
 def _parameter_table(params: list[Mapping[str, Any]]) -> str:
