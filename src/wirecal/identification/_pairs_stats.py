@@ -84,9 +84,24 @@ def _mask(i0: int, i1: int, n: int) -> NDArray[np.bool_]:
     return np.arange(i0, n)[None, :] > np.arange(i0, i1)[:, None]
 
 
-def _variance(mt: Array, cov: Array, i0: int, i1: int) -> tuple[Array, Array]:
-    """ũᵀ(C_i + C_j)ũ of the block's pairs (ũ of the measured points; 0 below the
-    diagonal's pairs are not masked here) and the measured distances, (B, n − i0)."""
+def _isotropic(cov: Array | None) -> Array | None:
+    """c_i when every covariance is exactly c_i I (a tracker's iid coordinates), else None."""
+    if cov is None:
+        return None
+    c = cov[:, 0, 0]
+    if np.array_equal(cov, c[:, None, None] * np.eye(3)):
+        return np.ascontiguousarray(c)
+    return None
+
+
+def _variance(
+    mt: Array, cov: Array, i0: int, i1: int, iso: Array | None = None
+) -> tuple[Array, Array]:
+    """ũᵀ(C_i + C_j)ũ of the block's pairs (ũ of the measured points; the pairs below the
+    diagonal are not masked here) and the measured distances, (B, n − i0). ``iso``: c_i of
+    covariances c_i I (then c_i + c_j, |ũ| = 1)."""
+    if iso is not None:
+        return iso[i0:i1, None] + iso[None, i0:], cdist(mt.T[i0:i1], mt.T[i0:])
     diff = [mt[a][None, i0:] - mt[a][i0:i1, None] for a in range(3)]
     d2 = diff[0] * diff[0] + diff[1] * diff[1] + diff[2] * diff[2]
     dist = np.sqrt(d2)
@@ -107,12 +122,13 @@ def pair_build_pass(points: Array, cov: Array | None) -> tuple[tuple[int, int] |
     n = points.shape[0]
     mt = np.ascontiguousarray(points.T)
     total = 0.0
+    iso = _isotropic(cov)
     for i0, i1 in _blocks(n):
         keep = _mask(i0, i1, n)
         if cov is None:
             dist = cdist(points[i0:i1], points[i0:])
         else:
-            var, dist = _variance(mt, cov, i0, i1)
+            var, dist = _variance(mt, cov, i0, i1, iso)
         close = keep & (dist < 1e-9)
         if close.any():
             b, j = np.unravel_index(int(np.flatnonzero(close)[0]), close.shape)
@@ -123,12 +139,14 @@ def pair_build_pass(points: Array, cov: Array | None) -> tuple[tuple[int, int] |
     return None, (total / m if cov is not None and m else float("nan"))
 
 
-def _weights(mt: Array, cov: Array | None, i0: int, i1: int) -> tuple[Array | None, Array]:
+def _weights(
+    mt: Array, cov: Array | None, i0: int, i1: int, iso: Array | None = None
+) -> tuple[Array | None, Array]:
     """w = 1/√(ũᵀ(C_i + C_j)ũ) (None unweighted) and the measured distances of a block."""
     if cov is None:
         pts = mt.T
         return None, cdist(pts[i0:i1], pts[i0:])
-    var, dist = _variance(mt, cov, i0, i1)
+    var, dist = _variance(mt, cov, i0, i1, iso)
     with np.errstate(invalid="ignore", divide="ignore"):
         return 1.0 / np.sqrt(var), dist
 
@@ -145,24 +163,30 @@ class _Acc:
         self.top_r = np.zeros(0)
         self.top_ij = np.zeros((0, 2), dtype=np.intp)
 
-    def add(self, r: Array, keep: NDArray[np.bool_], i0: int, i1: int) -> None:
-        r = np.where(keep, r, 0.0)
-        r2 = r * r
-        self.ssr += float(r2.sum())
+    def add(self, r: Array, keep: Array, i0: int, i1: int) -> None:
+        """One block's residuals r (B, n − i0), ``keep`` 1.0 on its pairs, 0.0 elsewhere
+        (r is overwritten)."""
+        r *= keep
+        a = np.abs(r)
+        r2 = a * a
         col, row = r2.sum(axis=0), r2.sum(axis=1)
+        self.ssr += float(row.sum())
         self.by_j[i0:] += col
         self.inv[i0:] += col
         self.inv[i0:i1] += row
-        a = np.abs(r)
+        row_max = a.max(axis=1)
         self.inv_max[i0:] = np.maximum(self.inv_max[i0:], a.max(axis=0))
-        self.inv_max[i0:i1] = np.maximum(self.inv_max[i0:i1], a.max(axis=1))
-        self.max_abs = max(self.max_abs, float(a.max(initial=0.0)))
+        self.inv_max[i0:i1] = np.maximum(self.inv_max[i0:i1], row_max)
+        self.max_abs = max(self.max_abs, float(row_max.max(initial=0.0)))
+        # the worst pairs: only values above the k-th largest so far can enter
         flat = a.ravel()
-        take = min(self.k, flat.size)
-        if take == 0:
+        floor = self.top_abs[-1] if self.top_abs.size == self.k else -1.0
+        idx = np.flatnonzero(flat > floor)
+        idx = idx[keep.ravel()[idx] > 0]
+        if idx.size > self.k:
+            idx = idx[np.argpartition(flat[idx], idx.size - self.k)[idx.size - self.k :]]
+        if not idx.size:
             return
-        idx = np.argpartition(flat, flat.size - take)[flat.size - take :]
-        idx = idx[keep.ravel()[idx]]
         b, j = np.unravel_index(idx, a.shape)
         self.top_abs = np.concatenate([self.top_abs, flat[idx]])
         self.top_r = np.concatenate([self.top_r, r.ravel()[idx]])
@@ -203,11 +227,15 @@ def pair_residual_pass(
     n = measured_points.shape[0]
     mt = np.ascontiguousarray(np.asarray(measured_points, dtype=float).T)
     accs = [_Acc(n, worst) for _ in model_points]
+    iso = _isotropic(point_cov)
     for i0, i1 in _blocks(n):
-        keep = _mask(i0, i1, n)
-        w, dist_m = _weights(mt, point_cov, i0, i1)
+        keep = _mask(i0, i1, n).astype(float)
+        w, dist_m = _weights(mt, point_cov, i0, i1, iso)
+        if w is not None:  # 0 instead of nan below the diagonal, so that r·keep is 0 there
+            w = np.where(keep > 0, w, 0.0)
         for acc, p in zip(accs, model_points, strict=True):
-            r = dist_m - cdist(p[i0:i1], p[i0:])
+            r = cdist(p[i0:i1], p[i0:])
+            np.subtract(dist_m, r, out=r)
             if w is not None:
                 r *= w
             acc.add(r, keep, i0, i1)

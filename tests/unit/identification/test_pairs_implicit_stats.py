@@ -108,3 +108,22 @@ def test_median_by_histogram_passes_is_exact(m, monkeypatch):
         return iter(blocks)
 
     assert _median(it, m) == np.median(v)
+
+
+def test_isotropic_covariances_take_the_short_path_with_the_same_weights(monkeypatch):
+    """Tracker points (c_i I, uneven counts): var = c_i + c_j without unit vectors, equal to
+    the general quadratic form (and to the dense weights)."""
+    robot, q, points, _ = _data(50, seed=8)
+    c = np.random.default_rng(8).uniform(0.5, 2.0, 50) * SIGMA**2
+    cov = c[:, None, None] * np.eye(3)
+    model = DistanceModel.build(robot, q, points, pairs="all", point_covariance=cov)
+    mean_var = 2 * c.mean()  # Σ_{i<j} (c_i + c_j) / m: each c_i in n − 1 of the m pairs
+    assert model.sigma == pytest.approx(np.sqrt(mean_var), rel=1e-12)
+    pc = model._point_cov()
+    assert _pairs_stats._isotropic(pc) is not None  # the model's own factors stay exact c I
+    fast = pair_residual_pass([model.model_points(model.x0)], points, pc)[0]
+    monkeypatch.setattr(_pairs_stats, "_isotropic", lambda cov: None)
+    general = pair_residual_pass([model.model_points(model.x0)], points, pc)[0]
+    r = model.residuals(model.x0)
+    assert fast.ssr == pytest.approx(general.ssr, rel=1e-12)
+    assert fast.ssr == pytest.approx(float(r @ r), rel=1e-9)
