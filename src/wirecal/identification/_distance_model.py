@@ -7,8 +7,7 @@ distances and weights are recomputed per block from the points, and the fit, the
 identifiability, the residual statistics and the outlier flags are passes over blocks of
 pairs (``_pairs_normal``, ``_pairs_stats``). ``pairs``, ``measured``, ``pair_weights``,
 ``residuals`` and ``jacobian`` still give the rows on demand for a small model (the dense
-reference of the tests, planning); up to ``DENSE_PAIRS`` pairs the model keeps its measured
-distances and weights after their first use (the fit's passes then skip recomputing them).
+reference of the tests, planning).
 """
 
 from __future__ import annotations
@@ -28,7 +27,7 @@ from wirecal.identification._pairs_normal import (
     pair_normal_equations,
     pair_sums_memo,
 )
-from wirecal.identification._pairs_stats import DENSE_PAIRS, pair_build_pass
+from wirecal.identification._pairs_stats import pair_build_pass
 from wirecal.identification._residual import (
     DH_PATTERNS,
     TOOL_PATTERNS,
@@ -270,7 +269,9 @@ class DistanceModel(ResidualModel):
             jac = parameter_jacobian(self.robot, self.q, xv, covariates=self.covariates)
             jp = jac[:, :, cols]
         cov = self._point_cov()
-        eq = pair_normal_equations(p, jp, self.points, cov, level=level, stored=self._stored())
+        # nothing stored: the measured distances and weights are recomputed per block (as
+        # fast as reading them stored, measured at 1,000 poses)
+        eq = pair_normal_equations(p, jp, self.points, cov, level=level)
         if eq.normal is not None:
             object.__setattr__(self, "_pair_sums_memo", (xv.tobytes(), np.array(cols), eq))
         return eq
@@ -291,21 +292,16 @@ class DistanceModel(ResidualModel):
         out = np.zeros((cols.size, len(self.layout)))
         units = parameter_units(self.layout)[cols]
         out[:, cols] = pair_gram_factor(
-            p, jac[:, :, cols], self.points, self._point_cov(), units, eq.normal, self._stored()
+            p, jac[:, :, cols], self.points, self._point_cov(), units, eq.normal
         )
         return out
 
-    def _stored(self) -> tuple[Array, Array | None] | None:
-        """All pairs up to ``DENSE_PAIRS``: the measured distances and squared weights,
-        kept after their first use; above it None (the passes recompute them per block)."""
-        if self.n_residuals > DENSE_PAIRS:
-            return None
-        memo = self.__dict__.get("_stored_memo")
-        if memo is None:
-            w = self.pair_weights
-            memo = (self.measured, None if w is None else w * w)
-            object.__setattr__(self, "_stored_memo", memo)
-        return memo
+    def _stored(self) -> tuple[Array, Array | None]:
+        """The measured distances and squared weights of all pairs, formed on demand (m,),
+        in the ``stored`` form of ``pair_normal_equations`` (for comparisons: the model's
+        own passes recompute them per block)."""
+        w = self.pair_weights
+        return self.measured, None if w is None else w * w
 
     def _point_cov(self) -> Array | None:
         """All pairs: the points' covariances / mean distance variance (None: unweighted)."""

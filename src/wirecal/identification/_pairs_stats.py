@@ -219,17 +219,21 @@ def pair_residual_pass(
     measured_points: Array,
     point_cov: Array | None = None,
     worst: int = WORST,
+    rows_out: Array | None = None,
 ) -> list[PairResiduals]:
     """:class:`PairResiduals` of r = w (|P̃_j − P̃_i| − |P_j − P_i|) for each point set of
     ``model_points`` (n, 3) [m], in one pass over the pairs of ``measured_points`` P̃;
     ``point_cov`` the points' covariances divided by the mean distance variance (the
-    weights w, as the fit's; None: w = 1)."""
+    weights w, as the fit's; None: w = 1). ``rows_out`` (m,), when given, receives the
+    residual rows of the last point set (row-major i < j, the dense model's order)."""
     n = measured_points.shape[0]
     mt = np.ascontiguousarray(np.asarray(measured_points, dtype=float).T)
     accs = [_Acc(n, worst) for _ in model_points]
     iso = _isotropic(point_cov)
+    at = 0
     for i0, i1 in _blocks(n):
-        keep = _mask(i0, i1, n).astype(float)
+        mask = _mask(i0, i1, n)
+        keep = mask.astype(float)
         w, dist_m = _weights(mt, point_cov, i0, i1, iso)
         if w is not None:  # 0 instead of nan below the diagonal, so that r·keep is 0 there
             w = np.where(keep > 0, w, 0.0)
@@ -239,6 +243,10 @@ def pair_residual_pass(
             if w is not None:
                 r *= w
             acc.add(r, keep, i0, i1)
+        if rows_out is not None:
+            rows = r[mask]
+            rows_out[at : at + rows.size] = rows
+            at += rows.size
     return [acc.result(n) for acc in accs]
 
 

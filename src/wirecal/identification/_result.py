@@ -218,15 +218,17 @@ def pair_fit_statistics(
     the final fit's rows, per pose over every pose's), the residual list of every pose when
     it has at most ``DENSE_PAIRS`` rows (else empty), the final fit's (SSR, rows), and the
     summary of every pose's pairs at ``x`` — one pass over the pairs per model."""
+    # every pose's rows, filled by its pass (the dense model's order) when listed
+    r = np.empty(model.n_residuals if model.n_residuals <= DENSE_PAIRS else 0)
     passes: dict[str, list[PairResiduals]] = {}
-    for key, mdl in (("fit", fit_model), ("all", model)):
-        if key == "all" and mdl is fit_model:
-            passes["all"] = passes["fit"]
+    for key, mdl in (("all", model), ("fit", fit_model)):
+        if key == "fit" and mdl is model:
+            passes["fit"] = passes["all"]
             continue
         pts = [mdl.model_points(x_before), mdl.model_points(x)]  # type: ignore[attr-defined]
-        passes[key] = pair_residual_pass(pts, mdl.points, mdl._point_cov())  # type: ignore[attr-defined]
+        out = r if key == "all" and r.size else None
+        passes[key] = pair_residual_pass(pts, mdl.points, mdl._point_cov(), rows_out=out)  # type: ignore[attr-defined]
     (fb, fa), (eb, ea) = passes["fit"], passes["all"]
     before = ResidualStats(fb.rms, fb.max_abs, eb.per_pose_rms)
     after = ResidualStats(fa.rms, fa.max_abs, ea.per_pose_rms)
-    r = model.residuals(x) if model.n_residuals <= DENSE_PAIRS else np.zeros(0)
     return before, after, r, (fa.ssr, fa.n_pairs), ea

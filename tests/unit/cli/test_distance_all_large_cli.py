@@ -10,7 +10,7 @@ import pytest
 from calibrate_cases import tracker_dataset, write
 
 from wirecal.cli._app import main
-from wirecal.identification import _distance_model, _outliers, _result
+from wirecal.identification import _outliers, _result
 from wirecal.report._parameters import residual_section
 
 
@@ -29,7 +29,7 @@ def _calibrate(tmp_path, csv, capsys):
 
 
 def test_large_run_summarises_the_pairs(tmp_path, tracker_csv, capsys, monkeypatch):
-    for mod in (_result, _distance_model, _outliers):
+    for mod in (_result, _outliers):
         monkeypatch.setattr(mod, "DENSE_PAIRS", 100)
     out, data = _calibrate(tmp_path, tracker_csv, capsys)
     res = data["residuals"]

@@ -11,7 +11,6 @@ import pytest
 from wirecal._errors import DataError
 from wirecal.identification import (
     DistanceModel,
-    _distance_model,
     _outliers,
     _pairs_normal,
     _result,
@@ -48,8 +47,8 @@ def _spread(n: int, seed: int = 4):
 
 
 def _implicit(monkeypatch, limit: int = 0) -> None:
-    """Make every model "large": no residual list, no stored distances, robust refused."""
-    for mod in (_result, _distance_model, _outliers):
+    """Make every model "large": no residual list, robust refused."""
+    for mod in (_result, _outliers):
         monkeypatch.setattr(mod, "DENSE_PAIRS", limit)
 
 
