@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse
 from numpy.typing import NDArray
 
 from wirecal.identification._models import ResidualModel
@@ -43,7 +44,8 @@ def parameter_covariance(jac: Array, units: Array, variance: float) -> tuple[Arr
 @dataclass(frozen=True)
 class FitCovariance:
     """Covariance of the base set, its stds, the scaled singular values, the residuals'
-    dof and SSR, and the noise dof (the expected SSR/σ² of the measurement errors)."""
+    dof and SSR, the noise dof tr Q (the expected SSR/σ² of the measurement errors) and
+    tr Q² (None for independent rows; see ``_chi2``)."""
 
     covariance: Array
     std: Array
@@ -51,6 +53,14 @@ class FitCovariance:
     dof: int
     ssr: float
     noise_dof: float
+    noise_dof2: float | None = None
+
+
+def _trace_q2(frob_s2: float, g_h2: float, h: Array) -> float:
+    """tr Q² of Q = Gᵀ P G, P = I − U Uᵀ: with S = GᵀG and H = Gᵀ U (q, k),
+    ``tr Q² = ‖S‖²_F − 2 tr(Hᵀ S H) + ‖Hᵀ H‖²_F``, tr(Hᵀ S H) = ‖G H‖²_F (``g_h2``)."""
+    hth = h.T @ h
+    return float(frob_s2 - 2.0 * g_h2 + np.sum(hth * hth))
 
 
 def fit_covariance(
@@ -59,7 +69,7 @@ def fit_covariance(
     jb: Array,
     r: Array,
     units: Array,
-    noise_products: tuple[Array, float] | None = None,
+    noise_products: tuple | None = None,
     rows: tuple[float, int] | None = None,
 ) -> FitCovariance:
     """Covariance of the fitted columns ``jb`` (m, k) at ``x`` with residuals ``r``.
@@ -68,7 +78,9 @@ def fit_covariance(
     errors (the model's ``noise_map`` D, r ≈ D ε with ε iid of variance σ_ε²): the sandwich
     ``(JᵀJ)⁻¹ Jᵀ D Dᵀ J (JᵀJ)⁻¹ σ_ε²``, σ_ε² from ``E[SSR] = σ_ε² tr(P D Dᵀ)``, P the
     projector off the columns of J. ``jb`` may be any factor with the same ``JᵀJ`` when
-    ``noise_products`` gives ``Dᵀ J`` (q, k) and ``|D|²_F`` (a fit on normal equations).
+    ``noise_products`` gives ``Dᵀ J`` (q, k) and ``|D|²_F`` (a fit on normal equations),
+    optionally followed by ``|DᵀD|²_F`` and a function ``H ↦ |D H|²_F`` of a (q, c) array
+    for tr Q² (without them the χ² test treats the rows as independent).
     """
     # rows: (SSR, number of rows) when the residual list is not formed (all pairs)
     dof = (r.size if rows is None else rows[1]) - jb.shape[1]
@@ -76,6 +88,7 @@ def fit_covariance(
     sigma_hat2 = ssr / dof if dof > 0 else np.nan
     cov, s = parameter_covariance(jb, units, sigma_hat2)
     noise_dof = float(dof)
+    noise_dof2 = None
     noise = fit_model.noise_map(x) if noise_products is None else None
     if (noise is not None or noise_products is not None) and dof > 0:
         js = jb * units
@@ -90,8 +103,17 @@ def fit_covariance(
             a_scaled = (vt.T / s) @ dt_u  # (JᵀJ)⁻¹ Jᵀ D in scaled parameters
         noise_dof = float(frob2 - np.sum(dt_u**2))
         cov = (ssr / noise_dof) * (a_scaled @ a_scaled.T) * np.outer(units, units)
+        if noise is not None:
+            gram = noise.T @ noise if noise.shape[1] <= noise.shape[0] else noise @ noise.T
+            gram = scipy.sparse.csr_array(gram)
+            noise_dof2 = _trace_q2(
+                float(gram.multiply(gram).sum()), float(np.sum((noise @ dt_u.T) ** 2)), dt_u.T
+            )
+        elif noise_products is not None and len(noise_products) >= 4:
+            frob_s2, gh2 = noise_products[2], noise_products[3]
+            noise_dof2 = _trace_q2(float(frob_s2), float(gh2(dt_u.T)), dt_u.T)
     std = np.sqrt(np.clip(np.diag(cov), 0, None)) if cov.size else np.zeros(0)
-    return FitCovariance(cov, std, s, dof, ssr, noise_dof)
+    return FitCovariance(cov, std, s, dof, ssr, noise_dof, noise_dof2)
 
 
 def strong_correlations(

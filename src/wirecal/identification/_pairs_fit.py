@@ -43,6 +43,26 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 
+
+def _noise_gram(model, x: Array) -> Callable[[Array], float]:
+    """``H ↦ |G H|²_F`` for the all-pairs noise map G = W D L at ``x`` and H (3n, c) in
+    the points' error coordinates: the trace of the pair rows' Gram matrix of the point
+    displacements δ_i = L_i H_i, one normal-equations pass over the pairs."""
+    from wirecal.identification._pairs_normal import pair_normal_equations
+
+    f = model.noise_factors
+    cov = None if f is None else f @ np.swapaxes(f, 1, 2)
+
+    def gram(h: Array) -> float:
+        p = model.model_points(x)
+        hp = h.reshape(p.shape[0], 3, -1)
+        delta = hp if cov is None else np.einsum("nac,nck->nak", np.linalg.cholesky(cov), hp)
+        eq = pair_normal_equations(p, delta, model.points, cov, level="normal")
+        assert eq.normal is not None
+        return float(np.trace(eq.normal))
+
+    return gram
+
 #: Distance (max over parameters, in x_scale units: 10 mm / 10 mrad) from N's point beyond
 #: which it is evaluated again.
 REFRESH = 10.0
@@ -127,7 +147,8 @@ def fit_pair_sums(
 
     The result's ``fun`` is empty (the rows are not formed; ``ssr`` their SSR), ``jac`` a
     (k + 1, k) factor of JᵀJ there, ``noise_products`` the noise map's transpose applied to
-    J with the map's squared norm (for the covariance), ``n_normal`` the number of N
+    J with the map's squared norm (for the covariance), |GᵀG|²_F and ``H ↦ |G H|²_F``
+    (for the χ² test's tr Q², ``_chi2``; G the noise map), ``n_normal`` the number of N
     evaluations."""
     scale = np.asarray(x_scale, dtype=float)
     ref: dict = {"z": None, "normal": None, "count": 0}
@@ -203,6 +224,6 @@ def fit_pair_sums(
     sol.jac = reduced_rows(eq.normal, eq.gradient, eq.ssr, scale)[1]
     sol.fun = np.zeros(0)  # the m rows are not formed: calibrate's passes (_pairs_stats)
     sol.ssr = eq.ssr
-    sol.noise_products = (eq.noise_t_jac, eq.noise_frob2)
+    sol.noise_products = (eq.noise_t_jac, eq.noise_frob2, eq.noise_s2, _noise_gram(model, x))
     sol.n_normal = ref["count"] + 1
     return sol

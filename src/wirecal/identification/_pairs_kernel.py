@@ -13,6 +13,9 @@ measured one, u the unit vector i → j, w² the squared weight, e = d̃ − d:
   s = (a, c), a ≤ c, of B = w² u uᵀ; and the tile's B blocks are written to ``bt``
   (3T, 3T), ``bt[a T + i, c T + j] = B_ij[a, c]`` (0 outside the triangle), for the
   matrix products the caller does with BLAS.
+* level 3: ``acc[2]`` += w⁴ (uᵀC_i u)(uᵀC_j u) (C the points' covariances, the identity
+  unweighted) — the off-diagonal blocks' part of |DᵀW²D|²_F for the χ² test's tr Q²
+  (``_chi2``).
 
 Weights: ``cov6`` (6, n) the six entries of the points' covariances (scaled) gives
 w² = 1 / (ũᵀ (C_i + C_j) ũ), ũ the measured unit vector (an empty (6, 0) array:
@@ -65,6 +68,7 @@ def _compile() -> Callable | None:
             bt[:, :] = 0.0
         ssr = 0.0
         size2 = 0.0
+        off4 = 0.0
         for li in range(t):
             i = i0 + li
             if i >= n:
@@ -161,6 +165,28 @@ def _compile() -> Callable | None:
                 bt[2 * t + li, lj] = b02
                 bt[2 * t + li, t + lj] = b12
                 bt[2 * t + li, 2 * t + lj] = b22
+                if level < 3:
+                    continue
+                ci = 1.0
+                cj = 1.0
+                if weighted:
+                    ci = (
+                        ux * ux * cov6[0, i]
+                        + 2.0 * ux * uy * cov6[1, i]
+                        + 2.0 * ux * uz * cov6[2, i]
+                        + uy * uy * cov6[3, i]
+                        + 2.0 * uy * uz * cov6[4, i]
+                        + uz * uz * cov6[5, i]
+                    )
+                    cj = (
+                        ux * ux * cov6[0, j]
+                        + 2.0 * ux * uy * cov6[1, j]
+                        + 2.0 * ux * uz * cov6[2, j]
+                        + uy * uy * cov6[3, j]
+                        + 2.0 * uy * uz * cov6[4, j]
+                        + uz * uz * cov6[5, j]
+                    )
+                off4 += w2 * w2 * ci * cj
             if level >= 1:
                 force[0, i] += fx
                 force[1, i] += fy
@@ -174,6 +200,8 @@ def _compile() -> Callable | None:
                 adiag[5, i] += a5
         acc[0] += ssr
         acc[1] += size2
+        if level >= 3:
+            acc[2] += off4
 
     return tile_numba
 

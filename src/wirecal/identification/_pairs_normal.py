@@ -86,6 +86,7 @@ class NormalEquations:
     rows: int
     noise_t_jac: Array | None = None
     noise_frob2: float = 0.0
+    noise_s2: float = 0.0  # |(WDL)ᵀ(WDL)|²_F, for the χ² test's tr Q² (``_chi2``)
     ssr_floor: float = 0.0  # the SSR's rounding, 2ε √(SSR Σ w²d²)
 
 
@@ -229,7 +230,11 @@ def pair_normal_equations(
     h = (aj - h_off).transpose(1, 0, 2)  # (n, 3, kq) rows of Dᵀ W² D J_p
     if w_t is not None:
         h = h @ w_t
-    # |W D L|²_F = Σ_{i<j} w² uᵀ(C_i + C_j)u = Σ_i C_i : A_i (u of the model points)
+    # |W D L|²_F = Σ_{i<j} w² uᵀ(C_i + C_j)u = Σ_i C_i : A_i (u of the model points);
+    # |S|²_F, S = (WDL)ᵀ(WDL) with blocks S_ii = L_iᵀA_iL_i, S_ij = −w² L_iᵀuuᵀL_j:
+    # Σ_i tr((A_i C_i)²) + 2 Σ_{i<j} w⁴ (uᵀC_iu)(uᵀC_ju) (the last from the pass)
+    ac = a_diag if point_cov is None else np.einsum("acn,ncd->adn", a_diag, point_cov)
+    s2 = float(np.einsum("acn,can->", ac, ac) + 2.0 * acc[2])
     if point_cov is None:
         frob2 = float(np.einsum("ccn->", a_diag))
         nt = -h
@@ -237,7 +242,7 @@ def pair_normal_equations(
         frob2 = float(np.einsum("ncd,cdn->", point_cov, a_diag))
         factors = np.linalg.cholesky(point_cov)
         nt = -np.einsum("nca,nck->nak", factors, h)
-    return NormalEquations(normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, floor)
+    return NormalEquations(normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, s2, floor)
 
 
 def _row_sums(
@@ -248,13 +253,13 @@ def _row_sums(
     jt: Array | None,
     lv: int,
 ) -> tuple[Array, Array, Array | None, Array, Array | None]:
-    """The sums in numpy, a block of rows of the triangle at a time (``_blocks``): SSR and
-    Σ w²d̃² (2,), the forces F (3, n), A (3, 3, n), X (k, k) and the transposed products
+    """The sums in numpy, a block of rows of the triangle at a time (``_blocks``): SSR,
+    Σ w²d̃² and Σ w⁴(uᵀC_iu)(uᵀC_ju) (3,), the forces F (3, n), A (3, 3, n), X (k, k) and the transposed products
     Σ_j B_ij J_j over both sides (3, n, k) (None below their level)."""
     n = pt.shape[1]
     k = 0 if jt is None else jt.shape[2]
     want_n = lv >= 2
-    acc = np.zeros(2)
+    acc = np.zeros(3)
     force = np.zeros((3, n))
     a_diag = np.zeros((3, 3, n)) if want_n else None
     cross = np.zeros((k, k))
@@ -302,8 +307,15 @@ def _row_sums(
             cross += jt[a, i0:i1].T @ off[a]
         if h_off is not None:
             h_off[:, i0:i1] += off
+            ci, cj = np.ones_like(keep), np.ones_like(keep)
+            if point_cov is not None:  # uᵀC_iu and uᵀC_ju per pair
+                ci = sum(u[a] * u[c] * point_cov[i0:i1, a, c][:, None] for a, c in _ALL)
+                cj = sum(u[a] * u[c] * point_cov[i0:, a, c][None, :] for a, c in _ALL)
+            acc[2] += float(np.einsum("bj,bj,bj,bj->", w2, w2, ci, cj))
     return acc, force, a_diag, cross, h_off
 
+
+_ALL = tuple((a, c) for a in range(3) for c in range(3))
 
 #: Columns of the (column-normalised) point Jacobian below this singular value, relative
 #: to the largest, are dependent to rounding and left out of the tiles' products.
@@ -364,6 +376,7 @@ def pair_sums_memo(
         eq.rows,
         nt,
         eq.noise_frob2,
+        eq.noise_s2,
         eq.ssr_floor,
     )
 

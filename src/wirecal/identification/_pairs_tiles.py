@@ -30,7 +30,8 @@ def tile_sums(
     lv: int,
     t: int,
 ) -> tuple[Array, Array, Array | None, Array, Array | None]:
-    """What ``_pairs_normal._row_sums`` gives — SSR and Σ w²d̃² (2,), the forces (3, n),
+    """What ``_pairs_normal._row_sums`` gives — SSR, Σ w²d̃², Σ w⁴(uᵀC_iu)(uᵀC_ju) (3,),
+    the forces (3, n),
     A (3, 3, n), X (k, k), the transposed products (3, n, k) — from tiles of ``t`` points
     (``lv``: 0 cost, 1 gradient, 2 normal, 3 noise; ``jt`` the Jacobian (3, n, k))."""
     n = pt.shape[1]
@@ -42,7 +43,7 @@ def tile_sums(
         sd = np.ascontiguousarray(stored[0], dtype=float)
         sw = np.zeros(0) if stored[1] is None else np.ascontiguousarray(stored[1], dtype=float)
     n_t = -(-n // t)
-    acc = np.zeros(2)
+    acc = np.zeros(3)
     force = np.zeros((3, n))
     adiag = np.zeros((6, n))
     bt = np.zeros((3 * t, 3 * t))
@@ -65,7 +66,7 @@ def tile_sums(
     for ti in range(n_t):
         off[:] = 0.0  # Σ_j B_ij J_j for the tile's rows i
         for tj in range(ti, n_t):
-            kernel(pt, mt, cov6, sd, sw, ti * t, tj * t, t, 2, acc, force, adiag, bt)
+            kernel(pt, mt, cov6, sd, sw, ti * t, tj * t, t, lv, acc, force, adiag, bt)
             np.matmul(bt, j_st[tj], out=prod)
             off += prod
             if h_st is not None:  # the transposed products: Σ_i B_ij J_i for each j

@@ -194,7 +194,7 @@ def calibrate(
         residuals=r_all,
         sigma_hat=float(np.sqrt(fc.ssr / fc.dof)) if fc.dof > 0 else np.nan,
         dof=fc.dof,
-        chi2=fit_chi2(model.sigma, fc.ssr, fc.dof, fc.noise_dof),
+        chi2=fit_chi2(model.sigma, fc.ssr, fc.dof, fc.noise_dof, fc.noise_dof2),
         correlations=strong_correlations(names, fc.covariance, fc.std, cols),
         observability_o1=float(np.exp(np.mean(np.log(s))) / np.sqrt(n_rows)) if s.size else np.nan,
         outlier_poses=outliers,
