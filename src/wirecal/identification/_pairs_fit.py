@@ -63,6 +63,7 @@ def _noise_gram(model, x: Array) -> Callable[[Array], float]:
 
     return gram
 
+
 #: Distance (max over parameters, in x_scale units: 10 mm / 10 mrad) from N's point beyond
 #: which it is evaluated again.
 REFRESH = 10.0

@@ -1,0 +1,52 @@
+"""Monte Carlo of the χ² test of a distance-all fit (all pairs of 80 SE4300 poses, point
+noise as stated, 400 seeds, ~12 s CPU): with the effective dof ν = (tr Q)²/tr Q² the
+p-values are uniform (each tail's 5 % within its binomial 99 % band) and the ratio
+SSR/(σ² tr Q) spreads by √(2/ν); the old test, χ² on tr Q dof, called ~40 % of these
+noise-only fits "unmodelled errors" (p < 0.05) and predicted a spread 6× too small."""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.stats
+
+from wirecal.identification import DistanceModel, calibrate
+from wirecal.io import load_robot
+from wirecal.kinematics import tcp_positions
+
+SIGMA = 0.05e-3  # [m]
+N_POSES, SEEDS = 80, 400
+
+
+def test_p_values_of_noise_only_distance_all_fits_are_uniform():
+    robot = load_robot("se4300")
+    lim = robot.limits
+    rng = np.random.default_rng(0)
+    q = rng.uniform(
+        np.maximum(lim[:, 0], -2.0), np.minimum(lim[:, 1], 2.0), (N_POSES, robot.n_axes)
+    )
+    x = robot.parameter_vector()
+    truth = robot.with_parameter_vector(x + rng.normal(0, 1e-4, x.size) * (x != 0))
+    clean = tcp_positions(truth, q)
+    p, ratio, old, nu, expected = [], [], [], [], []
+    for seed in range(SEEDS):
+        noise = np.random.default_rng(1000 + seed).normal(0, SIGMA, (N_POSES, 3))
+        c = calibrate(DistanceModel.build(robot, q, clean + noise, "all", SIGMA)).chi2
+        assert c is not None and c["effective"]
+        p.append(c["p_value"])
+        ratio.append(c["ratio"])
+        nu.append(c["dof"])
+        expected.append(c["expected"])
+        old.append(scipy.stats.chi2.sf(c["statistic"], c["expected"]))
+    p_a, ratio_a, old_a = np.array(p), np.array(ratio), np.array(old)
+    lo, hi = scipy.stats.binom.ppf([0.005, 0.995], SEEDS, 0.05) / SEEDS
+    assert lo <= np.mean(p_a < 0.05) <= hi
+    assert lo <= np.mean(p_a > 0.95) <= hi
+    assert scipy.stats.kstest(p_a, "uniform").pvalue > 1e-3
+    # the ratio: mean 1, spread √(2/ν) (the std of 400 draws to ~±4 %, 99 %: ±10 %)
+    nu_mean = float(np.mean(nu))
+    assert 100 < nu_mean < 0.05 * float(np.mean(expected))
+    assert abs(np.mean(ratio_a) - 1.0) < 3.0 * np.sqrt(2.0 / nu_mean / SEEDS)
+    assert abs(np.std(ratio_a, ddof=1) / np.sqrt(2.0 / nu_mean) - 1.0) < 0.1
+    # the old dof fails the same draws: its lower band is far exceeded
+    assert np.mean(old_a < 0.05) > 4 * hi
+    assert np.std(ratio_a, ddof=1) > 4 * np.sqrt(2.0 / float(np.mean(expected)))
