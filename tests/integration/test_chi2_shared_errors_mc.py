@@ -1,12 +1,15 @@
-"""Monte Carlo of the χ² test of a distance-all fit (all pairs of 80 SE4300 poses, point
-noise as stated, 400 seeds, ~12 s CPU): with the effective dof ν = (tr Q)²/tr Q² the
-p-values are uniform (each tail's 5 % within its binomial 99 % band) and the ratio
-SSR/(σ² tr Q) spreads by √(2/ν); the old test, χ² on tr Q dof, called ~40 % of these
-noise-only fits "unmodelled errors" (p < 0.05) and predicted a spread 6× too small."""
+"""Monte Carlo of the χ² test of distance fits whose residuals share the points' errors
+(point noise as stated, SE4300): all pairs of 80 poses (400 seeds, ~12 s CPU) and the
+consecutive pairs of 200 poses (300 seeds, ~9 s). With the effective dof
+ν = (tr Q)²/tr Q² the p-values are uniform (each tail's 5 % within its binomial 99 %
+band) and the ratio SSR/(σ² tr Q) spreads by √(2/ν). The old test, χ² on tr Q dof, called
+~40 % (all pairs) and ~15 % (consecutive) of these noise-only fits "p < 0.05" and
+predicted a spread 6× (1.6×) too small."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import scipy.stats
 
 from wirecal.identification import DistanceModel, calibrate
@@ -14,23 +17,27 @@ from wirecal.io import load_robot
 from wirecal.kinematics import tcp_positions
 
 SIGMA = 0.05e-3  # [m]
-N_POSES, SEEDS = 80, 400
 
 
-def test_p_values_of_noise_only_distance_all_fits_are_uniform():
+@pytest.mark.parametrize(
+    ("pairs", "n_poses", "seeds", "nu_share", "old_factor"),
+    [("all", 80, 400, 0.05, 4.0), ("consecutive", 200, 300, 0.6, 1.3)],
+)
+def test_p_values_of_noise_only_distance_fits_are_uniform(
+    pairs, n_poses, seeds, nu_share, old_factor
+):
     robot = load_robot("se4300")
     lim = robot.limits
     rng = np.random.default_rng(0)
-    q = rng.uniform(
-        np.maximum(lim[:, 0], -2.0), np.minimum(lim[:, 1], 2.0), (N_POSES, robot.n_axes)
-    )
+    lo_q, hi_q = np.maximum(lim[:, 0], -2.0), np.minimum(lim[:, 1], 2.0)
+    q = rng.uniform(lo_q, hi_q, (n_poses, robot.n_axes))
     x = robot.parameter_vector()
     truth = robot.with_parameter_vector(x + rng.normal(0, 1e-4, x.size) * (x != 0))
     clean = tcp_positions(truth, q)
     p, ratio, old, nu, expected = [], [], [], [], []
-    for seed in range(SEEDS):
-        noise = np.random.default_rng(1000 + seed).normal(0, SIGMA, (N_POSES, 3))
-        c = calibrate(DistanceModel.build(robot, q, clean + noise, "all", SIGMA)).chi2
+    for seed in range(seeds):
+        noise = np.random.default_rng(1000 + seed).normal(0, SIGMA, (n_poses, 3))
+        c = calibrate(DistanceModel.build(robot, q, clean + noise, pairs, SIGMA)).chi2
         assert c is not None and c["effective"]
         p.append(c["p_value"])
         ratio.append(c["ratio"])
@@ -38,15 +45,15 @@ def test_p_values_of_noise_only_distance_all_fits_are_uniform():
         expected.append(c["expected"])
         old.append(scipy.stats.chi2.sf(c["statistic"], c["expected"]))
     p_a, ratio_a, old_a = np.array(p), np.array(ratio), np.array(old)
-    lo, hi = scipy.stats.binom.ppf([0.005, 0.995], SEEDS, 0.05) / SEEDS
+    lo, hi = scipy.stats.binom.ppf([0.005, 0.995], seeds, 0.05) / seeds
     assert lo <= np.mean(p_a < 0.05) <= hi
     assert lo <= np.mean(p_a > 0.95) <= hi
     assert scipy.stats.kstest(p_a, "uniform").pvalue > 1e-3
-    # the ratio: mean 1, spread √(2/ν) (the std of 400 draws to ~±4 %, 99 %: ±10 %)
-    nu_mean = float(np.mean(nu))
-    assert 100 < nu_mean < 0.05 * float(np.mean(expected))
-    assert abs(np.mean(ratio_a) - 1.0) < 3.0 * np.sqrt(2.0 / nu_mean / SEEDS)
+    # the ratio: mean 1, spread √(2/ν) (the std of 300-400 draws to ~±4 %, 99 %: ±10 %)
+    nu_mean, tr_q = float(np.mean(nu)), float(np.mean(expected))
+    assert 100 < nu_mean < nu_share * tr_q
+    assert abs(np.mean(ratio_a) - 1.0) < 3.0 * np.sqrt(2.0 / nu_mean / seeds)
     assert abs(np.std(ratio_a, ddof=1) / np.sqrt(2.0 / nu_mean) - 1.0) < 0.1
-    # the old dof fails the same draws: its lower band is far exceeded
-    assert np.mean(old_a < 0.05) > 4 * hi
-    assert np.std(ratio_a, ddof=1) > 4 * np.sqrt(2.0 / float(np.mean(expected)))
+    # the old dof fails the same draws
+    assert np.mean(old_a < 0.05) > hi * (old_factor if pairs == "all" else 1.0)
+    assert np.std(ratio_a, ddof=1) > old_factor * np.sqrt(2.0 / tr_q)
