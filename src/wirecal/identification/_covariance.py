@@ -56,6 +56,21 @@ class FitCovariance:
     noise_dof2: float | None = None
 
 
+def trace_q2_bounds(frob_s2: float, h: Array, lmax: float) -> tuple[float, float]:
+    """Bounds on tr Q² without the pass for tr(Hᵀ S H) (all pairs of many points;
+    ``_trace_q2``'s terms, ``lmax`` ≥ S's largest eigenvalue): ‖T‖²_F ≤ tr(Hᵀ S H) ≤
+    λ_max tr T with T = HᵀH = Uᵀ G Gᵀ U (the first as tr(Hᵀ S H) − ‖T‖²_F = ‖P G H‖²_F ≥ 0),
+    so ``‖S‖² − 2 λ_max tr T + ‖T‖² ≤ tr Q² ≤ ‖S‖² − ‖T‖²``. The fit uses the upper
+    bound: ν = (tr Q)²/tr Q² is then at most the exact one (a wider spread: the test leans
+    to "consistent"), by ‖P G H‖²_F / tr Q², measured 2.6–2.9 in ν (0.03 relative at 40
+    poses, 1.3·10⁻³ at 1,000, ~10⁻⁴ at 10⁴: SE4300, all pairs). The lower bound (block
+    Gershgorin λ_max) guarantees it: 1,000 poses ν ∈ [2,276, 2,345] (exact 2,279); the
+    range shrinks as 1/n (tr T ~ k n, ‖S‖² ~ n³)."""
+    hth = h.T @ h
+    t2 = float(np.sum(hth * hth))
+    return float(frob_s2 - 2.0 * lmax * np.trace(hth) + t2), float(frob_s2 - t2)
+
+
 def _trace_q2(frob_s2: float, g_h2: float, h: Array) -> float:
     """tr Q² of Q = Gᵀ P G, P = I − U Uᵀ: with S = GᵀG and H = Gᵀ U (q, k),
     ``tr Q² = ‖S‖²_F − 2 tr(Hᵀ S H) + ‖Hᵀ H‖²_F``, tr(Hᵀ S H) = ‖G H‖²_F (``g_h2``)."""
@@ -110,8 +125,11 @@ def fit_covariance(
                 float(gram.multiply(gram).sum()), float(np.sum((noise @ dt_u.T) ** 2)), dt_u.T
             )
         elif noise_products is not None and len(noise_products) >= 4:
-            frob_s2, gh2 = noise_products[2], noise_products[3]
-            noise_dof2 = _trace_q2(float(frob_s2), float(gh2(dt_u.T)), dt_u.T)
+            frob_s2, gh2 = float(noise_products[2]), noise_products[3]
+            if gh2 is not None:
+                noise_dof2 = _trace_q2(frob_s2, float(gh2(dt_u.T)), dt_u.T)
+            else:
+                noise_dof2 = trace_q2_bounds(frob_s2, dt_u.T, float(noise_products[4]))[1]
     std = np.sqrt(np.clip(np.diag(cov), 0, None)) if cov.size else np.zeros(0)
     return FitCovariance(cov, std, s, dof, ssr, noise_dof, noise_dof2)
 

@@ -68,6 +68,11 @@ def _noise_gram(model, x: Array) -> Callable[[Array], float]:
 #: which it is evaluated again.
 REFRESH = 10.0
 
+#: Up to this many pairs (2,000 poses) tr Q² of the χ² test is exact, one more pass over
+#: the pairs (``_noise_gram``); above it that pass (18 s CPU of 70 at 10⁴ poses, measured)
+#: is replaced by a bound whose error in ν is below 3/ν relative (``fit_covariance``).
+EXACT_GRAM_PAIRS = 2_000_000
+
 
 def _factor(normal: Array, scale: Array) -> tuple[Array, Array, Array]:
     """N = D V Λ Vᵀ D with D = 1/scale (the parameters' units): √Λ (clipped at 0), V, D."""
@@ -148,8 +153,9 @@ def fit_pair_sums(
 
     The result's ``fun`` is empty (the rows are not formed; ``ssr`` their SSR), ``jac`` a
     (k + 1, k) factor of JᵀJ there, ``noise_products`` the noise map's transpose applied to
-    J with the map's squared norm (for the covariance), |GᵀG|²_F and ``H ↦ |G H|²_F``
-    (for the χ² test's tr Q², ``_chi2``; G the noise map), ``n_normal`` the number of N
+    J with the map's squared norm (for the covariance), |GᵀG|²_F, ``H ↦ |G H|²_F`` (None
+    above ``EXACT_GRAM_PAIRS``) and a bound on GᵀG's largest eigenvalue (for the χ² test's
+    tr Q², ``_chi2``, ``fit_covariance``; G the noise map), ``n_normal`` the number of N
     evaluations."""
     scale = np.asarray(x_scale, dtype=float)
     ref: dict = {"z": None, "normal": None, "count": 0}
@@ -225,6 +231,7 @@ def fit_pair_sums(
     sol.jac = reduced_rows(eq.normal, eq.gradient, eq.ssr, scale)[1]
     sol.fun = np.zeros(0)  # the m rows are not formed: calibrate's passes (_pairs_stats)
     sol.ssr = eq.ssr
-    sol.noise_products = (eq.noise_t_jac, eq.noise_frob2, eq.noise_s2, _noise_gram(model, x))
+    gram = _noise_gram(model, x) if eq.rows <= EXACT_GRAM_PAIRS else None
+    sol.noise_products = (eq.noise_t_jac, eq.noise_frob2, eq.noise_s2, gram, eq.noise_lmax)
     sol.n_normal = ref["count"] + 1
     return sol

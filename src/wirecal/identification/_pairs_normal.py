@@ -51,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wirecal.identification._pairs_kernel import SYM, fast_path_note, kernel
-from wirecal.identification._pairs_tiles import tile_sums
+from wirecal.identification._pairs_tiles import noise_norms, tile_sums
 
 Array = NDArray[np.float64]
 
@@ -86,7 +86,8 @@ class NormalEquations:
     rows: int
     noise_t_jac: Array | None = None
     noise_frob2: float = 0.0
-    noise_s2: float = 0.0  # |(WDL)ᵀ(WDL)|²_F, for the χ² test's tr Q² (``_chi2``)
+    noise_s2: float = 0.0  # |S|²_F, S = (WDL)ᵀ(WDL), for the χ² test's tr Q² (``_chi2``)
+    noise_lmax: float = 0.0  # an upper bound on S's largest eigenvalue (``noise_norms``)
     ssr_floor: float = 0.0  # the SSR's rounding, 2ε √(SSR Σ w²d²)
 
 
@@ -230,11 +231,8 @@ def pair_normal_equations(
     h = (aj - h_off).transpose(1, 0, 2)  # (n, 3, kq) rows of Dᵀ W² D J_p
     if w_t is not None:
         h = h @ w_t
-    # |W D L|²_F = Σ_{i<j} w² uᵀ(C_i + C_j)u = Σ_i C_i : A_i (u of the model points);
-    # |S|²_F, S = (WDL)ᵀ(WDL) with blocks S_ii = L_iᵀA_iL_i, S_ij = −w² L_iᵀuuᵀL_j:
-    # Σ_i tr((A_i C_i)²) + 2 Σ_{i<j} w⁴ (uᵀC_iu)(uᵀC_ju) (the last from the pass)
-    ac = a_diag if point_cov is None else np.einsum("acn,ncd->adn", a_diag, point_cov)
-    s2 = float(np.einsum("acn,can->", ac, ac) + 2.0 * acc[2])
+    # |W D L|²_F = Σ_{i<j} w² uᵀ(C_i + C_j)u = Σ_i C_i : A_i (u of the model points)
+    s2, lmax = noise_norms(a_diag, point_cov, float(acc[2]))
     if point_cov is None:
         frob2 = float(np.einsum("ccn->", a_diag))
         nt = -h
@@ -242,7 +240,9 @@ def pair_normal_equations(
         frob2 = float(np.einsum("ncd,cdn->", point_cov, a_diag))
         factors = np.linalg.cholesky(point_cov)
         nt = -np.einsum("nca,nck->nak", factors, h)
-    return NormalEquations(normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, s2, floor)
+    return NormalEquations(
+        normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, s2, lmax, floor
+    )
 
 
 def _row_sums(
@@ -377,6 +377,7 @@ def pair_sums_memo(
         nt,
         eq.noise_frob2,
         eq.noise_s2,
+        eq.noise_lmax,
         eq.ssr_floor,
     )
 

@@ -81,3 +81,26 @@ def tile_sums(
     if h_st is not None:
         h_off = h_st.reshape(n_t, 3, t, k).transpose(1, 0, 2, 3).reshape(3, n_t * t, k)[:, :n]
     return acc, force, a_diag, cross, h_off
+
+
+def noise_norms(a_diag: Array, point_cov: Array | None, off4: float) -> tuple[float, float]:
+    """|S|²_F and an upper bound on S's largest eigenvalue, S = (WDL)ᵀ(WDL) (3n × 3n) the
+    all-pairs noise map's Gram matrix, for the χ² test's tr Q² (``_chi2``).
+
+    S has blocks S_ii = L_iᵀA_iL_i and S_ij = −w² L_iᵀuuᵀL_j (C_i = L_iL_iᵀ, the identity
+    unweighted), so |S|²_F = Σ_i tr((A_i C_i)²) + 2 Σ_{i<j} w⁴ (uᵀC_iu)(uᵀC_ju), the last
+    sum ``off4`` from the pass. Block Gershgorin: λ_max(S) ≤ max_i (λ_max(S_ii) +
+    Σ_j |S_ij|₂), |S_ij|₂ = w²√(uᵀC_iu uᵀC_ju) ≤ w² c_max (c_max the largest eigenvalue
+    of any C_i) and Σ_j w² = tr A_i."""
+    if point_cov is None:
+        ac = a_diag
+        c_max, s_ii = 1.0, np.linalg.eigvalsh(a_diag.transpose(2, 0, 1))[:, -1]
+    else:
+        ac = np.einsum("acn,ncd->adn", a_diag, point_cov)
+        c_max = float(np.linalg.eigvalsh(point_cov)[:, -1].max(initial=0.0))
+        f = np.linalg.cholesky(point_cov)
+        blocks = np.einsum("nca,cdn,ndb->nab", f, a_diag, f)
+        s_ii = np.linalg.eigvalsh(blocks)[:, -1]
+    s2 = float(np.einsum("acn,can->", ac, ac) + 2.0 * off4)
+    row = s_ii + c_max * np.einsum("ccn->n", a_diag)
+    return s2, float(row.max(initial=0.0))

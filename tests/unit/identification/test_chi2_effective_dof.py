@@ -89,3 +89,32 @@ def test_independent_rows_keep_m_minus_rank():
     c = res.chi2
     assert c is not None and not c["effective"]
     assert c["dof"] == c["expected"] == res.dof == 3 * 30 - res.identifiability.rank
+
+
+def test_bounded_trace_of_many_pairs_brackets_the_exact_one(monkeypatch):
+    """Above EXACT_GRAM_PAIRS tr Q² is the upper bound |S|² − |T|²: ν at most the exact
+    one, by < 3/ν relative (here 80 poses: measured 1.7 %), and the Gershgorin lower bound
+    brackets the exact tr Q²."""
+    import wirecal.identification._covariance as cv
+    import wirecal.identification._pairs_fit as pf
+
+    robot, q, points, _ = _case(80, 7, False)
+    model = DistanceModel.build(robot, q, points, "all", SIGMA)
+    exact = calibrate(model).chi2
+    seen = []
+    bounds = cv.trace_q2_bounds
+
+    def spy(*args):
+        seen.append(bounds(*args))
+        return seen[-1]
+
+    monkeypatch.setattr(pf, "EXACT_GRAM_PAIRS", 0)
+    monkeypatch.setattr(cv, "trace_q2_bounds", spy)
+    approx = calibrate(model).chi2
+    assert exact is not None and approx is not None and len(seen) == 1
+    assert approx["expected"] == pytest.approx(exact["expected"], rel=1e-12)
+    nu, nu_a, tq = exact["dof"], approx["dof"], exact["expected"]
+    assert nu * (1 - 3.0 / nu) < nu_a <= nu
+    lo, hi = seen[0]
+    assert lo <= tq**2 / nu <= hi * (1 + 1e-12)
+    assert hi == pytest.approx(tq**2 / nu_a, rel=1e-12)
