@@ -208,10 +208,9 @@ class Calibration:
             lines.append(f"  • {text}")
         if res.chi2:
             c = res.chi2
-            lines.append(
-                f"χ² = {c['statistic']:.1f} on {c['dof']:.6g} dof (p = {c['p_value']:.3g}) "
-                f"against the stated noise: {c['interpretation']}"
-            )
+            from wirecal.identification import chi2_line
+
+            lines.append(f"{chi2_line(c)} against the stated noise: {c['interpretation']}")
         lines.append(f"plausibility: {self.plausibility.summary}")
         if self.refusal:
             lines.append(f"not usable as a calibrated robot: {self.refusal}")

@@ -437,10 +437,9 @@ def _print_summary(result, plaus, validation, rows_in_file) -> None:
         console.print(f"outlier poses (left out of the final fit), file lines: {shown}")
     if result.chi2:
         c = result.chi2
-        console.print(
-            f"χ² = {c['statistic']:.1f} on {c['dof']:.6g} dof (ratio {c['ratio']:.3f}, "
-            f"p = {c['p_value']:.3g}) against the stated noise: {c['interpretation']}"
-        )
+        from wirecal.identification import chi2_line
+
+        console.print(f"{chi2_line(c)} against the stated noise: {c['interpretation']}")
     for f in plaus.flags:
         console.print(f"  ! {f.cause}: {f.text}")
     console.print(f"plausibility: {plaus.summary}")

@@ -14,7 +14,7 @@ from wirecal.identification._build import (
     build_model,
     model_kind,
 )
-from wirecal.identification._chi2 import chi2_test
+from wirecal.identification._chi2 import chi2_line, chi2_test
 from wirecal.identification._covariance import parameter_covariance
 from wirecal.identification._identifiability import (
     FixedParameter,
@@ -82,6 +82,7 @@ __all__ = [
     "analyse_identifiability",
     "build_model",
     "calibrate",
+    "chi2_line",
     "chi2_test",
     "default_tolerance",
     "distance_pairs",

@@ -254,8 +254,8 @@ def _row_sums(
     lv: int,
 ) -> tuple[Array, Array, Array | None, Array, Array | None]:
     """The sums in numpy, a block of rows of the triangle at a time (``_blocks``): SSR,
-    Σ w²d̃² and Σ w⁴(uᵀC_iu)(uᵀC_ju) (3,), the forces F (3, n), A (3, 3, n), X (k, k) and the transposed products
-    Σ_j B_ij J_j over both sides (3, n, k) (None below their level)."""
+    Σ w²d̃², Σ w⁴(uᵀC_iu)(uᵀC_ju) (3,), the forces F (3, n), A (3, 3, n), X (k, k), the
+    transposed products Σ_j B_ij J_j over both sides (3, n, k) (None below their level)."""
     n = pt.shape[1]
     k = 0 if jt is None else jt.shape[2]
     want_n = lv >= 2

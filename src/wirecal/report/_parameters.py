@@ -47,7 +47,8 @@ def residual_section(data: Mapping[str, Any], where: str) -> str:
         out += facts(
             [
                 ("SSR / σ²", chi2.get("statistic")),
-                ("dof", chi2.get("dof")),
+                ("expected SSR / σ² (tr Q)", chi2.get("expected", chi2.get("dof"))),
+                ("effective dof ν" if chi2.get("effective") else "dof", chi2.get("dof")),
                 ("ratio (≈ 1 if consistent)", chi2.get("ratio")),
                 ("p-value", chi2.get("p_value")),
             ]
