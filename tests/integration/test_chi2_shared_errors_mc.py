@@ -57,3 +57,25 @@ def test_p_values_of_noise_only_distance_fits_are_uniform(
     # the old dof fails the same draws
     assert np.mean(old_a < 0.05) > hi * (old_factor if pairs == "all" else 1.0)
     assert np.std(ratio_a, ddof=1) > old_factor * np.sqrt(2.0 / tr_q)
+
+
+def test_a_large_distance_all_fit_at_ratio_one_is_not_p_zero():
+    """3,000 poses (4.5·10⁶ pairs: tr Q² by the bound, no extra pass), noise only: ν ≈
+    2.3 n effective dof is printed, and the p-value is an ordinary one; the old test (χ²
+    on tr Q ≈ 9·10⁶ dof) put the same ratio 10σ or more out (p < 10⁻³ either side)."""
+    from wirecal.identification import chi2_line
+
+    n = 3000
+    robot = load_robot("se4300")
+    lim = robot.limits
+    rng = np.random.default_rng(11)
+    q = rng.uniform(np.maximum(lim[:, 0], -2.0), np.minimum(lim[:, 1], 2.0), (n, robot.n_axes))
+    points = tcp_positions(robot, q) + rng.normal(0, SIGMA, (n, 3))
+    c = calibrate(DistanceModel.build(robot, q, points, "all", SIGMA)).chi2
+    assert c is not None and c["effective"]
+    assert 2.0 * n < c["dof"] < 2.6 * n
+    assert abs(c["ratio"] - 1.0) < 3.0 * np.sqrt(2.0 / c["dof"])
+    assert 1e-3 < c["p_value"] < 1 - 1e-3 and "consistent" in c["interpretation"]
+    old = scipy.stats.chi2.sf(c["statistic"], c["expected"])
+    assert old < 1e-3 or old > 1 - 1e-3
+    assert f"ν = {c['dof']:,.0f} effective dof" in chi2_line(c)
