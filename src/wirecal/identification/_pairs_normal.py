@@ -309,8 +309,8 @@ def _row_sums(
             h_off[:, i0:i1] += off
             ci, cj = np.ones_like(keep), np.ones_like(keep)
             if point_cov is not None:  # uᵀC_iu and uᵀC_ju per pair
-                ci = sum(u[a] * u[c] * point_cov[i0:i1, a, c][:, None] for a, c in _ALL)
-                cj = sum(u[a] * u[c] * point_cov[i0:, a, c][None, :] for a, c in _ALL)
+                ci = np.sum([u[a] * u[c] * point_cov[i0:i1, a, c][:, None] for a, c in _ALL], 0)
+                cj = np.sum([u[a] * u[c] * point_cov[i0:, a, c][None, :] for a, c in _ALL], 0)
             acc[2] += float(np.einsum("bj,bj,bj,bj->", w2, w2, ci, cj))
     return acc, force, a_diag, cross, h_off
 
