@@ -18,6 +18,18 @@ writes every test's CPU seconds to FILE (``seconds<TAB>node id``, largest first)
 total per file at its end (and each test's line to FILE.partial as it ends, so that an
 interrupted run still tells): where a full run's time goes.
 
+The runs are parallel (pytest-xdist, the ``test`` extra): ``addopts`` in pyproject.toml
+asks for ``--numprocesses=auto --dist=loadgroup``, one worker per core. ``auto`` means one process when
+the command names test files or test ids (no worker start-up for a single file; a directory
+or the whole suite gets the workers), and ``-n N`` / ``-n 0`` choose for themselves. The
+tests of one file run on one worker (the module fixtures and ``functools.cache`` results
+that a file's tests share are built once), except the files in ``SPLIT_FILES``, whose tests
+are long and independent and go to any worker, and ``tests/fuzz/``, which is one group (its
+session fixture of seed files is built once). The per-test CPU seconds travel with each
+test's report, so that the budget line and ``WIRECAL_CPU_LOG`` are the same with workers
+(their sum over the workers) and without. Without pytest-xdist (``-p no:xdist``, or not
+installed) those two options are accepted and ignored: the run is in one process.
+
 BLAS runs one thread per process in the tests (``OPENBLAS_NUM_THREADS`` etc. default to 1,
 set here before numpy loads; the CLI tests' subprocesses inherit it): the matrices of the
 tests are small, and on a shared 2-core machine OpenBLAS's spinning worker threads spent up
@@ -48,6 +60,18 @@ FAST_BUDGET_S = 60.0
 CPU_LOG = os.environ.get("WIRECAL_CPU_LOG", "")
 
 _CPU: dict[str, float] = {}
+_START = pytest.StashKey[float]()
+_STATE: dict[str, object] = {}
+#: files whose tests share nothing and each take long: scheduled test by test over workers
+SPLIT_FILES = frozenset(
+    {
+        "tests/integration/test_selection_seeds.py",
+        "tests/integration/test_term_covariance_mc.py",
+        "tests/integration/test_paper_statistics.py",
+        "tests/integration/test_identification_statistics.py",
+        "tests/integration/test_compensation_truth.py",
+    }
+)
 
 
 def _cpu_s() -> float:
@@ -67,15 +91,66 @@ def listed_slow(nodeid: str, entries) -> bool:
     return any(nodeid == e or nodeid.startswith((e + "[", e + "::")) for e in entries)
 
 
+def _prefixes(nodeid: str) -> set[str]:
+    """``nodeid`` and its every prefix that ends before a ``[`` or a ``::``: the entries
+    :func:`listed_slow` accepts for it, to look up in a set (4,700 ids × 470 entries)."""
+    cuts = {len(nodeid)}
+    for sep in ("[", "::"):
+        k = nodeid.find(sep)
+        while k >= 0:
+            cuts.add(k)
+            k = nodeid.find(sep, k + 1)
+    return {nodeid[:k] for k in cuts}
+
+
+def pytest_addoption(parser, pluginmanager):
+    if pluginmanager.hasplugin("xdist"):
+        return
+    # addopts asks for workers; without pytest-xdist the run is in one process
+    group = parser.getgroup("wirecal", "without pytest-xdist")
+    ignored = "ignored: pytest-xdist is not loaded, the run is in one process"
+    group.addoption("--numprocesses", dest="numprocesses", default=None, help=ignored)
+    group.addoption("--dist", dest="dist", default="no", help=ignored)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_auto_num_workers(config):
+    """``-n auto``: one process when the command names test files or test ids (a worker's
+    start-up costs more than a file's tests), else xdist's own count (one per core)."""
+    if os.environ.get("PYTEST_XDIST_AUTO_NUM_WORKERS"):
+        return None
+    named = [a for a in config.args if not a.startswith("-")]
+    if named and not any(Path(a.split("::", 1)[0]).is_dir() for a in named):
+        return 0
+    return None
+
+
+def pytest_configure(config):
+    _STATE["config"] = config
+
+
+def _worker(config) -> bool:
+    return hasattr(config, "workerinput")
+
+
 def pytest_collection_modifyitems(config, items):
-    entries = slow_entries()
+    entries = set(slow_entries())
+    groups = config.pluginmanager.hasplugin("xdist")
     for item in items:
         try:
-            first = Path(item.path).resolve().relative_to(TESTS).parts[0]
+            rel = Path(item.path).resolve().relative_to(TESTS)
         except ValueError:  # a test outside tests/ (e.g. a path given on the command line)
             continue
-        if first in SLOW_DIRS or listed_slow(item.nodeid, entries):
+        if rel.parts[0] in SLOW_DIRS or entries & _prefixes(item.nodeid):
             item.add_marker(pytest.mark.slow)
+        # --dist loadgroup: a file's tests on one worker (module fixtures built once)
+        name = "tests/" + rel.as_posix()
+        if not groups:
+            continue
+        if rel.parts[0] == "fuzz":
+            item.add_marker(pytest.mark.xdist_group("tests/fuzz"))
+        elif name not in SPLIT_FILES:
+            item.add_marker(pytest.mark.xdist_group(name))
 
 
 def _fast_loop(config) -> bool:
@@ -84,15 +159,30 @@ def _fast_loop(config) -> bool:
 
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item, nextitem):
-    if not (CPU_LOG or _fast_loop(item.config)):
-        yield
-        return
-    start = _cpu_s()
+    item.stash[_START] = _cpu_s()
     yield
-    _CPU[item.nodeid] = _cpu_s() - start
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    outcome = yield
+    if call.when == "teardown" and _START in item.stash:
+        # the test's CPU so far (setup, call, teardown), carried by the report to the
+        # controller when the test ran on a worker
+        outcome.get_result().user_properties.append(("cpu_s", _cpu_s() - item.stash[_START]))
+
+
+def pytest_runtest_logreport(report):
+    config = _STATE.get("config")
+    if report.when != "teardown" or config is None or _worker(config):
+        return
+    cpu = next((v for k, v in report.user_properties if k == "cpu_s"), None)
+    if cpu is None:
+        return
+    _CPU[report.nodeid] = float(cpu)
     if CPU_LOG:  # as the run goes, so that an interrupted run still tells
         with open(CPU_LOG + ".partial", "a", encoding="utf-8") as f:
-            f.write(f"{_CPU[item.nodeid]:.3f}\t{item.nodeid}\n")
+            f.write(f"{float(cpu):.3f}\t{report.nodeid}\n")
 
 
 def _write_cpu_log(path: str) -> None:
