@@ -18,17 +18,19 @@ writes every test's CPU seconds to FILE (``seconds<TAB>node id``, largest first)
 total per file at its end (and each test's line to FILE.partial as it ends, so that an
 interrupted run still tells): where a full run's time goes.
 
-The runs are parallel (pytest-xdist, the ``test`` extra): ``addopts`` in pyproject.toml
-asks for ``--numprocesses=auto --dist=loadgroup``, one worker per core. ``auto`` means one process when
-the command names test files or test ids (no worker start-up for a single file; a directory
-or the whole suite gets the workers), and ``-n N`` / ``-n 0`` choose for themselves. The
-tests of one file run on one worker (the module fixtures and ``functools.cache`` results
-that a file's tests share are built once), except the files in ``SPLIT_FILES``, whose tests
-are long and independent and go to any worker, and ``tests/fuzz/``, which is one group (its
-session fixture of seed files is built once). The per-test CPU seconds travel with each
-test's report, so that the budget line and ``WIRECAL_CPU_LOG`` are the same with workers
-(their sum over the workers) and without. Without pytest-xdist (``-p no:xdist``, or not
-installed) those two options are accepted and ignored: the run is in one process.
+The runs are parallel (pytest-xdist, in the ``test`` extra): ``addopts`` in pyproject.toml
+asks for ``--numprocesses=auto --dist=loadgroup --no-loadscope-reorder``, one worker per
+core. ``auto`` means one process when the command names test files or test ids (a worker's
+start-up costs more than one file's tests; a directory or the whole suite gets the workers),
+and ``-n N`` / ``-n 0`` choose for themselves. The tests of one file run on one worker (the
+module fixtures and ``functools.cache`` results a file's tests share are built once), except
+the files in ``SPLIT_FILES``, whose tests are long and independent and go to any worker, and
+``tests/fuzz/``, one group (its session fixture of seed files is built once). The files that
+hold a slow test are handed out first, so that the long tests start early and the short ones
+fill the workers at the end. The per-test CPU seconds travel with each test's report, so the
+budget line and ``WIRECAL_CPU_LOG`` are the same with workers (the sum over the workers) as
+without. Without pytest-xdist (``-p no:xdist``, or not installed) those options are accepted
+and ignored: the run is in one process.
 
 BLAS runs one thread per process in the tests (``OPENBLAS_NUM_THREADS`` etc. default to 1,
 set here before numpy loads; the CLI tests' subprocesses inherit it): the matrices of the
@@ -111,6 +113,7 @@ def pytest_addoption(parser, pluginmanager):
     ignored = "ignored: pytest-xdist is not loaded, the run is in one process"
     group.addoption("--numprocesses", dest="numprocesses", default=None, help=ignored)
     group.addoption("--dist", dest="dist", default="no", help=ignored)
+    group.addoption("--no-loadscope-reorder", action="store_true", help=ignored)
 
 
 @pytest.hookimpl(optionalhook=True)
@@ -136,6 +139,7 @@ def _worker(config) -> bool:
 def pytest_collection_modifyitems(config, items):
     entries = set(slow_entries())
     groups = config.pluginmanager.hasplugin("xdist")
+    group_of: dict[str, str] = {}
     for item in items:
         try:
             rel = Path(item.path).resolve().relative_to(TESTS)
@@ -148,9 +152,15 @@ def pytest_collection_modifyitems(config, items):
         if not groups:
             continue
         if rel.parts[0] == "fuzz":
-            item.add_marker(pytest.mark.xdist_group("tests/fuzz"))
+            group_of[item.nodeid] = "tests/fuzz"
         elif name not in SPLIT_FILES:
-            item.add_marker(pytest.mark.xdist_group(name))
+            group_of[item.nodeid] = name
+        if item.nodeid in group_of:
+            item.add_marker(pytest.mark.xdist_group(group_of[item.nodeid]))
+    if groups:  # the work units that hold a slow test first (in collection order), so
+        # that the long ones start early and the short ones fill the workers at the end
+        slow_units = {group_of.get(i.nodeid, i.nodeid) for i in items if "slow" in i.keywords}
+        items.sort(key=lambda i: group_of.get(i.nodeid, i.nodeid) not in slow_units)
 
 
 def _fast_loop(config) -> bool:

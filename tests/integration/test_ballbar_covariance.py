@@ -1,11 +1,15 @@
-"""The ball-bar's parameter covariance against Monte-Carlo: 400 noise seeds on the same 100
+"""The ball-bar's parameter covariance against Monte-Carlo: N noise seeds on the same 100
 SE4300 poses (σ = 10 µm per reading), each fitted by ``calibrate``; the spread of every
 identified parameter (robot, pivot, offset) matches the predicted standard deviation within
-10 %, and the whole covariance matches as a mean Mahalanobis square per dimension.
+three of its standard errors, and the whole covariance matches as a mean Mahalanobis square
+per dimension within 10 %.
 
-Tolerances: the std of a std estimated from n = 400 samples is 1/√(2(n−1)) ≈ 3.5 %, so 10 %
-is about three of them for each of the 15 parameters; ``tr(C⁻¹ Ĉ)/p`` has a relative spread
-of √(2/(n p)) ≈ 1.8 % (p = 15), so 10 % is more than five. About 80 s.
+Tolerances: the std of a std estimated from n samples has a relative standard error
+SE = 1/√(2(n−1)); each of the 15 parameters must be within 3·SE. ``tr(C⁻¹ Ĉ)/p`` has a
+relative spread of √(2/(n p)) (p = 15): 10 % is 3.4 of it at n = 150, 5.5 at n = 400.
+Seeds: the default run has n = 150 (SE = 5.8 %: every parameter within 17 %, the whole
+within 10 %; ~11 s CPU); ``WIRECAL_STUDY=full`` runs n = 400 (SE = 3.5 %:
+every parameter within 10.6 %, the claim "within 10 %" of the ball-bar issue; ~28 s CPU).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from functools import cache
 
 import numpy as np
 import pytest
+from study_size import seeds
 
 from wirecal.identification import WireModel, calibrate
 from wirecal.io import load_robot
@@ -24,8 +29,9 @@ pytestmark = pytest.mark.slow
 
 SIGMA = 10e-6  # reading noise [m]
 N_POSES = 100
-N_SEEDS = 400
-TOL = 0.10
+N_SEEDS = seeds(150, 400)  # module docstring
+TOL = 0.10  # the whole covariance, per dimension
+TOL_PARAM = 3.0 / np.sqrt(2.0 * (N_SEEDS - 1))  # each parameter's std: 3 standard errors
 
 NOMINAL = load_robot("se4300")
 BAR = BallBar("ballbar", pivot=(1.5, 0.0, 0.0), reading_range=(0.3, 3.0))
@@ -64,11 +70,13 @@ def monte_carlo():
     return np.array(xs), np.array(stds), np.array(covs), names
 
 
-def test_ballbar_parameter_spread_matches_the_predicted_std_within_10_percent():
+def test_ballbar_parameter_spread_matches_the_predicted_std_within_three_standard_errors():
     xs, stds, _, names = monte_carlo()
     assert len(names) == 15 and {"bar.pivot.x", "bar.pivot.y", "bar.pivot.z"} <= set(names)
     ratio = xs.std(axis=0, ddof=1) / stds.mean(axis=0)
-    bad = {n: round(float(r), 3) for n, r in zip(names, ratio, strict=True) if abs(r - 1) > TOL}
+    bad = {
+        n: round(float(r), 3) for n, r in zip(names, ratio, strict=True) if abs(r - 1) > TOL_PARAM
+    }
     assert not bad, bad
 
 

@@ -1,6 +1,15 @@
 """Statistical behaviour of the identification with a tracker's noise (σ = 0.05 mm per
-coordinate): predicted vs empirical parameter spread and TCP error over 200 noise seeds, the
+coordinate): predicted vs empirical parameter spread and TCP error over N noise seeds, the
 chi-square ratio, and the robust fit with 3 % corrupted poses.
+
+Seeds: N = 100 in the default run (~10 s CPU), N = 200 with ``WIRECAL_STUDY=full`` (~21 s).
+Every bound is computed from N: a parameter's empirical std within 3 of its standard errors
+1/√(2(N−1)) of the predicted one (15 % at 200, 21.3 % at 100); the mean within 4 standard
+errors σ/√N of the noise-free solution; the χ² ratio's mean within 3.5 of its standard
+errors √(2/134)/√N (0.030 at 200, 0.043 at 100). The validation TCP error's ratio to its
+prediction keeps ±15 %: a seed's squared error is a quadratic form of the estimate's error
+with k ≥ 1 effective dimensions, so its RMS over N seeds has a relative standard error
+½√(2/k)/√N ≤ 7.1 % at N = 100 (5 % at 200): 15 % is at least 2.1 (3) of them.
 
 Self-contained: the truths are built here (the SE4300 from the paper's Table 2, a UR5 with
 errors where a Hayati parameterisation can represent them). About 15 s in all.
@@ -12,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from study_size import seeds
 
 from wirecal.geometry import transform_from_pose
 from wirecal.identification import LOSSES, METHODS, PositionModel, calibrate
@@ -22,7 +32,7 @@ MM = 1e-3  # [m]
 SIGMA = 0.05 * MM  # tracker noise per coordinate [m]
 N_POSES = 50
 N_VALIDATION = 200
-N_SEEDS = 200
+N_SEEDS = seeds(100, 200)  # module docstring
 DH = ("j*.a", "j*.d", "j*.alpha", "j*.theta")
 UR5_HAYATI = ("j*.a", "j*.alpha", "j*.theta", "j1.d", "j2.d", "j5.d", "j6.d", "j2.beta", "j3.beta")
 
@@ -147,13 +157,16 @@ def monte_carlo(setup: Setup) -> MonteCarlo:
 
 
 @pytest.mark.parametrize("setup", SETUPS, ids=lambda s: s.name)
-def test_empirical_parameter_spread_matches_predicted_std_within_15_percent(setup):
-    # the std of a std estimate from 200 samples is 1/√400 = 5 %: ±15 % is 3 of them
+def test_empirical_parameter_spread_matches_predicted_std_within_3_standard_errors(setup):
+    # the std of a std estimate from N samples has a relative standard error 1/√(2(N−1)):
+    # 5 % at N = 200 (±15 % is 3 of them), 7.1 % at N = 100
     mc = monte_carlo(setup)
     empirical = mc.x.std(axis=0, ddof=1)
     predicted = mc.std.mean(axis=0)
     ratio = empirical / predicted
-    bad = {n: round(float(r), 3) for n, r in zip(mc.names, ratio, strict=True) if abs(r - 1) > 0.15}
+    bound = 3.0 / np.sqrt(2.0 * (N_SEEDS - 1))
+    pairs = zip(mc.names, ratio, strict=True)
+    bad = {n: round(float(r), 3) for n, r in pairs if abs(r - 1) > bound}
     assert not bad, bad
 
 
@@ -187,9 +200,11 @@ def test_validation_tcp_error_matches_predicted_within_15_percent(setup):
 
 @pytest.mark.parametrize("setup", SETUPS, ids=lambda s: s.name)
 def test_chi2_ratio_averages_to_one_with_correctly_stated_noise(setup):
-    # SSR/σ² ~ χ²(m − r): the ratio has std √(2/134) ≈ 0.12 per seed, 0.009 over 200
+    # SSR/σ² ~ χ²(m − r): the ratio has std √(2/134) ≈ 0.12 per seed, 0.0086 over 200
+    # seeds, 0.0122 over 100; the mean within 3.5 of those (0.030 at 200)
     mc = monte_carlo(setup)
-    assert abs(mc.chi2_ratio.mean() - 1.0) < 0.03, mc.chi2_ratio.mean()
+    bound = 3.5 * np.sqrt(2.0 / 134) / np.sqrt(N_SEEDS)
+    assert abs(mc.chi2_ratio.mean() - 1.0) < bound, (mc.chi2_ratio.mean(), bound)
 
 
 # -- robust fit with corrupted poses ---------------------------------------------------------------

@@ -1,11 +1,14 @@
 """The pose model's parameter covariance against Monte-Carlo: N_SEEDS noise seeds (σ = 10 µm
 per coordinate, σ_θ = 20 µrad per orientation component) on the same 40 UR10 poses, each
 fitted by ``calibrate``; the spread of every identified parameter matches the predicted
-standard deviation within 10 %, and the whole covariance as a mean Mahalanobis square per
-dimension.
+standard deviation, and the whole covariance as a mean Mahalanobis square per dimension
+within 10 %.
 
-Tolerances: the std of a std from n samples is 1/√(2(n−1)) (n = 300: 4.1 %), so 10 % is
-about 2.4 of them per parameter; tr(C⁻¹ Ĉ)/p spreads by √(2/(n p)) (p ≈ 30: 1.5 %).
+Tolerances: the std of a std from n samples has a relative standard error 1/√(2(n−1));
+each parameter must be within TOL_PARAM: 10 % at the full-power n = 300 (SE 4.1 %: 2.4 of
+them; ``WIRECAL_STUDY=full``, ~25 s CPU), and 3 of them at the default run's n = 120
+(SE 6.5 %: 19.4 %, ~10 s CPU). tr(C⁻¹ Ĉ)/p spreads by √(2/(n p)) (p ≈ 30: 1.5 % at 300,
+2.4 % at 120), so its 10 % is more than four of it at either count.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from pose_cases import (
     poses,
     truth,
 )
+from study_size import seeds
 
 from wirecal.identification import PoseModel, calibrate
 from wirecal.measurement._pose_system import rotation_from_vector
@@ -35,8 +39,10 @@ from wirecal.measurement._pose_system import rotation_from_vector
 pytestmark = pytest.mark.slow
 
 N_POSES = 40
-N_SEEDS = 300
-TOL = 0.10
+N_SEEDS = seeds(120, 300)  # module docstring
+TOL = 0.10  # the whole covariance, per dimension
+#: each parameter's std: 10 % at full power (2.4 standard errors), else 3 standard errors
+TOL_PARAM = max(TOL, 3.0 / np.sqrt(2.0 * (N_SEEDS - 1)))
 
 
 @cache
@@ -64,11 +70,13 @@ def monte_carlo():
     return np.array(xs), np.array(stds), np.array(covs), names
 
 
-def test_pose_parameter_spread_matches_the_predicted_std_within_10_percent():
+def test_pose_parameter_spread_matches_the_predicted_std():
     xs, stds, _, names = monte_carlo()
     assert {"probe.rx", "probe.ry", "rig.x"} <= set(names)
     ratio = xs.std(axis=0, ddof=1) / stds.mean(axis=0)
-    bad = {n: round(float(r), 3) for n, r in zip(names, ratio, strict=True) if abs(r - 1) > TOL}
+    bad = {
+        n: round(float(r), 3) for n, r in zip(names, ratio, strict=True) if abs(r - 1) > TOL_PARAM
+    }
     assert not bad, bad
 
 

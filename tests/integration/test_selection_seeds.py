@@ -31,26 +31,38 @@ determined set, 2 kept j4 as well), harmonics 47/50; SE4300 geometric 50/50, har
 set, 4 kept j4 as well, 1 added ``scale``); the worst validation ratio to the geometric
 fit 1.00.
 
-The seeds run in a child process with single-threaded BLAS: on a shared 2-core machine the
-threaded SVDs of the many small fits cost about 4× the CPU time (measured 14.6 s against
-3.6 s for one seed of the harmonics truth).
+**How many seeds, and the rule for that count.** A seed's miss is a Bernoulli draw; the
+misses of N seeds are binomial. The claim (≥ 90 % true sets) is measured at full power:
+``WIRECAL_STUDY=full`` runs 20 seeds per truth and robot (``WIRECAL_SELECTION_SEEDS=N`` sets
+another count, 50 for the table above), and a case passes with at most ⌊N/10⌋ misses
+(18 of 20; 45 of 50). The default run (4 seeds per case, seeds 0-3, ~1/5 of the CPU) checks
+the same rule with one miss allowed per case (``max(1, ⌊N/10⌋)``). What that count can and
+cannot show: at the worst miss rate measured above (3/50 = 6 %) a correct selection fails a
+case with probability P(≥ 2 of 4) = 1 − 0.94⁴ − 4·0.06·0.94³ = 2.0 % (11 % for the six cases
+together; at the pooled rate, 6 misses in 300 seeds, 0.23 % and 1.4 %; the seed set is
+fixed, so a failure is reproducible, and the full run decides); a
+selection that systematically misses a truth (the failure issue 16 fixed: 3 of 3 seeds chose
+geometric for a compliance truth) fails it: P(≤ 1 miss of 4) is 5 % at a 75 % miss rate,
+0 at 100 %. The 90 % itself is not resolved by 4 seeds (a 90 % selection passes a case with
+P(≤ 1 of 4 | 0.1) = 95 %): that is the full run's job. The validation check (no chosen set
+more than 5 % worse than the geometric fit on poses it never saw) is applied to every seed
+at either count.
 """
 
 from __future__ import annotations
 
-import json
 import math
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from study_size import seeds
 
-#: The must-show is 50 seeds per truth and robot (``WIRECAL_SELECTION_SEEDS=50``); the
-#: default run of the suite checks the same rule on the first 20 (18 of 20 hits needed), in
-#: two child processes side by side.
-N_SEEDS = int(os.environ.get("WIRECAL_SELECTION_SEEDS", "20"))
+#: seeds per truth and robot: 4 in the default run, 20 with WIRECAL_STUDY=full (module
+#: docstring); WIRECAL_SELECTION_SEEDS=N sets another count (50: the measured table)
+N_SEEDS = int(os.environ.get("WIRECAL_SELECTION_SEEDS", "") or seeds(4, 20))
+#: misses a case may have: ⌊N/10⌋ (the 90 % of the claim), at least one (module docstring)
+MISSES_ALLOWED = max(1, N_SEEDS // 10)
 SIGMA = 20e-6  # [m] per coordinate
 DEG = math.pi / 180
 PAYLOAD_KG = 10.0
@@ -169,41 +181,14 @@ def _study(robot: str, kind: str, seeds: range) -> list[dict]:
     return out
 
 
-def _run_child(robot: str, kind: str) -> list[dict]:
-    """The seeds of ``kind`` in two child processes at once (each single-threaded BLAS)."""
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    half = N_SEEDS // 2
-    procs = [
-        subprocess.Popen(
-            [sys.executable, __file__, robot, kind, str(stop), str(start)],
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-        )
-        for start, stop in ((0, half), (half, N_SEEDS))
-    ]
-    rows: list[dict] = []
-    for proc in procs:
-        out, err = proc.communicate()
-        assert proc.returncode == 0, err[-2000:]
-        rows += json.loads(out.strip().splitlines()[-1])
-    return rows
-
-
 @pytest.mark.parametrize("robot", ROBOTS)
 @pytest.mark.parametrize("kind", list(TRUTHS))
 def test_selection_picks_the_true_terms_and_never_overfits(robot, kind):
-    rows = _run_child(robot, kind)
+    rows = _study(robot, kind, range(N_SEEDS))
     assert len(rows) == N_SEEDS
     hits = sum(r["hit"] for r in rows)
     picked = sorted({r["chosen"] or "geometric" for r in rows})
     print(f"{robot} {kind}: {hits}/{N_SEEDS} true term sets; chosen {picked}")
-    assert hits >= 0.9 * N_SEEDS, (robot, kind, hits, picked)
+    assert N_SEEDS - hits <= MISSES_ALLOWED, (robot, kind, hits, picked)
     worst = max(r["val_chosen_mm"] / r["val_geometric_mm"] for r in rows)
     assert worst <= 1.05, (robot, kind, worst)
-
-
-if __name__ == "__main__":  # the child process of _run_child: ROBOT KIND N [FIRST]
-    first = int(sys.argv[4]) if len(sys.argv) > 4 else 0
-    print(json.dumps(_study(sys.argv[1], sys.argv[2], range(first, int(sys.argv[3])))))

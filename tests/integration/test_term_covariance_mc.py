@@ -4,20 +4,22 @@ drift on the SE4300) matches the spread of Monte-Carlo calibrations. Same poses,
 and frame for every seed; only the noise changes.
 
 What "within 10 %" can mean at an affordable N. The empirical std s of N Gaussian samples
-has a relative standard error SE = 1/√(2(N − 1)) (var(s²/σ²) = 2/(N − 1)); at N = 450 it is
-3.34 %. A check on every one of k parameters at a family-wise significance of 1 % needs
-each within z·SE with z = Φ⁻¹(1 − 0.005/k): 3.29 for the UR10's k = 10, 3.48 for the
-SE4300's k = 20 — 11.0 % and 11.6 % at N = 450. "Every parameter within 10 %" at that
-significance needs 10 % ≥ 3.48·SE, N ≥ 610 per case: 2 × 610 fits ≈ 4.5 min CPU on a quiet
-machine, beyond this test's ~3 min budget. (At 200 seeds, SE = 5 %: 10 % is 2 SE, and with
-10–20 parameters one fails about every other seed set — not a consistent criterion.) So
-at N = 450 the test checks, each at (at most) 1 % false-failure risk for a correct
-covariance:
+has a relative standard error SE = 1/√(2(N − 1)) (var(s²/σ²) = 2/(N − 1)). A check on every
+one of k parameters at a family-wise significance of 1 % needs each within z·SE with
+z = Φ⁻¹(1 − 0.005/k): 3.29 for the UR10's k = 10, 3.48 for the SE4300's k = 20. "Every
+parameter within 10 %" at that significance needs 10 % ≥ 3.48·SE, N ≥ 610 per case, beyond
+any budget of this suite. So the test checks, each at (at most) 1 % false-failure risk for a
+correct covariance, with the bounds computed from N:
 
-* the covariance as a whole: the pooled ratio √(mean (s/σ_pred)²) within 3·SE/√k of 1
-  (≈ 1 % for the UR10, 0.7 % for the SE4300 — far inside 10 %);
-* every parameter: |s/σ_pred − 1| within z·SE above (≈ 11–12 %);
+* the covariance as a whole: the pooled ratio √(mean (s/σ_pred)²) within 3·SE/√k of 1;
+* every parameter: |s/σ_pred − 1| within z·SE;
 * the estimates unbiased: each mean within 4 standard errors of the truth.
+
+Seeds: the default run has N = 150 (seeds 5000…5149; SE = 5.8 %: pooled within 5.5 % for
+the UR10 and 3.9 % for the SE4300, every parameter within 19 % / 20 %), about a third of the
+CPU of the full-power run; ``WIRECAL_STUDY=full`` runs N = 450 (SE = 3.34 %: pooled within
+3.2 % / 2.2 %, every parameter within 11.0 % / 11.6 %). A covariance wrong by a common
+factor of 10 % fails the default run's pooled check by ≥ 1.8 of its bounds.
 
 Measured (N = 450, seeds 5000…5449, this file): UR10 pooled 0.995, per parameter 0.891
 (j2.compliance, −3.3 SE) … 1.067 (j4.thermal); SE4300 pooled 1.007, per parameter
@@ -34,6 +36,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.stats import norm
+from study_size import seeds
 
 from wirecal.geometry import transform_from_pose
 from wirecal.identification import PositionModel, calibrate
@@ -42,7 +45,7 @@ from wirecal.kinematics import parse_term_spec, tcp_positions
 
 SIGMA = 0.02e-3  # [m]
 N_POSES = 80
-N_SEEDS = 450
+N_SEEDS = seeds(150, 450)  # module docstring
 FRAME = np.array([1.5, -0.5, 0.2, 0.04, -0.06, 1.9])
 SIZE = {"h1s": 5e-5, "h1c": 5e-5, "h2s": 3e-5, "h2c": 3e-5, "compliance": 2e-6,
         "thermal": 1.2e-5, "drift": 1.4e-9}  # fmt: skip
@@ -98,7 +101,7 @@ def test_term_parameter_spread_matches_the_predicted_std(name, spec):
     assert abs(pooled - 1) <= 3.0 * se / np.sqrt(k), (pooled, shown)
     bad = {n: r for n, r in shown.items() if abs(r - 1) > z * se}
     assert not bad, (f"bound ±{z * se:.3f}", bad, shown)
-    # and the estimates are unbiased: the mean within 3 standard errors of the truth
+    # and the estimates are unbiased: the mean within 4 standard errors of the truth
     true = dict(truth.terms)
     mean = np.array(xs).mean(axis=0)
     z = (mean - np.array([true[n] for n in names])) / (empirical / np.sqrt(N_SEEDS))
