@@ -15,11 +15,12 @@ correct covariance, with the bounds computed from N:
 * every parameter: |s/σ_pred − 1| within z·SE;
 * the estimates unbiased: each mean within 4 standard errors of the truth.
 
-Seeds: the default run has N = 150 (seeds 5000…5149; SE = 5.8 %: pooled within 5.5 % for
-the UR10 and 3.9 % for the SE4300, every parameter within 19 % / 20 %), about a third of the
-CPU of the full-power run; ``WIRECAL_STUDY=full`` runs N = 450 (SE = 3.34 %: pooled within
-3.2 % / 2.2 %, every parameter within 11.0 % / 11.6 %). A covariance wrong by a common
-factor of 10 % fails the default run's pooled check by ≥ 1.8 of its bounds.
+Seeds: the default run has N = 100 (seeds 5000…5099; SE = 7.1 %: pooled within 6.7 % for
+the UR10 and 4.8 % for the SE4300, every parameter within 23 % / 25 %; ~25 s + 9 s CPU,
+the UR10's compliance fits being the slow ones), 2/9 of the CPU of the full-power run;
+``WIRECAL_STUDY=full`` runs N = 450 (SE = 3.34 %: pooled within 3.2 % / 2.2 %, every
+parameter within 11.0 % / 11.6 %; ~110 s + 40 s CPU). A covariance wrong by a common factor
+of 10 % fails the default run's pooled check (by 1.5 and 2.1 of its bounds).
 
 Measured (N = 450, seeds 5000…5449, this file): UR10 pooled 0.995, per parameter 0.891
 (j2.compliance, −3.3 SE) … 1.067 (j4.thermal); SE4300 pooled 1.007, per parameter
@@ -45,7 +46,7 @@ from wirecal.kinematics import parse_term_spec, tcp_positions
 
 SIGMA = 0.02e-3  # [m]
 N_POSES = 80
-N_SEEDS = seeds(150, 450)  # module docstring
+N_SEEDS = seeds(100, 450)  # module docstring
 FRAME = np.array([1.5, -0.5, 0.2, 0.04, -0.06, 1.9])
 SIZE = {"h1s": 5e-5, "h1c": 5e-5, "h2s": 3e-5, "h2c": 3e-5, "compliance": 2e-6,
         "thermal": 1.2e-5, "drift": 1.4e-9}  # fmt: skip
