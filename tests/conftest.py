@@ -64,14 +64,13 @@ CPU_LOG = os.environ.get("WIRECAL_CPU_LOG", "")
 _CPU: dict[str, float] = {}
 _START = pytest.StashKey[float]()
 _STATE: dict[str, object] = {}
-#: files whose tests share nothing and each take long: scheduled test by test over workers
+#: files whose tests share nothing (no module fixture, no cached study) and each take long:
+#: scheduled test by test over the workers (a file with a shared study stays on one worker,
+#: or each worker would run the study again)
 SPLIT_FILES = frozenset(
     {
         "tests/integration/test_selection_seeds.py",
         "tests/integration/test_term_covariance_mc.py",
-        "tests/integration/test_paper_statistics.py",
-        "tests/integration/test_identification_statistics.py",
-        "tests/integration/test_compensation_truth.py",
     }
 )
 
