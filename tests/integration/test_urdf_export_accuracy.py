@@ -1,7 +1,13 @@
-"""Issue 15.2 must-shows, at full size: the exported URDF's FK (yourdfpy) equals wirecal's to
-1e-9 m on 10⁴ poses for the built-ins and calibrated robots with Hayati β and a tool; the
-calibrated UR5 of the shared real data, exported and read back by yourdfpy, predicts the
-validation points with the same error as wirecal (to 1e-6 mm)."""
+"""Issue 15.2 must-shows: the exported URDF's FK (yourdfpy) equals wirecal's to 1e-9 m on 10⁴
+poses for the built-ins and calibrated robots with Hayati β and a tool; the calibrated UR5 of
+the shared real data, exported and read back by yourdfpy, predicts the validation points with
+the same error as wirecal (to 1e-6 mm).
+
+Size: yourdfpy evaluates one pose at a time (~0.9 ms per pose and robot: 10⁴ poses × 6
+robots ≈ 55 s CPU). The default run compares 2,000 random poses per robot (the first 2,000
+of the same 10⁴, ~12 s); ``WIRECAL_STUDY=full`` compares all 10⁴, the must-show's size. The
+criterion is the maximum difference, not a statistic: fewer poses can only miss a rarer bad
+configuration, which the full run covers."""
 
 from __future__ import annotations
 
@@ -10,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from study_size import seeds
 
 yourdfpy = pytest.importorskip("yourdfpy")
 
@@ -20,7 +27,8 @@ from wirecal.kinematics import mdh_from_dh, tcp_poses, tcp_positions  # noqa: E4
 from wirecal.simulation import robot_with_errors  # noqa: E402
 
 MM, DEG = 1e-3, math.pi / 180
-N_POSES = 10_000
+N_POSES = 10_000  # drawn; the default run compares the first N_COMPARED
+N_COMPARED = seeds(2_000, N_POSES)  # module docstring
 FOLDER = Path(__file__).resolve().parents[2] / "examples" / "ur5-laser-tracker"
 COLUMNS = (
     "q1=joint_1,q2=joint_2,q3=joint_3,q4=joint_4,q5=joint_5,q6=joint_6,"
@@ -55,12 +63,13 @@ def _calibrated(name: str):
     "name",
     ["ur5", "ur10", "puma560", "abb-irb120", "ur5-beta-tool-base", "irb120-mdh-beta-tool"],
 )
-def test_exported_fk_equals_wirecal_on_ten_thousand_poses(tmp_path, name):
+def test_exported_fk_equals_wirecal_on_random_poses(tmp_path, name):
     robot = _calibrated(name)
     path = tmp_path / "robot.urdf"
     save_urdf(robot, path)
     lim = robot.limits.clip(-math.pi, math.pi)
     q = np.random.default_rng(7).uniform(lim[:, 0], lim[:, 1], (N_POSES, robot.n_axes))
+    q = q[:N_COMPARED]
     diff = np.abs(tcp_poses(robot, q) - _fk(path, robot.axis_names, q))
     assert diff[:, :3, 3].max() < 1e-9  # [m]
     assert diff[:, :3, :3].max() < 1e-9  # rotation entries
