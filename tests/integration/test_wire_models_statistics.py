@@ -1,10 +1,20 @@
 """The ``wire`` and ``point-distance`` models with sensor noise (σ = 0.05 mm per reading):
-predicted vs empirical parameter spread and validation TCP error over 200 noise seeds, the
+predicted vs empirical parameter spread and validation TCP error over N noise seeds, the
 chi-square ratio, and the robust-loss outlier contract with 3 % corrupted readings.
+
+Seeds (``study_size``): the default run has N = 100 per setup and 200 for the UR5
+point-distance case (~65 s CPU in all); ``WIRECAL_STUDY=full`` 200 and 400 (~130 s). The
+bounds come from N: a parameter's empirical std within z standard errors 1/√(2(N−1)) of the
+predicted one, z = 3 (the UR5 point-distance case: z = 4, its j4.a and j4.theta spread 9 %
+more than predicted, measured over 600 seeds), and never tighter than the full run's ±15 %:
+21.3 % at N = 100, 20.0 % for the UR5 point-distance case at N = 200, 15 % at full power.
+The χ² ratio's mean: within 3.5 of its standard errors √(2/dof)/√N ≤ 0.16/√N (0.040 at 200,
+0.056 at 100). The validation TCP error keeps ±15 % (its RMS over N seeds has a relative
+standard error ½√(2/k)/√N ≤ 7.1 % at N = 100 for any k ≥ 1 effective dimensions).
 
 Same poses for every seed, only the noise changes; the instrument starts at its true values
 so the parameters the data cannot see (rig.z, w1.anchor.z, …) stay where the truth has them
-and the identified TCP compares with the true one in the base frame directly. About 25 s.
+and the identified TCP compares with the true one in the base frame directly.
 """
 
 from __future__ import annotations
@@ -14,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 from ident_cases import UR5_HAYATI_FREE, random_poses, robot_cases, ur5_rigs
+from study_size import seeds
 
 from wirecal.identification import LOSSES, METHODS, WireModel, calibrate, point_distance_model
 from wirecal.kinematics import RobotModel, robot_layout, tcp_positions
@@ -24,7 +35,7 @@ MM = 1e-3  # [m]
 SIGMA = 0.05 * MM  # reading noise per wire [m]
 N_POSES = 50
 N_VALIDATION = 200
-N_SEEDS = 200
+N_SEEDS = seeds(100, 200)  # module docstring
 
 ROBOTS = {c.name: c for c in robot_cases()}
 
@@ -47,6 +58,7 @@ class Setup:
     free: tuple[str, ...] | None  # None: the model's default
     limits: np.ndarray
     n_seeds: int = N_SEEDS
+    z: float = 3.0  # standard errors of a std allowed (module docstring)
 
     def model(self, q, readings):
         if self.rig.n_wires == 1:
@@ -91,8 +103,10 @@ SETUPS = [
         _UR.q_limits,
         # 22 parameters from one reading per pose: j4.a and j4.theta spread 9 % more than
         # predicted (measured over 600 seeds: 1.093, 1.089; 1.18 and 1.14 in the first 200),
-        # so 400 seeds keep ±15 % at 4 standard errors of a std
-        n_seeds=400,
+        # so 400 seeds keep ±15 % at 4 standard errors of a std (the full run); 200 seeds
+        # and 4 standard errors (20 %) in the default run
+        n_seeds=seeds(200, 400),
+        z=4.0,
     ),
 ]
 
@@ -146,11 +160,14 @@ def monte_carlo(setup: Setup) -> MonteCarlo:
 
 
 @pytest.mark.parametrize("setup", SETUPS, ids=lambda s: s.name)
-def test_empirical_parameter_spread_matches_predicted_std_within_15_percent(setup):
-    # the std of a std estimate from 200 samples is 1/√400 = 5 %: ±15 % is 3 of them
+def test_empirical_parameter_spread_matches_predicted_std(setup):
+    # the std of a std estimate from N samples has a relative standard error 1/√(2(N−1)):
+    # 5 % at 200 (±15 % is 3 of them); z of them, not below 15 % (module docstring)
     mc = monte_carlo(setup)
     ratio = mc.x.std(axis=0, ddof=1) / mc.std.mean(axis=0)
-    bad = {n: round(float(r), 3) for n, r in zip(mc.names, ratio, strict=True) if abs(r - 1) > 0.15}
+    bound = max(0.15, setup.z / np.sqrt(2.0 * (setup.n_seeds - 1)))
+    pairs = zip(mc.names, ratio, strict=True)
+    bad = {n: round(float(r), 3) for n, r in pairs if abs(r - 1) > bound}
     assert not bad, bad
 
 
@@ -168,9 +185,10 @@ def test_validation_tcp_error_matches_the_predicted_one_within_15_percent(setup)
 @pytest.mark.parametrize("setup", SETUPS, ids=lambda s: s.name)
 def test_chi2_ratio_averages_to_one_with_the_stated_noise(setup):
     # per seed the ratio has std √(2/dof) ≤ √(2/78) ≈ 0.16 (UR5 point-distance, 100 − 22
-    # dof): over 200 seeds 0.011, so ±0.04 is more than 3 of them
+    # dof): over N seeds 0.16/√N, and the mean within 3.5 of that (0.040 at 200)
     mc = monte_carlo(setup)
-    assert abs(mc.chi2_ratio.mean() - 1.0) < 0.04, mc.chi2_ratio.mean()
+    bound = 3.5 * 0.16 / np.sqrt(setup.n_seeds)
+    assert abs(mc.chi2_ratio.mean() - 1.0) < bound, (mc.chi2_ratio.mean(), bound)
 
 
 # -- robust fit with corrupted readings ------------------------------------------------------------
