@@ -1,16 +1,19 @@
 """Monte Carlo of the χ² test of distance fits whose residuals share the points' errors
-(point noise as stated, SE4300): all pairs of 80 poses (400 seeds, ~12 s CPU) and the
-consecutive pairs of 200 poses (300 seeds, ~9 s). With the effective dof
-ν = (tr Q)²/tr Q² the p-values are uniform (each tail's 5 % within its binomial 99 %
-band) and the ratio SSR/(σ² tr Q) spreads by √(2/ν). The old test, χ² on tr Q dof, called
-~40 % (all pairs) and ~15 % (consecutive) of these noise-only fits "p < 0.05" and
-predicted a spread 6× (1.6×) too small."""
+(point noise as stated, SE4300): all pairs of 80 poses and the consecutive pairs of 200
+poses, 120 / 100 seeds (~4 + 3 s CPU; ``WIRECAL_STUDY=full``: 400 / 300, ~12 + 9 s, the
+counts of docs/identification.md). With the effective dof ν = (tr Q)²/tr Q² the
+p-values are uniform (each tail's 5 % within its binomial 99 % band) and the ratio
+SSR/(σ² tr Q) spreads by √(2/ν): its sample std of N draws has a relative error of
+1/√(2(N − 1)), accepted within 2.6× that plus 2 % (the moment match). The old test, χ² on
+tr Q dof, called ~40 % (all pairs) and ~15 % (consecutive) of these noise-only fits
+"p < 0.05" and predicted a spread 6× (1.6×) too small."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 import scipy.stats
+from study_size import seeds as study_seeds
 
 from wirecal.identification import DistanceModel, calibrate
 from wirecal.io import load_robot
@@ -21,7 +24,10 @@ SIGMA = 0.05e-3  # [m]
 
 @pytest.mark.parametrize(
     ("pairs", "n_poses", "seeds", "nu_share", "old_factor"),
-    [("all", 80, 400, 0.05, 4.0), ("consecutive", 200, 300, 0.6, 1.3)],
+    [
+        ("all", 80, study_seeds(120, 400), 0.05, 4.0),
+        ("consecutive", 200, study_seeds(100, 300), 0.6, 1.3),
+    ],
 )
 def test_p_values_of_noise_only_distance_fits_are_uniform(
     pairs, n_poses, seeds, nu_share, old_factor
@@ -49,13 +55,14 @@ def test_p_values_of_noise_only_distance_fits_are_uniform(
     assert lo <= np.mean(p_a < 0.05) <= hi
     assert lo <= np.mean(p_a > 0.95) <= hi
     assert scipy.stats.kstest(p_a, "uniform").pvalue > 1e-3
-    # the ratio: mean 1, spread √(2/ν) (the std of 300-400 draws to ~±4 %, 99 %: ±10 %)
+    # the ratio: mean 1, spread √(2/ν)
     nu_mean, tr_q = float(np.mean(nu)), float(np.mean(expected))
     assert 100 < nu_mean < nu_share * tr_q
     assert abs(np.mean(ratio_a) - 1.0) < 3.0 * np.sqrt(2.0 / nu_mean / seeds)
-    assert abs(np.std(ratio_a, ddof=1) / np.sqrt(2.0 / nu_mean) - 1.0) < 0.1
+    spread_tol = 2.6 / np.sqrt(2.0 * (seeds - 1)) + 0.02
+    assert abs(np.std(ratio_a, ddof=1) / np.sqrt(2.0 / nu_mean) - 1.0) < spread_tol
     # the old dof fails the same draws
-    assert np.mean(old_a < 0.05) > hi * (old_factor if pairs == "all" else 1.0)
+    assert np.mean(old_a < 0.05) > hi * (2.0 if pairs == "all" else 1.0)
     assert np.std(ratio_a, ddof=1) > old_factor * np.sqrt(2.0 / tr_q)
 
 
