@@ -55,7 +55,6 @@ def _compile() -> Callable | None:
     except ImportError:
         return None
 
-    @njit(cache=True, fastmath=False, error_model="numpy", nogil=True)
     def tile_numba(pt, mt, cov6, stored_d, stored_w2, i0, j0, t, level, acc, force, adiag, bt):
         n = pt.shape[1]
         weighted = cov6.shape[1] > 0
@@ -175,7 +174,13 @@ def _compile() -> Callable | None:
         acc[0] += ssr
         acc[1] += size2
 
-    return tile_numba
+    options = {"fastmath": False, "error_model": "numpy", "nogil": True}
+    try:
+        return njit(cache=True, **options)(tile_numba)
+    except RuntimeError:
+        # no writable place for numba's cache (a read-only install, no user cache
+        # directory): compile in this process instead (~2 s once per process)
+        return njit(cache=False, **options)(tile_numba)
 
 
 def kernel() -> tuple[Callable | None, bool]:
