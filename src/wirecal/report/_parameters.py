@@ -83,8 +83,11 @@ def _pairs_part(res: Mapping[str, Any]) -> str:
         if isinstance(poses, list) and len(poses) == 2:
             rows.append([str(poses[0]), str(poses[1]), w.get("residual_mm")])
     out = f"<p>Pair residuals: {esc(note)}.</p>"
+    numbering = res.get("worst_pairs_numbering")
+    by_line = isinstance(numbering, str) and numbering.startswith("file line")
+    heads = ["file line of pose i", "file line of pose j"] if by_line else ["pose i", "pose j"]
     if rows:
-        out += table(["pose i", "pose j", "residual [mm]"], rows, digits=4)
+        out += table([*heads, "residual [mm]"], rows, digits=4)
     return out
 
 

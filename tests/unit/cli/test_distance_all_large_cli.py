@@ -46,7 +46,7 @@ def test_large_run_summarises_the_pairs(tmp_path, tracker_csv, capsys, monkeypat
     assert f"{n_pairs:,} pair residuals summarised" in out
     assert f"file lines {line[0]} and {line[1]}" in out
     html = residual_section(data, "res.json")  # the report's residual section of this file
-    assert "not listed" in html and "pose i" in html
+    assert "not listed" in html and "file line of pose i" in html  # numbered by file line
     assert f"<td>{line[0]}</td><td>{line[1]}</td>" in html
 
 
