@@ -1,16 +1,14 @@
 """The console entry point (``wirecal.cli:main``) and what it needs before typer.
 
-Start-up (issue 17.1): importing typer, click and rich costs ~0.3 s of CPU, more than the
-light commands themselves. So :func:`main` answers ``wirecal --version``, ``wirecal
-robots`` and ``wirecal --help`` (also ``wirecal`` alone: the help, exit code 2) without
-them: the listing and the help are laid out by :mod:`wirecal.cli._plain` exactly as rich
-lays them out, and on a terminal styled as rich styles them
-(:mod:`wirecal.cli._plain_ansi`); the help's command list and one-line helps come from the
-same source scan the typer app lists them from (:func:`command_index`). Where those rules
-do not hold (a variable forcing colour or a width, markup in a help, Windows, a dumb
-terminal …) rich prints (:mod:`wirecal.cli._help_rich`, still without typer). Everything
-else goes to the typer app (:func:`wirecal.cli._app.run`). The tests compare the outputs
-with typer's and rich's byte for byte.
+Start-up (issue 17.1): importing typer and click costs ~0.2 s of CPU, more than the light
+commands themselves. So :func:`main` answers ``wirecal --version``, ``wirecal robots`` and
+``wirecal --help`` (also ``wirecal`` alone: the help, exit code 2) without them. rich
+prints the listing (:mod:`wirecal.cli._robots_list`, the same table the typer command
+prints) and the help (:mod:`wirecal.cli._help_rich`, built from the renderables typer's
+help uses, so rich decides width, colours and terminal as it does for typer); the help's
+command list and one-line helps come from the same source scan the typer app lists them
+from (:func:`command_index`). Everything else goes to the typer app
+(:func:`wirecal.cli._app.run`). The tests compare the outputs with typer's.
 
 Also here, for both paths: the error boundary's message form (:func:`cli_message`), the
 exit codes, and SIGTERM ending a run like Ctrl-C does.
@@ -39,17 +37,6 @@ USAGE = "Usage: wirecal [OPTIONS] COMMAND [ARGS]..."
 EXIT_USAGE = 2
 #: Exit code of a run ended by SIGTERM (128 + signal number, as a shell reports it).
 EXIT_TERMINATED = 128 + int(signal.SIGTERM)
-
-#: Variables that make rich style its output another way than a non-terminal gets it;
-#: with any of them set, rich prints (:func:`plain_output`).
-_RICH_VARIABLES = ("FORCE_COLOR", "TTY_COMPATIBLE", "JUPYTER_COLUMNS")
-#: The same for typer's help: it forces a terminal or sets the width from these.
-_TYPER_VARIABLES = (
-    "PY_COLORS",
-    "GITHUB_ACTIONS",
-    "_TYPER_FORCE_DISABLE_TERMINAL",
-    "TERMINAL_WIDTH",
-)
 
 
 class Terminated(BaseException):
@@ -172,114 +159,6 @@ def sigterm_unwinds() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old)
 
 
-def plain_output(stream, typer_help: bool = False) -> bool:
-    """Whether rich would print to ``stream`` as plain text (at the width
-    :func:`terminal_width` reads, for ``typer_help``): not a terminal, a UTF-8 encoding,
-    no variable forcing a terminal, colour or (typer's) a width."""
-    names = _RICH_VARIABLES + (_TYPER_VARIABLES if typer_help else ())
-    if any(v in os.environ for v in names):
-        return False
-    return output_kind(stream) == "plain"
-
-
-def output_kind(stream) -> str | None:
-    """How a rich console (no options forcing anything) prints to ``stream``: ``"plain"``
-    (no terminal: no styles), ``"styled"`` (a terminal: styles as ANSI codes), or
-    ``None`` where this does not follow rich's rules (Windows, Jupyter, IDLE, a dumb
-    terminal, not UTF-8: rich itself must print)."""
-    import builtins
-
-    if sys.platform == "win32" or hasattr(builtins, "get_ipython"):
-        return None
-    if "JUPYTER_COLUMNS" in os.environ or getattr(sys.stdin, "__module__", "").startswith(
-        "idlelib"
-    ):
-        return None
-    encoding = (getattr(stream, "encoding", "utf-8") or "utf-8").lower()
-    if not encoding.startswith("utf"):
-        return None
-    compatible, force = os.environ.get("TTY_COMPATIBLE", ""), os.environ.get("FORCE_COLOR")
-    if compatible in ("0", "1"):
-        terminal = compatible == "1"
-    elif force is not None:
-        terminal = force != ""
-    else:
-        isatty = getattr(stream, "isatty", None)
-        try:
-            terminal = isatty is not None and bool(isatty())
-        except ValueError:  # a closed stream: rich says no terminal
-            terminal = False
-    if not terminal:
-        return "plain"
-    if os.environ.get("TERM", "").lower() in ("dumb", "unknown"):
-        return None  # rich prints a dumb terminal 80 wide whatever width it was given
-    return "styled"
-
-
-def terminal_width() -> int:
-    """The width rich gives a console that is not a terminal: the first of stdin, stdout,
-    stderr that is a terminal, ``COLUMNS`` over it, else 80."""
-    width = None
-    for fd in (0, 1, 2):
-        try:
-            width = os.get_terminal_size(fd).columns
-        except (AttributeError, ValueError, OSError):
-            continue
-        break
-    columns = os.environ.get("COLUMNS")
-    if columns is not None and columns.isdigit():
-        width = int(columns)
-    return width or 80
-
-
-def help_lines(width: int, styled: bool = False) -> list[str] | None:
-    """``wirecal --help`` as typer prints it, ``width`` cells wide, without a terminal or
-    (``styled``) on one, or ``None`` when a help text needs rich (markup, wide
-    characters)."""
-    from wirecal.cli._plain import Column, Table, Unmeasured, padded, panel, printable
-
-    rows = [(name, short_help(text)) for name, (_, text) in command_index().items()]
-    first = APP_HELP.split("\n\n")[0].replace("\n", " ").strip()
-    texts = [first, VERSION_HELP, HELP_HELP, *(t for row in rows for t in row)]  # markup
-    if width < 20 or not printable(USAGE) or not all(printable(t, markup=True) for t in texts):
-        return None
-    options = Table(
-        [Column() for _ in range(6)],
-        [
-            ["--version", "", "", "", "", Unmeasured(VERSION_HELP)],
-            ["--help", "", "", "", "", Unmeasured(HELP_HELP)],
-        ],
-        show_header=False,
-        pad_edge=False,
-        expand=True,
-    )
-    commands = Table(
-        [Column(width=max(len(n) for n, _ in rows), no_wrap=True), Column(ratio=10)],
-        rows,
-        show_header=False,
-        pad_edge=False,
-        expand=True,
-    )
-    if not styled:
-        return [
-            *padded(USAGE, width, 1, 1),
-            *padded(first, width, 0, 1),
-            *panel("Options", options, width),
-            *panel("Commands", commands, width),
-        ]
-    from wirecal.cli._plain_ansi import BOLD, BOLD_CYAN, NONE, padded_text, render, table_lines
-    from wirecal.cli._plain_ansi import panel as styled_panel
-
-    segments = [
-        *padded_text(USAGE, width, 1, 1, BOLD),
-        *padded_text(first, width, 0, 1, NONE),
-        *styled_panel("Options", table_lines(options, width - 4, [NONE] * 6), width),
-        *styled_panel("Commands", table_lines(commands, width - 4, [BOLD_CYAN, NONE]), width),
-    ]
-    no_color = os.environ.get("NO_COLOR", "") != ""
-    return [render(line, no_color) for line in segments]
-
-
 def _guarded(run: Callable[[], int]) -> int:
     """The error boundary of the light path (as :func:`wirecal.cli._app.run`'s)."""
     try:
@@ -307,18 +186,12 @@ def _light(args: list[str]) -> int | None:
         from wirecal.cli._robots_list import show_robots
 
         def robots() -> int:
-            show_robots(output_kind(sys.stdout))
+            show_robots()
             return 0
 
         return _guarded(robots)
     if args in ([], ["--help"]):
-        kind = output_kind(sys.stdout)
-        if any(v in os.environ for v in _RICH_VARIABLES + _TYPER_VARIABLES):
-            kind = None  # forced styles or width: rich decides
-        lines = help_lines(terminal_width(), kind == "styled") if kind else None
-        if lines is not None:
-            sys.stdout.write("\n".join(lines) + "\n")
-        elif not _help_rich():
+        if not _help_rich():
             return None
         # then click echoes its own (empty) help text: a newline, on stderr when no
         # command was given ("no args is help", exit code 2)
@@ -328,10 +201,11 @@ def _light(args: list[str]) -> int | None:
 
 
 def _help_rich() -> bool:
-    """The help printed by rich as typer prints it (a terminal); ``False``: not printed."""
+    """The help printed by rich as typer prints it; ``False``: not printed (no rich, or a
+    help :func:`wirecal.cli._help_rich.print_help` does not build: typer prints it)."""
     try:
         from wirecal.cli._help_rich import print_help
-    except ImportError:  # no rich: typer's plain help
+    except ImportError:  # no rich: typer's (click's) plain help
         return False
     rows = [(name, short_help(text)) for name, (_, text) in command_index().items()]
     options = [("--version", VERSION_HELP), ("--help", HELP_HELP)]

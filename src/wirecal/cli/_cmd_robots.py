@@ -60,12 +60,9 @@ def _fmt(value: float, digits: int = 3) -> str:
 @app.command("robots")
 def robots_command() -> None:
     """List the built-in robots (name, DH convention, axes, source of the table)."""
-    import sys
-
-    from wirecal.cli._boot import output_kind
     from wirecal.cli._robots_list import show_robots
 
-    show_robots(output_kind(sys.stdout))
+    show_robots()
 
 
 def _dh_table(robot: RobotModel) -> Table:

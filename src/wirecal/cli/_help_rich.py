@@ -1,12 +1,12 @@
-"""``wirecal --help`` printed by rich without typer (issue 17.1): where the entry point's
-own layouts decline (a help text with markup or wide characters; variables that force a
-terminal, colour or a width).
+"""``wirecal --help`` (and ``wirecal`` alone) printed by rich without typer (issue 17.1).
 
 Built from the same rich renderables, styles and highlighting patterns typer's help uses
-(``typer.rich_utils.rich_format_help`` for a group with options and commands), so rich
-prints the same bytes, colours included; the command list and one-line helps come from
-the source index, as the typer app lists them. rich alone is ~0.15 s of CPU to import,
-typer's help ~0.45 s. The tests compare the two outputs on a forced terminal.
+(``typer.rich_utils.rich_format_help`` for a group with options and commands), with the
+console options typer reads from the environment, so rich lays it out, colours and wraps
+it as it does typer's help, on a terminal or not; the command list and one-line helps come
+from the source index, as the typer app lists them. rich is ~0.15 s of CPU to import,
+typer's help ~0.4 s. The tests compare the two outputs (captured, on a terminal, forced
+colour, markup in a help).
 """
 
 from __future__ import annotations

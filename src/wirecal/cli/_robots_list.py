@@ -4,14 +4,13 @@ The rows come from the files as written: :func:`read_summary` reads the four fie
 file written in the plain form the built-ins use (a line-by-line reader, ~0.1 s of CPU less
 than importing yaml and the library); any other form goes to the YAML reader
 (:func:`wirecal.library.robot_summary`), and a model is built only for a file that states
-its axes implicitly. Printed by rich (a terminal) or, for plain output, by
-:mod:`wirecal.cli._plain` in rich's layout without importing rich.
+its axes implicitly. rich prints the table (the same call for the light path and the typer
+command).
 """
 
 from __future__ import annotations
 
 import re
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -127,31 +126,15 @@ def read_summary(text: str, name: str) -> tuple[str, str, tuple[str, ...], str] 
     return fields["name"], fields["convention"], tuple(axes), fields["source"]
 
 
-def show_robots(kind: str | None) -> None:
-    """Print the listing; ``kind``: how rich would print it (:func:`output_kind`): plain
-    text or ANSI styles laid out here, ``None``: rich prints it."""
-    rows = robot_rows()
-    if kind is not None:
-        from wirecal.cli._plain import HEAVY_HEAD, Column, Table, printable
-
-        if all(printable(cell) for row in rows for cell in (*row, *HEADERS, TITLE)):
-            columns = [Column(h, overflow="fold") for h in HEADERS]
-            table = Table(columns, rows, box=HEAVY_HEAD, title=TITLE)
-            lines = table.render(WIDTH, styled=kind == "styled")
-            sys.stdout.write("\n".join(lines) + "\n")
-            return
-    print_rich(rows)
-
-
-def print_rich(rows: list[tuple[str, str, str, str]]) -> None:
-    """The listing printed by rich (what a terminal shows, styles included)."""
+def show_robots() -> None:
+    """Print the listing (rich's table, on ``sys.stdout`` as it is at the call)."""
     from rich.console import Console
     from rich.table import Table
 
     table = Table(title=TITLE, title_justify="left")
     for column in HEADERS:
         table.add_column(column, overflow="fold")
-    for row in rows:
+    for row in robot_rows():
         table.add_row(*row)
     # markup off: unit brackets such as "[mm]" are text, not rich style tags
     Console(width=WIDTH, highlight=False, markup=False).print(table)

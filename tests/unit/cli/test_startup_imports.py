@@ -1,7 +1,7 @@
 """Start-up of the light commands (issue 17.1): ``wirecal robots``, ``wirecal --help``,
 ``wirecal --version`` and ``wirecal`` alone import neither numpy nor scipy, matplotlib,
-the library's layers, nor typer, click or rich (the entry point lays their output out
-itself when it is plain text; ``test_light_output.py`` checks it equals typer's); the
+the library's layers, yaml, nor typer or click (rich prints their output;
+``test_light_output.py`` checks it equals typer's); the
 console script's import path ``wirecal.cli:main`` (pyproject) and ``python -m wirecal`` are
 that light path; commands load lazily, and the listing read from the files equals the one
 built from the models."""
@@ -36,10 +36,10 @@ HEAVY = (
     "wirecal.simulation",
     # typer >= 0.29 imports pydantic for its option adapters (pyproject caps typer for that)
     "pydantic",
-    # the light path prints without the command-line framework (~0.3 s of imports)
+    # the light path prints through rich without the command-line framework (~0.2 s of
+    # imports more)
     "typer",
     "click",
-    "rich",
     # the built-in robot files are read by a line reader (YAML only for other forms)
     "yaml",
     "wirecal.library",
@@ -84,9 +84,9 @@ def _modules_after(args: list[str], tmp_path) -> tuple[int, list[str]]:
 
 def _plain_env() -> dict[str, str]:
     """The environment without the variables that make rich or typer style the output."""
-    from wirecal.cli._boot import _RICH_VARIABLES, _TYPER_VARIABLES
+    from tests.unit.cli.test_light_output import STYLING
 
-    return {k: v for k, v in os.environ.items() if k not in _RICH_VARIABLES + _TYPER_VARIABLES}
+    return {k: v for k, v in os.environ.items() if k not in STYLING}
 
 
 def _heavy(mods: list[str]) -> list[str]:
@@ -132,8 +132,8 @@ def test_python_m_wirecal_is_the_light_path(tmp_path):
 
 @pytest.mark.parametrize("args", [["robots"], ["--help"]])
 def test_a_terminal_skips_typer(args, tmp_path):
-    """A terminal gets the styled table and help, written as rich writes them, without
-    rich, typer, click or the command modules."""
+    """A terminal gets the styled table and help from rich, without typer, click or the
+    command modules."""
     code = textwrap.dedent(
         f"""
         import io, json, sys
@@ -161,7 +161,7 @@ def test_a_terminal_skips_typer(args, tmp_path):
     rc, text, mods = json.loads(out.strip().splitlines()[-1])
     assert rc == 0 and ("ur5" if args == ["robots"] else "design-rig") in text
     assert "\x1b[" in text  # styled: the terminal path, not the plain one
-    assert _heavy(mods) == []  # the styles written by the entry point: not even rich
+    assert _heavy(mods) == []  # styled by rich alone
 
 
 def test_a_heavy_command_still_loads_what_it_needs(tmp_path):
