@@ -2,8 +2,8 @@
 measured side by side in this run.
 
 * start-up: ``wirecal robots`` and ``wirecal --help`` as child processes (start to exit)
-  through the console script's import path (``wirecal.cli:main``: the light path, no
-  typer or rich), beside the same command through the typer app (``_app.run``: what every
+  through the console script's import path (``wirecal.cli:main``: the light path, rich
+  without typer), beside the same command through the typer app (``_app.run``: what every
   start ran before the light path), output captured (plain text) and on a terminal (a
   pty: styled); median of repeats, interleaved.
 * FK and the axis Jacobian at batch 1 (UR5): wirecal's public call (the small-batch path)
@@ -136,9 +136,9 @@ def _startup(sec: Section, repeats: int) -> None:
             sec.notes.append(
                 f"{job}: a bare `python -c pass` takes {fmt_time(wall['python'])} wall, "
                 f"{fmt_time(cpu['python'])} CPU here (interpreter start, the floor of any "
-                "command); captured and on a terminal alike, the entry point prints without "
-                "typer or rich (laid out and styled as rich does, tested byte for byte "
-                "against typer's and rich's output)"
+                "command); captured and on a terminal alike, the entry point prints through "
+                "rich without typer or click (the help built from the renderables typer's "
+                "help uses, tested equal to typer's output)"
             )
 
 
