@@ -64,6 +64,7 @@ CPU_LOG = os.environ.get("WIRECAL_CPU_LOG", "")
 _CPU: dict[str, float] = {}
 _START = pytest.StashKey[float]()
 _STATE: dict[str, object] = {}
+_FUZZ: dict[str, object] = {}  # the fuzz runs summed over the workers
 #: files whose tests share nothing (no module fixture, no cached study) and each take long:
 #: scheduled test by test over the workers (a file with a shared study stays on one worker,
 #: or each worker would run the study again)
@@ -185,6 +186,12 @@ def pytest_runtest_logreport(report):
     config = _STATE.get("config")
     if report.when != "teardown" or config is None or _worker(config):
         return
+    for k, v in report.user_properties:  # the fuzz suite's command runs (tests/fuzz/conftest.py)
+        if k == "fuzz_runs":
+            _FUZZ["profile"] = v["profile"]
+            for key, n in v.items():
+                if key != "profile":
+                    _FUZZ[key] = _FUZZ.get(key, 0) + n
     cpu = next((v for k, v in report.user_properties if k == "cpu_s"), None)
     if cpu is None:
         return
@@ -205,6 +212,14 @@ def _write_cpu_log(path: str) -> None:
 
 
 def pytest_terminal_summary(terminalreporter, config):
+    if _FUZZ.get("runs"):
+        codes = ", ".join(
+            f"{k}: {v}" for k, v in sorted(_FUZZ.items()) if k not in ("runs", "profile")
+        )
+        terminalreporter.write_line(
+            f"fuzz ({_FUZZ['profile']} budget): {_FUZZ['runs']} command runs checked against "
+            f"the contract ({codes})"
+        )
     if not _CPU:
         return
     if CPU_LOG:

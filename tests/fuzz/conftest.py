@@ -52,12 +52,23 @@ def pytest_collection_modifyitems(items):
             item.add_marker(pytest.mark.fuzz)
 
 
-def pytest_terminal_summary(terminalreporter):
-    if runs():
-        terminalreporter.write_line(
-            f"fuzz ({PROFILE} budget): {runs()} command runs checked against the contract "
-            f"({', '.join(f'{k}: {v}' for k, v in outcomes().items())})"
-        )
+_REPORTED: dict[str, int] = {}
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item, call):
+    """The command runs since the last test's report (its set-up, including the session's
+    seed files, its body and its tear-down) travel with the tear-down report, so that the
+    summary counts the runs of every worker (tests/conftest.py adds them up and prints the
+    ``fuzz (… budget): N command runs checked`` line)."""
+    outcome = yield
+    if call.when != "teardown":
+        return
+    now = {"runs": runs(), **outcomes()}
+    delta = {k: v - _REPORTED.get(k, 0) for k, v in now.items() if v != _REPORTED.get(k, 0)}
+    _REPORTED.update(now)
+    if delta:
+        outcome.get_result().user_properties.append(("fuzz_runs", {"profile": PROFILE, **delta}))
 
 
 def _library_file(name: str, folder: Path) -> Path:
