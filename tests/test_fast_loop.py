@@ -9,6 +9,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 from collections import Counter
 from pathlib import Path
 
@@ -17,32 +18,60 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+#: A plugin for the collecting subprocess: one line per collected test, "slow" or "fast" by
+#: the marker the fast loop deselects on (``-m "not slow"`` matches the marker names).
+_PROBE = """
+def pytest_collection_finish(session):
+    for item in session.items:
+        slow = any(m.name == "slow" for m in item.iter_markers())
+        print(("SLOW " if slow else "FAST ") + item.nodeid)
+"""
+
+
 @functools.cache
-def _collected(*args: str) -> list[str]:
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pytest",
-            "--collect-only",
-            "-q",
-            "-o",
-            "addopts=",
-            "-p",
-            "no:cacheprovider",
-            *args,
-        ],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        env=dict(os.environ, WIRECAL_FUZZ="short"),
-        check=False,
-    )
+def _collected_marked() -> tuple[tuple[str, bool], ...]:
+    """Every test of the full run with whether it is marked slow: one collection of the
+    suite serves both the full run and the fast loop (the fast loop is the full run's tests
+    without the ``slow`` marker)."""
+    with tempfile.TemporaryDirectory() as probe_dir:
+        Path(probe_dir, "wirecal_slow_probe.py").write_text(_PROBE, encoding="utf-8")
+        path = os.pathsep.join(p for p in (probe_dir, os.environ.get("PYTHONPATH", "")) if p)
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "pytest",
+                "--collect-only",
+                "-q",
+                "-o",
+                "addopts=",
+                "-p",
+                "no:cacheprovider",
+                "-p",
+                "wirecal_slow_probe",
+            ],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            env=dict(os.environ, WIRECAL_FUZZ="short", PYTHONPATH=path),
+            check=False,
+        )
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    return [ln for ln in proc.stdout.splitlines() if "::" in ln]
+    marked = [ln.split(" ", 1) for ln in proc.stdout.splitlines() if ln[:5] in ("SLOW ", "FAST ")]
+    listed = [
+        ln for ln in proc.stdout.splitlines() if "::" in ln and ln[:5] not in ("SLOW ", "FAST ")
+    ]
+    assert [i for _, i in marked] == listed  # the probe saw what pytest collected
+    return tuple((i, tag == "SLOW") for tag, i in marked)
 
 
-@pytest.mark.slow  # collects the whole suite twice (~20 s CPU)
+def _collected(*args: str) -> list[str]:
+    """The test ids of the full run (no argument) or of the fast loop (``-m "not slow"``)."""
+    assert args in ((), ("-m", "not slow"))
+    return [i for i, slow in _collected_marked() if not (args and slow)]
+
+
+@pytest.mark.slow  # collects the whole suite once (~20 s CPU)
 def test_the_fast_loop_is_a_slice_of_the_full_run():
     full, fast = _collected(), _collected("-m", "not slow")
     assert set(fast) < set(full)

@@ -6,6 +6,9 @@ SI inside (m, rad); the returned mapping is the ``wirecal-result/1`` JSON (mm, d
 
 from __future__ import annotations
 
+import base64
+import copy
+import functools
 from typing import Any
 
 import numpy as np
@@ -30,7 +33,14 @@ RIG = {
 
 
 def make_result(seed: int = 7, *, validation: bool = True, rig: bool = True) -> dict[str, Any]:
-    """The JSON mapping of a position-model calibration with known truth."""
+    """The JSON mapping of a position-model calibration with known truth (a fresh copy:
+    the calibration (~2 s of CPU) runs once per process and arguments, the tests edit
+    their copy)."""
+    return copy.deepcopy(_calibrated(seed, validation, rig))
+
+
+@functools.cache
+def _calibrated(seed: int, validation: bool, rig: bool) -> dict[str, Any]:
     rng = np.random.default_rng(seed)
     robot = load_robot("se4300")
     lo = np.array([a.limits[0] for a in robot.axes])
@@ -71,6 +81,22 @@ def make_result(seed: int = 7, *, validation: bool = True, rig: bool = True) -> 
             "stats": {"position": {"max_m": before.max(), "mean_m": before.mean()}},
         }
     return result_to_dict(result, dataset_file="sim-tracker.csv", validation=val, extra=extra)
+
+
+def png_only_figures(monkeypatch) -> None:
+    """Embed every figure of the next reports as a small PNG only (10 dpi), for the tests
+    whose claim is the page's text (tables, sentences, escaping, alt text = the axis labels):
+    each figure is still built and drawn from the data, only the second (SVG) encoding and
+    the full-size raster, about half of a report's CPU, are left out. The encoding itself is
+    checked at full size by test_report.py's figure test, test_figures.py and
+    test_chromium.py."""
+    from wirecal.report import _figures
+
+    def small_png(fig, dpi: int = 100) -> str:
+        data = _figures._png_bytes(fig, 10)
+        return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+    monkeypatch.setattr(_figures, "figure_to_data_uri", small_png)
 
 
 def flagged_result(change_mm: float = 400.0) -> dict:

@@ -13,7 +13,7 @@ import sys
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
-from report_cases import make_result
+from report_cases import make_result, png_only_figures
 
 from wirecal import DataError
 from wirecal.report import render_report, write_report
@@ -29,6 +29,21 @@ def result() -> dict:
 @pytest.fixture(scope="module")
 def html(result) -> str:
     return render_report([result], title="SE4300 tracker calibration")
+
+
+@pytest.fixture(scope="module")
+def written(result, tmp_path_factory) -> tuple[str, list[str]]:
+    """The page :func:`write_report` writes (it renders the same input afresh) and what the
+    folder holds after it: one second rendering for the write and the determinism checks."""
+    folder = tmp_path_factory.mktemp("written")
+    out = folder / "report.html"
+    write_report(out, [result], title="SE4300 tracker calibration")
+    return out.read_text(encoding="utf-8"), sorted(p.name for p in folder.iterdir())
+
+
+@pytest.fixture
+def small_figures(monkeypatch) -> None:
+    png_only_figures(monkeypatch)
 
 
 def test_report_lists_every_parameter_with_its_status(result, html):
@@ -105,7 +120,9 @@ def test_correlation_pairs_above_0_9_are_listed_or_the_absence_is_said(result, h
         assert "No pair of identified parameters has |r| &gt; 0.9." in html
 
 
-def test_correlation_pairs_are_found_from_the_matrix_when_the_list_is_missing(result):
+def test_correlation_pairs_are_found_from_the_matrix_when_the_list_is_missing(
+    result, small_figures
+):
     data = copy.deepcopy(result)
     data["correlation"] = {
         "names": ["p", "q", "s"],
@@ -117,7 +134,7 @@ def test_correlation_pairs_are_found_from_the_matrix_when_the_list_is_missing(re
     assert "<td>p</td><td>s</td>" not in html
 
 
-def test_every_string_from_the_data_is_escaped(result):
+def test_every_string_from_the_data_is_escaped(result, small_figures):
     data = copy.deepcopy(result)
     data["system"] = "<script>alert('x')</script>"
     data["dataset"] = 'a&b "quoted".csv'
@@ -134,7 +151,7 @@ def test_every_string_from_the_data_is_escaped(result):
     assert "<th>&lt;th&gt;</th>" in html and "<td>&lt;td&gt;</td>" in html
 
 
-def test_summary_table_is_rendered_on_top_with_right_aligned_numbers(result):
+def test_summary_table_is_rendered_on_top_with_right_aligned_numbers(result, small_figures):
     rows = [
         {"system": "3-wire", "position mean before [mm]": 3.1, "position mean after [mm]": 0.02},
         {"system": "1D", "position mean before [mm]": 3.1, "position mean after [mm]": None},
@@ -148,8 +165,9 @@ def test_summary_table_is_rendered_on_top_with_right_aligned_numbers(result):
     assert "<h3>Overview</h3>" not in html
 
 
-def test_several_results_without_a_summary_get_an_overview_and_links(result):
-    plain = make_result(seed=8, validation=False, rig=False)
+def test_several_results_without_a_summary_get_an_overview_and_links(result, small_figures):
+    # the calibration of the next test (any second result shows the overview)
+    plain = make_result(seed=9, validation=False, rig=False)
     plain["system"] = "second"
     html = render_report([result, plain])
     assert "<h3>Overview</h3>" in html
@@ -159,7 +177,7 @@ def test_several_results_without_a_summary_get_an_overview_and_links(result):
     assert f'<td class="num">{mean_before:.3f}</td>' in html
 
 
-def test_without_validation_the_calibration_residuals_per_pose_are_shown():
+def test_without_validation_the_calibration_residuals_per_pose_are_shown(small_figures):
     data = make_result(seed=9, validation=False, rig=False)
     html = render_report([data])
     assert "Calibration poses: residual per pose before and after" in html
@@ -171,14 +189,16 @@ def test_without_validation_the_calibration_residuals_per_pose_are_shown():
     assert "wire anchor" not in html
 
 
-def test_same_input_gives_the_same_report_byte_for_byte(result, html):
-    assert render_report([result], title="SE4300 tracker calibration") == html
+def test_same_input_gives_the_same_report_byte_for_byte(written, html):
+    # write_report's page is a second, independent rendering of the same input (~5 s each)
+    again, _ = written
+    assert again == html
 
 
-def test_write_report_writes_the_rendered_page(result, html, tmp_path):
-    out = tmp_path / "report.html"
-    write_report(out, [result], title="SE4300 tracker calibration")
-    assert out.read_text(encoding="utf-8") == html
+def test_write_report_writes_the_rendered_page(written, html):
+    text, names = written
+    assert text == html
+    assert names == ["report.html"]  # and nothing beside it (no temporary file left)
 
 
 def test_write_report_leaves_an_existing_file_alone_when_rendering_fails(tmp_path):

@@ -10,7 +10,7 @@ import re
 
 import numpy as np
 import pytest
-from report_cases import flagged_result, make_result
+from report_cases import flagged_result, make_result, png_only_figures
 
 from wirecal.cli._app import main
 from wirecal.io import load_result_json, load_robot, save_robot, write_measurements
@@ -21,6 +21,12 @@ from wirecal.report._trust import solver_text
 from wirecal.simulation import robot_with_errors
 
 ALT = re.compile(r'<img src="[^"]*" alt="([^"]*)"')
+
+
+@pytest.fixture(autouse=True)
+def small_figures(monkeypatch) -> None:
+    """Every claim of this file is the page's text (alt text included): small PNG figures."""
+    png_only_figures(monkeypatch)
 
 
 @pytest.fixture(scope="module")
@@ -103,15 +109,23 @@ def evaluation(tmp_path_factory) -> dict:
     return json.loads(out.read_text(encoding="utf-8"))
 
 
+@pytest.fixture(scope="module")
+def evaluation_html(evaluation) -> str:
+    """The page of the evaluation, rendered once for the three tests that read it."""
+    with pytest.MonkeyPatch.context() as mp:
+        png_only_figures(mp)
+        return render_report([evaluation])
+
+
 def _row(html: str, first_cell: str) -> list[str]:
     m = re.search(rf"<tr><td>{re.escape(first_cell)}</td>(.*?)</tr>", html)
     assert m, first_cell
     return re.findall(r"<td[^>]*>([^<]*)</td>", m.group(1))
 
 
-def test_evaluate_json_ap_and_rp_per_pose_appear_in_the_page(evaluation):
+def test_evaluate_json_ap_and_rp_per_pose_appear_in_the_page(evaluation, evaluation_html):
     iso = evaluation["iso9283"]
-    html = render_report([evaluation])
+    html = evaluation_html
     # by hand: AP before = |mean offset| = 1 (A), 1 (B); after (FK + 1 mm z): A √2, B 0;
     # RP (§7.2.2, l̄ + 3 S_l): A 0; B distances 0, 2, 2 from the mean → 4/3 + 3·√(4/3)
     rp_b = 4 / 3 + 3 * np.sqrt(4 / 3)
@@ -134,8 +148,8 @@ def test_evaluate_json_ap_and_rp_per_pose_appear_in_the_page(evaluation):
     assert "<h3>ISO 9283 pose characteristics [mm]</h3>" in html
 
 
-def test_evaluate_json_registration_block_is_rendered(evaluation):
-    html = render_report([evaluation])
+def test_evaluate_json_registration_block_is_rendered(evaluation, evaluation_html):
+    html = evaluation_html
     assert "<h3>Registration of the measured points (meas2base)</h3>" in html
     sentence = evaluation["validation"]["registration"]  # evaluate's sentence, or its method
     shown = {"none": "none: the measured points are taken as given in the base frame"}
@@ -149,8 +163,10 @@ def test_evaluate_json_registration_block_is_rendered(evaluation):
         assert [float(c) for c in cells[2:]] == pytest.approx(pose, abs=1e-4)
 
 
-def test_an_evaluation_section_has_no_fit_badge_parameters_or_fit_caption(evaluation):
-    html = render_report([evaluation])
+def test_an_evaluation_section_has_no_fit_badge_parameters_or_fit_caption(
+    evaluation, evaluation_html
+):
+    html = evaluation_html
     assert "converged" not in html and "<h3>Parameters</h3>" not in html
     assert "not used in the fit" not in html
     assert "Measured rows: 2 poses × 3 ISO 9283 cycles" in html
@@ -180,7 +196,7 @@ def test_a_400_mm_change_is_flagged_at_the_top_of_its_section_and_in_its_row():
 
 
 def test_the_overview_of_several_results_names_the_flagged_one():
-    good = make_result(seed=8)
+    good = make_result(seed=7)  # the flagged one's calibration, without the flag
     good["system"] = "good"
     good["plausibility"] = {"ok": True, "flags": [], "summary": "all changes within tolerance"}
     html = render_report([flagged_result(), good])
