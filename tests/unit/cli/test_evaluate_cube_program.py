@@ -2,14 +2,26 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
+import wirecal.evaluation
 from wirecal.cli._app import main
 from wirecal.io import load_robot
 from wirecal.kinematics import tcp_positions
 
 
-def test_the_cube_program_repeats_p1_to_p5_and_their_geometry_is_the_isos(tmp_path, capsys):
+def test_the_cube_program_repeats_p1_to_p5_and_their_geometry_is_the_isos(
+    tmp_path, capsys, monkeypatch
+):
+    # the program's form and the ISO geometry of P1 … P5 hold for any cube the search finds:
+    # a tenth of its workspace sample (400 configurations, 6 centres; the command's own
+    # 4000-sample search, ~14 s of CPU, runs in test_simulate_chain_cli.py's fixture)
+    search = functools.partial(
+        wirecal.evaluation.iso_cube, n_samples=400, n_centres=6, n_starts=1, n_refine=2
+    )
+    monkeypatch.setattr(wirecal.evaluation, "iso_cube", search)
     out = tmp_path / "poses.csv"
     assert main(["cube", "se4300", "-o", str(out), "--cycles", "3"]) == 0
     assert "wrote 15 rows (3 cycles × 5 poses)" in capsys.readouterr().out

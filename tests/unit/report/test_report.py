@@ -245,7 +245,9 @@ def test_importing_the_report_layer_does_not_import_matplotlib():
         ),
     ],
 )
-def test_malformed_blocks_are_data_errors_naming_result_and_field(result, edit, match):
+def test_malformed_blocks_are_data_errors_naming_result_and_field(
+    result, edit, match, small_figures
+):
     data = copy.deepcopy(result)
     edit(data)
     with pytest.raises(DataError, match=match):
