@@ -167,6 +167,8 @@ def _guarded(run: Callable[[], int]) -> int:
     except WirecalError as exc:
         print(f"error: {cli_message(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
+    except BrokenPipeError:
+        raise  # the reader went away (``| head``): :func:`main` ends quietly
     except (OSError, UnicodeDecodeError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -216,7 +218,13 @@ def main(argv: list[str] | None = None) -> int:
     """Console entry point: the light commands without typer, the rest through the typer
     app, every :class:`WirecalError` ending as one line on stderr and exit code 2."""
     args = sys.argv[1:] if argv is None else list(argv)
-    done = _light(args)
+    try:
+        done = _light(args)
+    except BrokenPipeError:
+        # the reader closed the pipe (``wirecal --help | head -1``): no traceback; stdout
+        # goes to devnull so that the interpreter's final flush does not fail again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     if done is not None:
         return done
     from wirecal.cli._app import run
