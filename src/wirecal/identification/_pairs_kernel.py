@@ -174,13 +174,12 @@ def _compile() -> Callable | None:
         acc[0] += ssr
         acc[1] += size2
 
-    options = {"fastmath": False, "error_model": "numpy", "nogil": True}
     try:
-        return njit(cache=True, **options)(tile_numba)
+        return njit(cache=True, fastmath=False, error_model="numpy", nogil=True)(tile_numba)
     except RuntimeError:
         # no writable place for numba's cache (a read-only install, no user cache
         # directory): compile in this process instead (~2 s once per process)
-        return njit(cache=False, **options)(tile_numba)
+        return njit(cache=False, fastmath=False, error_model="numpy", nogil=True)(tile_numba)
 
 
 def kernel() -> tuple[Callable | None, bool]:

@@ -30,6 +30,28 @@ def tile_sums(
     lv: int,
     t: int,
 ) -> tuple[Array, Array, Array | None, Array, Array | None]:
+    """:func:`_tile_sums` with BLAS on one thread: the ~10⁴ products of a 10⁴-pose pass are
+    (3t × 3t)·(3t × k), too small for threads, and a threaded OpenBLAS spent 3.4× the CPU
+    of one thread on them (review of issue 17: 50.9 s against 17.8 s for a 10⁴-pose
+    ``wirecal calibrate``). threadpoolctl comes with the ``fast`` extra, as numba does."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # the kernel without the limit: the same sums
+        return _tile_sums(kernel, pt, mt, point_cov, stored, jt, lv, t)
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _tile_sums(kernel, pt, mt, point_cov, stored, jt, lv, t)
+
+
+def _tile_sums(
+    kernel: Callable,
+    pt: Array,
+    mt: Array,
+    point_cov: Array | None,
+    stored: tuple[Array, Array | None] | None,
+    jt: Array | None,
+    lv: int,
+    t: int,
+) -> tuple[Array, Array, Array | None, Array, Array | None]:
     """What ``_pairs_normal._row_sums`` gives — SSR and Σ w²d̃² (2,), the forces (3, n),
     A (3, 3, n), X (k, k), the transposed products (3, n, k) — from tiles of ``t`` points
     (``lv``: 0 cost, 1 gradient, 2 normal, 3 noise; ``jt`` the Jacobian (3, n, k))."""

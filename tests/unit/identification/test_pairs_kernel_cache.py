@@ -26,3 +26,29 @@ def test_no_cache_location_compiles_without_cache(monkeypatch):
     k, on = _pairs_kernel.kernel()
     assert on and k == ("compiled", "tile_numba")
     assert calls == [True, False]
+
+
+def test_tile_sums_hold_blas_to_one_thread(monkeypatch):
+    """The tile products are small: a threaded BLAS spent 3.4× the CPU on them."""
+    threadpoolctl = pytest.importorskip("threadpoolctl")
+    import numpy as np
+
+    from wirecal.identification import _pairs_tiles
+
+    seen = []
+
+    class Limit:
+        def __init__(self, limits=None, user_api=None):
+            seen.append((limits, user_api))
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+    monkeypatch.setattr(threadpoolctl, "threadpool_limits", Limit)
+    monkeypatch.setattr(_pairs_tiles, "_tile_sums", lambda *a: "sums")
+    pts = np.zeros((3, 4))
+    assert _pairs_tiles.tile_sums(None, pts, pts, None, None, None, 0, 2) == "sums"
+    assert seen == [(1, "blas")]
