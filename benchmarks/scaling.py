@@ -20,8 +20,11 @@ thread per process.
 
 Pairs (issue 17.3): ``distance-all`` on simulated SE4300 tracker points (σ = 0.05 mm
 unweighted, and weighted by anisotropic point covariances), 10², 10³, 10⁴ poses:
-``calibrate`` of the model (≤ 10³: the model still stores the pair list and the result
-the per-pair residuals), and the pair sums alone — the
+``calibrate`` of the model (the API call ``wirecal calibrate`` makes: no pair list is
+stored, the result's per-pair residuals summarised above 10³ poses; the script runs BLAS
+on one thread, and the library holds the tile products to one thread whatever the
+environment says, so a user's threaded BLAS costs the same), and
+the pair sums alone — the
 identifiability factor and the fit streamed over blocks of pairs with no pair list
 (the measured distances recomputed per block): CPU time, the number of JᵀJ and cost
 evaluations, the sums' peak allocation (tracemalloc) and the TCP validation error on 200
@@ -226,7 +229,7 @@ def _pairs_case(n: int, weighted: bool = False) -> tuple[list[str], str, float]:
         return float(np.sqrt(np.mean(np.asarray(fit.residuals) ** 2))) * 1e3
 
     full_cell = "—"
-    if n <= 1_000:
+    if n <= 10_000:
         c0, t0 = time.process_time(), time.perf_counter()
         res = calibrate(
             DistanceModel.build(
@@ -322,7 +325,8 @@ def pairs_part(max_poses: int) -> list[str]:
             else f"Compiled kernel: off — {fast_path_note()}."
         ),
         "",
-        "| poses | points | pairs | `calibrate` (model with its pair list) | pair sums alone, "
+        "| poses | points | pairs | `calibrate` (the whole fit, as the CLI runs it) | "
+        "pair sums alone, "
         "no pair list |",
         "|---|---|---|---|---|",
     ]
