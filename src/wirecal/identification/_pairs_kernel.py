@@ -58,7 +58,6 @@ def _compile() -> Callable | None:
     except ImportError:
         return None
 
-    @njit(cache=True, fastmath=False, error_model="numpy", nogil=True)
     def tile_numba(pt, mt, cov6, stored_d, stored_w2, i0, j0, t, level, acc, force, adiag, bt):
         n = pt.shape[1]
         weighted = cov6.shape[1] > 0
@@ -203,7 +202,12 @@ def _compile() -> Callable | None:
         if level >= 3:
             acc[2] += off4
 
-    return tile_numba
+    try:
+        return njit(cache=True, fastmath=False, error_model="numpy", nogil=True)(tile_numba)
+    except RuntimeError:
+        # no writable place for numba's cache (a read-only install, no user cache
+        # directory): compile in this process instead (~2 s once per process)
+        return njit(cache=False, fastmath=False, error_model="numpy", nogil=True)(tile_numba)
 
 
 def kernel() -> tuple[Callable | None, bool]:
