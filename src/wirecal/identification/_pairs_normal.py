@@ -51,7 +51,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from wirecal.identification._pairs_kernel import SYM, fast_path_note, kernel
-from wirecal.identification._pairs_tiles import tile_sums
+from wirecal.identification._pairs_tiles import noise_norms, tile_sums
 
 Array = NDArray[np.float64]
 
@@ -86,6 +86,8 @@ class NormalEquations:
     rows: int
     noise_t_jac: Array | None = None
     noise_frob2: float = 0.0
+    noise_s2: float = 0.0  # |S|²_F, S = (WDL)ᵀ(WDL), for the χ² test's tr Q² (``_chi2``)
+    noise_lmax: float = 0.0  # an upper bound on S's largest eigenvalue (``noise_norms``)
     ssr_floor: float = 0.0  # the SSR's rounding, 2ε √(SSR Σ w²d²)
 
 
@@ -230,6 +232,7 @@ def pair_normal_equations(
     if w_t is not None:
         h = h @ w_t
     # |W D L|²_F = Σ_{i<j} w² uᵀ(C_i + C_j)u = Σ_i C_i : A_i (u of the model points)
+    s2, lmax = noise_norms(a_diag, point_cov, float(acc[2]))
     if point_cov is None:
         frob2 = float(np.einsum("ccn->", a_diag))
         nt = -h
@@ -237,7 +240,9 @@ def pair_normal_equations(
         frob2 = float(np.einsum("ncd,cdn->", point_cov, a_diag))
         factors = np.linalg.cholesky(point_cov)
         nt = -np.einsum("nca,nck->nak", factors, h)
-    return NormalEquations(normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, floor)
+    return NormalEquations(
+        normal, gradient, ssr, rows, nt.reshape(3 * n, k), frob2, s2, lmax, floor
+    )
 
 
 def _row_sums(
@@ -248,13 +253,13 @@ def _row_sums(
     jt: Array | None,
     lv: int,
 ) -> tuple[Array, Array, Array | None, Array, Array | None]:
-    """The sums in numpy, a block of rows of the triangle at a time (``_blocks``): SSR and
-    Σ w²d̃² (2,), the forces F (3, n), A (3, 3, n), X (k, k) and the transposed products
-    Σ_j B_ij J_j over both sides (3, n, k) (None below their level)."""
+    """The sums in numpy, a block of rows of the triangle at a time (``_blocks``): SSR,
+    Σ w²d̃², Σ w⁴(uᵀC_iu)(uᵀC_ju) (3,), the forces F (3, n), A (3, 3, n), X (k, k), the
+    transposed products Σ_j B_ij J_j over both sides (3, n, k) (None below their level)."""
     n = pt.shape[1]
     k = 0 if jt is None else jt.shape[2]
     want_n = lv >= 2
-    acc = np.zeros(2)
+    acc = np.zeros(3)
     force = np.zeros((3, n))
     a_diag = np.zeros((3, 3, n)) if want_n else None
     cross = np.zeros((k, k))
@@ -302,8 +307,15 @@ def _row_sums(
             cross += jt[a, i0:i1].T @ off[a]
         if h_off is not None:
             h_off[:, i0:i1] += off
+            ci, cj = np.ones_like(keep), np.ones_like(keep)
+            if point_cov is not None:  # uᵀC_iu and uᵀC_ju per pair
+                ci = np.sum([u[a] * u[c] * point_cov[i0:i1, a, c][:, None] for a, c in _ALL], 0)
+                cj = np.sum([u[a] * u[c] * point_cov[i0:, a, c][None, :] for a, c in _ALL], 0)
+            acc[2] += float(np.einsum("bj,bj,bj,bj->", w2, w2, ci, cj))
     return acc, force, a_diag, cross, h_off
 
+
+_ALL = tuple((a, c) for a in range(3) for c in range(3))
 
 #: Columns of the (column-normalised) point Jacobian below this singular value, relative
 #: to the largest, are dependent to rounding and left out of the tiles' products.
@@ -364,6 +376,8 @@ def pair_sums_memo(
         eq.rows,
         nt,
         eq.noise_frob2,
+        eq.noise_s2,
+        eq.noise_lmax,
         eq.ssr_floor,
     )
 

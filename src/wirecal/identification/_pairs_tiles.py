@@ -52,7 +52,8 @@ def _tile_sums(
     lv: int,
     t: int,
 ) -> tuple[Array, Array, Array | None, Array, Array | None]:
-    """What ``_pairs_normal._row_sums`` gives — SSR and Σ w²d̃² (2,), the forces (3, n),
+    """What ``_pairs_normal._row_sums`` gives — SSR, Σ w²d̃², Σ w⁴(uᵀC_iu)(uᵀC_ju) (3,),
+    the forces (3, n),
     A (3, 3, n), X (k, k), the transposed products (3, n, k) — from tiles of ``t`` points
     (``lv``: 0 cost, 1 gradient, 2 normal, 3 noise; ``jt`` the Jacobian (3, n, k))."""
     n = pt.shape[1]
@@ -64,7 +65,7 @@ def _tile_sums(
         sd = np.ascontiguousarray(stored[0], dtype=float)
         sw = np.zeros(0) if stored[1] is None else np.ascontiguousarray(stored[1], dtype=float)
     n_t = -(-n // t)
-    acc = np.zeros(2)
+    acc = np.zeros(3)
     force = np.zeros((3, n))
     adiag = np.zeros((6, n))
     bt = np.zeros((3 * t, 3 * t))
@@ -87,7 +88,7 @@ def _tile_sums(
     for ti in range(n_t):
         off[:] = 0.0  # Σ_j B_ij J_j for the tile's rows i
         for tj in range(ti, n_t):
-            kernel(pt, mt, cov6, sd, sw, ti * t, tj * t, t, 2, acc, force, adiag, bt)
+            kernel(pt, mt, cov6, sd, sw, ti * t, tj * t, t, lv, acc, force, adiag, bt)
             np.matmul(bt, j_st[tj], out=prod)
             off += prod
             if h_st is not None:  # the transposed products: Σ_i B_ij J_i for each j
@@ -102,3 +103,26 @@ def _tile_sums(
     if h_st is not None:
         h_off = h_st.reshape(n_t, 3, t, k).transpose(1, 0, 2, 3).reshape(3, n_t * t, k)[:, :n]
     return acc, force, a_diag, cross, h_off
+
+
+def noise_norms(a_diag: Array, point_cov: Array | None, off4: float) -> tuple[float, float]:
+    """|S|²_F and an upper bound on S's largest eigenvalue, S = (WDL)ᵀ(WDL) (3n × 3n) the
+    all-pairs noise map's Gram matrix, for the χ² test's tr Q² (``_chi2``).
+
+    S has blocks S_ii = L_iᵀA_iL_i and S_ij = −w² L_iᵀuuᵀL_j (C_i = L_iL_iᵀ, the identity
+    unweighted), so |S|²_F = Σ_i tr((A_i C_i)²) + 2 Σ_{i<j} w⁴ (uᵀC_iu)(uᵀC_ju), the last
+    sum ``off4`` from the pass. Block Gershgorin: λ_max(S) ≤ max_i (λ_max(S_ii) +
+    Σ_j |S_ij|₂), |S_ij|₂ = w²√(uᵀC_iu uᵀC_ju) ≤ w² c_max (c_max the largest eigenvalue
+    of any C_i) and Σ_j w² = tr A_i."""
+    if point_cov is None:
+        ac = a_diag
+        c_max, s_ii = 1.0, np.linalg.eigvalsh(a_diag.transpose(2, 0, 1))[:, -1]
+    else:
+        ac = np.einsum("acn,ncd->adn", a_diag, point_cov)
+        c_max = float(np.linalg.eigvalsh(point_cov)[:, -1].max(initial=0.0))
+        f = np.linalg.cholesky(point_cov)
+        blocks = np.einsum("nca,cdn,ndb->nab", f, a_diag, f)
+        s_ii = np.linalg.eigvalsh(blocks)[:, -1]
+    s2 = float(np.einsum("acn,can->", ac, ac) + 2.0 * off4)
+    row = s_ii + c_max * np.einsum("ccn->n", a_diag)
+    return s2, float(row.max(initial=0.0))
