@@ -167,6 +167,13 @@ class _StreamedPairs:
     def __init__(self, robot, q, points, cov=None):
         self.robot, self.q, self.points, self.cov = robot, q, points, cov
         self.n_robot = robot.parameter_vector().size
+        # as DistanceModel: the points' error factors (the χ² test's tr Q², _noise_gram)
+        self.noise_factors = None if cov is None else np.linalg.cholesky(cov)
+
+    def model_points(self, x):
+        from wirecal.kinematics import tcp_positions
+
+        return tcp_positions(self.robot, self.q, np.asarray(x, dtype=float)[: self.n_robot])
 
     def normal_equations(self, x, cols, level="normal"):
         from wirecal.identification._pairs_normal import pair_normal_equations, pair_sums_memo
