@@ -272,9 +272,9 @@ def _distance_all(sec: Section, quick: bool) -> None:
                               f"{fmt_time(new)}", new <= DISTANCE_ALL_GOAL_S))  # fmt: skip
     sec.notes.append(
         "distance-all at 10⁴ poses is measured by `benchmarks/scaling.py --part pairs "
-        "--max-poses 10000` (the pair sums with no pair list, weighted and unweighted, "
-        "the compiled kernel's load stated): not run here, where `calibrate` builds the "
-        "model with its pair list"
+        "--max-poses 10000` (the whole `calibrate` and the pair sums alone, weighted and "
+        "unweighted, the compiled kernel's load stated), not here: the dense all-rows fit "
+        "beside it would need the 5·10⁷ × k Jacobian"
     )
 
 
