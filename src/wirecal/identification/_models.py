@@ -157,19 +157,6 @@ class PositionModel(ResidualModel):
             return r
         return np.einsum("nij,nj->ni", self.whiteners, r.reshape(-1, 3)).ravel()
 
-    def _tcp(self, robot_x: Array) -> Array:
-        """TCP positions at ``robot_x``, remembered for the last vector asked: a fit of the
-        frame alone (the "before" registration) moves no joint, and would otherwise run
-        FK over every pose at each of its evaluations."""
-        key = robot_x.tobytes()
-        memo = self.__dict__.get("_tcp_memo")
-        if memo is not None and memo[0] == key:
-            return memo[1]
-        tcp = tcp_positions(self.robot, self.q, robot_x, covariates=self.covariates)
-        tcp.flags.writeable = False
-        object.__setattr__(self, "_tcp_memo", (key, tcp))
-        return tcp
-
     def jacobian(self, x: ArrayLike) -> Array:
         return self._jacobian(np.asarray(x, dtype=float), self.points)
 

@@ -211,6 +211,20 @@ class ResidualModel:
         """The robot with the kinematic quantities of ``x``."""
         return self.robot.with_parameter_vector(self.robot_part(x))
 
+    def _tcp(self, robot_x: Array) -> Array:
+        """TCP positions at ``robot_x``, remembered for the last vector asked (read-only):
+        the Jacobian follows the residuals at the same point, and a fit of the frame or the
+        instrument alone (the "before" registration) moves no joint, and would otherwise
+        run FK over every pose at each of its evaluations."""
+        key = robot_x.tobytes()
+        memo = self.__dict__.get("_tcp_memo")
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        tcp = tcp_positions(self.robot, self.q, robot_x, covariates=self.covariates)
+        tcp.flags.writeable = False
+        object.__setattr__(self, "_tcp_memo", (key, tcp))
+        return tcp
+
     def residuals(self, x: ArrayLike) -> Array:  # pragma: no cover - abstract
         raise NotImplementedError
 

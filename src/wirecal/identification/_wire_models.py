@@ -172,19 +172,6 @@ class WireModel(ResidualModel):
         object.__setattr__(self, "_rig_memo", (key, rig))
         return rig
 
-    def _tcp(self, robot_x: Array) -> Array:
-        """TCP positions at ``robot_x``, remembered for the last vector asked: the
-        Jacobian follows the residuals at the same point, and a fit of the instrument
-        alone (the "before" registration) moves no joint."""
-        key = robot_x.tobytes()
-        memo = self.__dict__.get("_tcp_memo")
-        if memo is not None and memo[0] == key:
-            return memo[1]
-        tcp = tcp_positions(self.robot, self.q, robot_x, covariates=self.covariates)
-        tcp.flags.writeable = False
-        object.__setattr__(self, "_tcp_memo", (key, tcp))
-        return tcp
-
     def predicted(self, x: ArrayLike) -> Array:
         """Predicted readings, shape (n_poses, n_wires) [m]."""
         # the system was checked at build time: its own methods, not the checking front

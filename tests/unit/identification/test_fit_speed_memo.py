@@ -25,6 +25,7 @@ import numpy as np
 import pytest
 from ident_cases import random_poses, robot_cases
 
+import wirecal.identification._residual as residual_mod
 import wirecal.identification._solve as solve
 import wirecal.identification._wire_models as wire_models
 from wirecal._errors import DataError, ModelError
@@ -121,9 +122,10 @@ def test_fk_runs_once_per_new_point_and_once_for_the_before_registration(kind, m
     build, _ = _models(kind)
     model = build()
     fk, jac = [], []
-    real_fk, real_jac = wire_models.tcp_positions, wire_models.parameter_jacobian
+    # the models' FK goes through the shared memo of ResidualModel (_residual._tcp)
+    real_fk, real_jac = residual_mod.tcp_positions, wire_models.parameter_jacobian
     monkeypatch.setattr(
-        wire_models, "tcp_positions", lambda *a, **k: fk.append(1) or real_fk(*a, **k)
+        residual_mod, "tcp_positions", lambda *a, **k: fk.append(1) or real_fk(*a, **k)
     )
     monkeypatch.setattr(
         wire_models, "parameter_jacobian", lambda *a, **k: jac.append(1) or real_jac(*a, **k)
